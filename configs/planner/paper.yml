@@ -1,0 +1,12 @@
+# HABC-GA as published (Section 5.3, Table 2): found by the paper's L16 Taguchi design.
+pop_size: 20
+p_c: 0.6
+p_m: 0.8
+stag_max: 15
+weights: {length: 0.002, safety: 7.65, smoothness: 1.0}
+min_clearance: 1.0
+min_segment: 0.0
+onlooker_metric: worst
+restart_candidates: 5
+rrt_iterations: 4000
+rrt_goal_bias: 0.05

@@ -1,0 +1,94 @@
+"""``habc_gym.plan``: the one-call entry point (map + start + goal in, :class:`PlanResult` out)."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from habc_gym.budget import Budget
+from habc_gym.config import PlannerConfig, preset as load_preset
+from habc_gym.errors import InputError
+from habc_gym.grid.gridmap import GridMap
+from habc_gym.objective import Weights
+from habc_gym.problem import Problem
+from habc_gym.result import PlanResult
+
+#: Budget used when none is given.
+DEFAULT_GENERATIONS = 500
+
+
+def resolve_map(map: str | os.PathLike | GridMap | np.ndarray, unknown: str = "occupied") -> GridMap:
+    """A GridMap from a file path, a GridMap, or a 2D boolean array (True = obstacle)."""
+    if isinstance(map, GridMap):
+        return map
+    if isinstance(map, np.ndarray):
+        return GridMap(map.astype(bool))
+    if isinstance(map, (str, os.PathLike)):
+        from habc_gym.grid.io import load_map
+
+        return load_map(map, unknown=unknown)
+    raise InputError(f"map {map!r}: expected a file path, a GridMap or a 2D boolean array")
+
+
+def make_budget(generations: int | None = None, evaluations: int | None = None,
+                seconds: float | None = None) -> Budget:
+    """A Budget from at most one of the three (default: :data:`DEFAULT_GENERATIONS` generations)."""
+    if generations is None and evaluations is None and seconds is None:
+        generations = DEFAULT_GENERATIONS
+    return Budget(generations=generations, evaluations=evaluations, seconds=seconds)
+
+
+def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Sequence[float] | None = None,
+         goal: Sequence[float] | None = None, *, instance: str | None = None, preset: str = "paper",
+         config: PlannerConfig | None = None, generations: int | None = None, evaluations: int | None = None,
+         seconds: float | None = None, seed: int | None = 0, weights: Weights | None = None,
+         unknown: str = "occupied", **settings: Any) -> PlanResult:
+    """Plan a path with HABC-GA.
+
+    Args:
+        map: a map file (PNG/PGM/BMP, ROS YAML, Moving AI ``.map``, ``.npy``), a GridMap or an array.
+        start, goal: pixel coordinates ``(x, y)`` (``x`` column, ``y`` row).
+        instance: a built-in instance name (``"A_MD"`` ... ``"F_VA"``) giving map, start and goal.
+        preset: planner preset name (``configs/planner/<name>.yml``); ignored when ``config`` is given.
+        config: explicit settings.
+        generations, evaluations, seconds: the budget (at most one; default 500 generations).
+        seed: seed of the run (same seed and generation/evaluation budget: same result, bit for bit).
+        weights: objective weights (Eq. 9), overriding the preset's.
+        unknown: ``"occupied"`` (default) or ``"free"``: how unknown cells of ROS maps count.
+        **settings: any :class:`PlannerConfig` field, overriding the preset (e.g. ``pop_size=30``).
+
+    Raises:
+        InputError, MapError: bad input (one-line message).
+        NoFeasiblePath: the goal is unreachable or no path was found.
+    """
+    from habc_gym.planner import HABCGA
+
+    name = None
+    if instance is not None:
+        from habc_gym.instances import get_instance, instance_grid
+
+        inst = get_instance(instance)
+        name = inst.name
+        grid = instance_grid(inst.name) if map is None else resolve_map(map, unknown)
+        start = inst.start if start is None else start
+        goal = inst.goal if goal is None else goal
+    else:
+        if map is None:
+            raise InputError("plan: expected a map (or instance=...)")
+        grid = resolve_map(map, unknown)
+    if start is None or goal is None:
+        raise InputError("plan: expected both start and goal (x, y)")
+    cfg = config or load_preset(preset)
+    if weights is not None:
+        settings["weights"] = weights
+    if settings:
+        cfg = cfg.replace(**settings)
+    problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
+                      min_segment=cfg.min_segment)
+    planner = HABCGA(problem, cfg, make_budget(generations, evaluations, seconds), seed=seed)
+    result = planner.run()
+    result.instance = name
+    return result

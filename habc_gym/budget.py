@@ -1,0 +1,65 @@
+"""Budgets: generations, evaluations or seconds. ``epsilon`` of the elite selection follows it."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from habc_gym.errors import InputError
+
+
+@dataclass(frozen=True)
+class Budget:
+    """Exactly one of ``generations``, ``evaluations``, ``seconds``.
+
+    With a generation or evaluation budget the run is bit-identical for the same seed; a budget in
+    seconds (the paper's protocol: 50 s) depends on the machine. An evaluation budget is checked
+    between generations, so the last generation may overrun it by one generation's evaluations.
+    """
+
+    generations: int | None = None
+    evaluations: int | None = None
+    seconds: float | None = None
+
+    def __post_init__(self) -> None:
+        given = [k for k in ("generations", "evaluations", "seconds") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise InputError(f"budget: expected exactly one of generations, evaluations, seconds; got {given or 'none'}")
+        for key in ("generations", "evaluations"):
+            value = getattr(self, key)
+            if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+                raise InputError(f"{key}={value!r}: expected an integer >= 1")
+        if self.seconds is not None and (isinstance(self.seconds, bool) or not isinstance(self.seconds, (int, float))
+                                         or not math.isfinite(self.seconds) or self.seconds <= 0):
+            raise InputError(f"seconds={self.seconds!r}: expected a finite number > 0")
+
+    @property
+    def kind(self) -> str:
+        """``"generations"``, ``"evaluations"`` or ``"seconds"``."""
+        for key in ("generations", "evaluations", "seconds"):
+            if getattr(self, key) is not None:
+                return key
+        raise AssertionError("unreachable")
+
+    @property
+    def deterministic(self) -> bool:
+        """True unless the budget is wall-clock time."""
+        return self.seconds is None
+
+    def fraction(self, generations: int, evaluations: int, seconds: float) -> float:
+        """Fraction of the budget used, in [0, 1]."""
+        if self.generations is not None:
+            used = generations / self.generations
+        elif self.evaluations is not None:
+            used = evaluations / self.evaluations
+        else:
+            used = seconds / float(self.seconds)  # type: ignore[arg-type]
+        return min(1.0, max(0.0, used))
+
+    def spent(self, generations: int, evaluations: int, seconds: float) -> bool:
+        """True when no further generation should run."""
+        return self.fraction(generations, evaluations, seconds) >= 1.0
+
+    def to_dict(self) -> dict[str, float]:
+        """``{kind: value}``."""
+        return {self.kind: getattr(self, self.kind)}

@@ -1,0 +1,161 @@
+"""Planner settings: one frozen dataclass, presets from ``configs/planner/*.yml``, strict keys."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from habc_gym.errors import InputError
+from habc_gym.objective import Weights
+
+ONLOOKER_METRIC_RULES = ("worst", "literal")
+VARIANTS = ("HABC-GA",)
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Every setting of HABC-GA. Defaults are the paper's (Section 5.3, Table 2).
+
+    Attributes:
+        pop_size: population size ``p_size``.
+        p_c: probability that an employed bee crosses its path (else it is copied).
+        p_m: probability that a crossover child is mutated.
+        stag_max: restart threshold of the scout phase (a path restarts when its counter exceeds it).
+        weights: ``(w1, w2, w3)`` of Eq. 9.
+        min_clearance: feasibility threshold on ``mindis`` (px).
+        min_segment: shortest allowed segment (px); 0 is the paper's model.
+        onlooker_metric: ``"worst"`` repairs each path's worst normalised metric (argmax, the
+            reading SPEC.md adopts); ``"literal"`` the printed argmin.
+        restart_candidates: RRT* paths drawn per scout restart; the best replaces the path.
+        rrt_iterations: iteration budget of one RRT* run.
+        rrt_step: RRT* steering length in px (None: 4% of the larger map side).
+        rrt_goal_bias: probability of sampling the goal.
+        init_attempts: RRT* runs allowed for the initial population (None: 5 x pop_size).
+        rrt_time_cap: optional wall-clock cap per RRT* run (s); None keeps runs seed-deterministic.
+    """
+
+    pop_size: int = 20
+    p_c: float = 0.6
+    p_m: float = 0.8
+    stag_max: int = 15
+    weights: Weights = field(default_factory=Weights)
+    min_clearance: float = 1.0
+    min_segment: float = 0.0
+    onlooker_metric: str = "worst"
+    restart_candidates: int = 5
+    rrt_iterations: int = 4000
+    rrt_step: float | None = None
+    rrt_goal_bias: float = 0.05
+    init_attempts: int | None = None
+    rrt_time_cap: float | None = None
+
+    def __post_init__(self) -> None:
+        _check_int("pop_size", self.pop_size, 2, 10_000)
+        _check_prob("p_c", self.p_c)
+        _check_prob("p_m", self.p_m)
+        _check_int("stag_max", self.stag_max, 0, 10_000_000)
+        _check_num("min_clearance", self.min_clearance, low=0.0, strict=True)
+        _check_num("min_segment", self.min_segment, low=0.0)
+        if self.onlooker_metric not in ONLOOKER_METRIC_RULES:
+            raise InputError(f"onlooker_metric={self.onlooker_metric!r}: expected one of {ONLOOKER_METRIC_RULES}")
+        _check_int("restart_candidates", self.restart_candidates, 1, 1000)
+        _check_int("rrt_iterations", self.rrt_iterations, 1, 10_000_000)
+        if self.rrt_step is not None:
+            _check_num("rrt_step", self.rrt_step, low=0.0, strict=True)
+        _check_prob("rrt_goal_bias", self.rrt_goal_bias)
+        if self.init_attempts is not None:
+            _check_int("init_attempts", self.init_attempts, 1, 10_000_000)
+        if self.rrt_time_cap is not None:
+            _check_num("rrt_time_cap", self.rrt_time_cap, low=0.0, strict=True)
+        if not isinstance(self.weights, Weights):
+            raise InputError(f"weights={self.weights!r}: expected a Weights or a mapping length/safety/smoothness")
+
+    # -- construction ---------------------------------------------------------------------------
+    @classmethod
+    def keys(cls) -> tuple[str, ...]:
+        """The valid setting names."""
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any], *, source: str = "config") -> PlannerConfig:
+        """Build from a mapping; unknown keys and bad values raise a one-line InputError."""
+        if not isinstance(values, dict):
+            raise InputError(f"{source}: expected a mapping of planner settings, got {type(values).__name__}")
+        unknown = sorted(set(values) - set(cls.keys()))
+        if unknown:
+            raise InputError(f"{source}: unknown planner setting {unknown[0]!r}; valid keys: {', '.join(cls.keys())}")
+        values = dict(values)
+        if "weights" in values and not isinstance(values["weights"], Weights):
+            weights = values["weights"]
+            if isinstance(weights, (list, tuple)) and len(weights) == 3:
+                weights = dict(zip(("length", "safety", "smoothness"), weights))
+            if not isinstance(weights, dict) or set(weights) - {"length", "safety", "smoothness"}:
+                raise InputError(f"{source}: weights={weights!r}: expected a mapping with keys length, safety, smoothness")
+            values["weights"] = Weights(**weights)
+        try:
+            return cls(**values)
+        except TypeError as exc:  # a wrong type that the checks above did not name
+            raise InputError(f"{source}: {exc}") from None
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> PlannerConfig:
+        """Load a preset file (``yaml.safe_load``; a mapping of settings)."""
+        path = Path(path)
+        try:
+            data = yaml.safe_load(path.read_text())
+        except OSError as exc:
+            raise InputError(f"{path}: cannot read planner config ({exc.strerror or exc})") from None
+        except yaml.YAMLError as exc:
+            raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
+        return cls.from_dict(data or {}, source=str(path))
+
+    def replace(self, **changes: Any) -> PlannerConfig:
+        """A copy with some settings changed (validated, unknown keys rejected)."""
+        merged = dataclasses.asdict(self)
+        merged["weights"] = self.weights
+        unknown = sorted(set(changes) - set(self.keys()))
+        if unknown:
+            raise InputError(f"unknown planner setting {unknown[0]!r}; valid keys: {', '.join(self.keys())}")
+        merged.update(changes)
+        return PlannerConfig.from_dict(merged)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain-data form, as written into result files."""
+        return dataclasses.asdict(self)
+
+
+def preset(name: str) -> PlannerConfig:
+    """A named preset from ``configs/planner/<name>.yml`` (``"paper"`` built in as a fallback)."""
+    from habc_gym._paths import configs_dir
+
+    if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
+        raise InputError(f"preset {name!r}: expected a preset name such as 'paper'")
+    path = configs_dir() / "planner" / f"{name}.yml"
+    if path.is_file():
+        return PlannerConfig.from_yaml(path)
+    if name == "paper":
+        return PlannerConfig()
+    available = sorted(p.stem for p in (configs_dir() / "planner").glob("*.yml"))
+    raise InputError(f"preset {name!r} not found in {path.parent}: expected one of {available or ['paper']}")
+
+
+def _check_int(name: str, value: Any, low: int, high: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+        raise InputError(f"{name}={value!r}: expected an integer in [{low}, {high}]")
+
+
+def _check_prob(name: str, value: Any) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+        raise InputError(f"{name}={value!r}: expected a probability in [0, 1]")
+
+
+def _check_num(name: str, value: Any, *, low: float, strict: bool = False) -> None:
+    ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+    ok = ok and (value > low if strict else value >= low)
+    if not ok:
+        raise InputError(f"{name}={value!r}: expected a finite number {'>' if strict else '>='} {low:g}")

@@ -1,0 +1,316 @@
+"""Hot geometry kernels (numba): segment feasibility, clearance along segments, exact ``mindis``.
+
+All functions take the padded arrays of :class:`~habc_gym.geometry.distance.ClearanceField` and
+points in *map* pixel coordinates. A segment is sampled every ``h`` px or closer (both ends
+included), so every point of it lies within ``h/2`` of a sample. Two facts make the checks exact:
+
+* the clearance is 1-Lipschitz, and at a sample ``s`` whose nearest cell centre is ``c`` it is at
+  least ``dist[c] - |s - c|``: where that bound is large, nothing near ``s`` needs looking at;
+* elsewhere, every obstacle closer than ``R`` to a point within ``h/2`` of ``s`` lies in the square
+  of half-side ``R + h/2`` around ``s``, and we measure the exact point-segment distance to each.
+
+:func:`segment_check` is the search's workhorse: an exact feasibility verdict for a minimum
+clearance ``r`` plus an upper bound of the segment's clearance (the distance to real obstacles
+found by the feature transform at the samples; within a few hundredths of a pixel in practice).
+:func:`segment_mindis_exact` refines that bound to the exact value, for reported paths.
+Slow numpy versions of each live in :mod:`habc_gym.geometry.reference` and the tests compare them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_HALF_DIAG = 0.7071067811865476
+
+
+@njit(cache=True, inline="always")
+def _seg_dist2(px: float, py: float, ax: float, ay: float, dx: float, dy: float, len2: float) -> float:
+    """Squared distance from point p to segment a + t*(dx, dy), t in [0, 1]."""
+    if len2 == 0.0:
+        t = 0.0
+    else:
+        t = ((px - ax) * dx + (py - ay) * dy) / len2
+        if t < 0.0:
+            t = 0.0
+        elif t > 1.0:
+            t = 1.0
+    ex = ax + t * dx - px
+    ey = ay + t * dy - py
+    return ex * ex + ey * ey
+
+
+@njit(cache=True)
+def _n_samples(length: float, h: float) -> int:
+    if length == 0.0:
+        return 1
+    return int(math.ceil(length / h)) + 1
+
+
+@njit(cache=True)
+def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001, ANN202
+    """Distance from the segment to the nearest-obstacle features seen at its samples (>= truth).
+
+    Returns early, with some value below ``stop``, as soon as a feature closer than ``stop`` is seen.
+    """
+    rows, cols = dist.shape
+    # padded coordinates
+    ax += 1.0
+    ay += 1.0
+    bx += 1.0
+    by += 1.0
+    dx = bx - ax
+    dy = by - ay
+    len2 = dx * dx + dy * dy
+    n = _n_samples(math.sqrt(len2), h)
+    best2 = np.inf
+    stop2 = stop * stop
+    last = -1
+    for i in range(n):
+        t = 0.0 if n == 1 else i / (n - 1)
+        sx = ax + t * dx
+        sy = ay + t * dy
+        if sx < 0.0 or sy < 0.0 or sx > cols - 1.0 or sy > rows - 1.0:
+            return 0.0
+        i0 = min(int(sy), rows - 2)
+        j0 = min(int(sx), cols - 2)
+        for k in range(4):
+            ci = i0 + (k >> 1)
+            cj = j0 + (k & 1)
+            qy = near_y[ci, cj]
+            qx = near_x[ci, cj]
+            key = qy * cols + qx
+            if key == last:
+                continue
+            last = key
+            d2 = _seg_dist2(float(qx), float(qy), ax, ay, dx, dy, len2)
+            if d2 < best2:
+                best2 = d2
+                if d2 < stop2:
+                    return math.sqrt(d2)
+    return math.sqrt(best2)
+
+
+@njit(cache=True)
+def _closer_than(occ, dist, ax, ay, bx, by, radius, h):  # noqa: ANN001, ANN202
+    """Exact: smallest obstacle distance below ``radius`` from the segment, or ``radius`` if none.
+
+    With ``shrink`` semantics: the radius tightens as closer obstacles are found, so the result is
+    the exact minimum whenever it is below the starting radius.
+    """
+    rows, cols = dist.shape
+    ax += 1.0
+    ay += 1.0
+    bx += 1.0
+    by += 1.0
+    dx = bx - ax
+    dy = by - ay
+    len2 = dx * dx + dy * dy
+    n = _n_samples(math.sqrt(len2), h)
+    best = radius
+    best2 = radius * radius
+    half = 0.5 * h if n == 1 else 0.5 * math.sqrt(len2) / (n - 1)
+    for i in range(n):
+        t = 0.0 if n == 1 else i / (n - 1)
+        sx = ax + t * dx
+        sy = ay + t * dy
+        if sx < 0.0 or sy < 0.0 or sx > cols - 1.0 or sy > rows - 1.0:
+            return 0.0
+        ci = int(sy + 0.5)
+        cj = int(sx + 0.5)
+        ex = sx - cj
+        ey = sy - ci
+        reach = best + half
+        if dist[ci, cj] - math.sqrt(ex * ex + ey * ey) >= reach:
+            continue
+        r0 = max(0, int(math.floor(sy - reach)))
+        r1 = min(rows - 1, int(math.ceil(sy + reach)))
+        c0 = max(0, int(math.floor(sx - reach)))
+        c1 = min(cols - 1, int(math.ceil(sx + reach)))
+        for qy in range(r0, r1 + 1):
+            for qx in range(c0, c1 + 1):
+                if occ[qy, qx]:
+                    d2 = _seg_dist2(float(qx), float(qy), ax, ay, dx, dy, len2)
+                    if d2 < best2:
+                        best2 = d2
+                        best = math.sqrt(d2)
+    return best
+
+
+@njit(cache=True)
+def segment_check(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h, need=0.0):  # noqa: ANN001, ANN201
+    """Clearance upper bound of segment a-b, or -1.0 when it is infeasible or clears less than ``need``.
+
+    Infeasible means: some point of the segment is closer than ``r`` to an obstacle (exact), or
+    the segment is shorter than ``min_len`` (and not of length 0). With ``need > r`` the check
+    also gives up (-1.0) as soon as it sees an obstacle closer than ``need``.
+    """
+    dx = bx - ax
+    dy = by - ay
+    length = math.sqrt(dx * dx + dy * dy)
+    if 0.0 < length < min_len:
+        return -1.0
+    need = max(r, need)
+    upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, need)
+    if upper < need:
+        return -1.0
+    if _closer_than(occ, dist, ax, ay, bx, by, r, h) < r:
+        return -1.0
+    return upper
+
+
+@njit(cache=True)
+def segment_mindis_exact(occ, dist, near_y, near_x, ax, ay, bx, by, h):  # noqa: ANN001, ANN201
+    """Exact minimum distance from segment a-b to the obstacle centres."""
+    upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, 0.0)
+    return _closer_than(occ, dist, ax, ay, bx, by, upper, h)
+
+
+@njit(cache=True)
+def path_check(occ, dist, near_y, near_x, path, r, min_len, h):  # noqa: ANN001, ANN201
+    """Per-segment :func:`segment_check` of a polyline ``(n, 2)``; the array holds -1 where infeasible."""
+    n = path.shape[0]
+    out = np.empty(max(n - 1, 0))
+    for i in range(n - 1):
+        out[i] = segment_check(occ, dist, near_y, near_x, path[i, 0], path[i, 1],
+                               path[i + 1, 0], path[i + 1, 1], r, min_len, h)
+    return out
+
+
+@njit(cache=True)
+def path_mindis_exact(occ, dist, near_y, near_x, path, h):  # noqa: ANN001, ANN201
+    """Exact ``mindis`` of a polyline (Eq. 6 over every segment); a single point gives its clearance."""
+    n = path.shape[0]
+    if n == 1:
+        return segment_mindis_exact(occ, dist, near_y, near_x, path[0, 0], path[0, 1],
+                                    path[0, 0], path[0, 1], h)
+    best = np.inf
+    for i in range(n - 1):
+        d = segment_mindis_exact(occ, dist, near_y, near_x, path[i, 0], path[i, 1],
+                                 path[i + 1, 0], path[i + 1, 1], h)
+        if d < best:
+            best = d
+    return best
+
+
+@njit(cache=True)
+def length_and_turn(path):  # noqa: ANN001, ANN201
+    """``(Length, Smoothness)`` of a polyline: sum of segment lengths and the largest turning angle.
+
+    Zero-length segments (consecutive duplicate points) are skipped, so ``[S, T]`` turns 0.
+    """
+    n = path.shape[0]
+    total = 0.0
+    worst = 0.0
+    px = 0.0
+    py = 0.0
+    have_prev = False
+    for i in range(n - 1):
+        dx = path[i + 1, 0] - path[i, 0]
+        dy = path[i + 1, 1] - path[i, 1]
+        seg = math.sqrt(dx * dx + dy * dy)
+        if seg == 0.0:
+            continue
+        total += seg
+        if have_prev:
+            c = (px * dx + py * dy) / (math.sqrt(px * px + py * py) * seg)
+            if c > 1.0:
+                c = 1.0
+            elif c < -1.0:
+                c = -1.0
+            a = math.acos(c)
+            if a > worst:
+                worst = a
+        px = dx
+        py = dy
+        have_prev = True
+    return total, worst
+
+
+@njit(cache=True)
+def turn_angles(path):  # noqa: ANN001, ANN201
+    """Turning angle at every interior vertex (0 where a neighbouring segment has length 0)."""
+    n = path.shape[0]
+    out = np.zeros(max(n - 2, 0))
+    for i in range(1, n - 1):
+        ux = path[i, 0] - path[i - 1, 0]
+        uy = path[i, 1] - path[i - 1, 1]
+        vx = path[i + 1, 0] - path[i, 0]
+        vy = path[i + 1, 1] - path[i, 1]
+        nu = math.sqrt(ux * ux + uy * uy)
+        nv = math.sqrt(vx * vx + vy * vy)
+        if nu == 0.0 or nv == 0.0:
+            continue
+        c = (ux * vx + uy * vy) / (nu * nv)
+        c = min(1.0, max(-1.0, c))
+        out[i - 1] = math.acos(c)
+    return out
+
+
+@njit(cache=True)
+def nearest_feature(dist, near_y, near_x, ax, ay, bx, by, h):  # noqa: ANN001, ANN201
+    """``(clearance, t, qx, qy)``: the closest obstacle feature ``q`` seen along a-b and where on the
+    segment (``a + t*(b - a)``) the distance to it is smallest. Map coordinates."""
+    rows, cols = dist.shape
+    pax = ax + 1.0
+    pay = ay + 1.0
+    dx = bx - ax
+    dy = by - ay
+    len2 = dx * dx + dy * dy
+    n = _n_samples(math.sqrt(len2), h)
+    best2 = np.inf
+    bqx = 0.0
+    bqy = 0.0
+    for i in range(n):
+        t = 0.0 if n == 1 else i / (n - 1)
+        sx = pax + t * dx
+        sy = pay + t * dy
+        if sx < 0.0 or sy < 0.0 or sx > cols - 1.0 or sy > rows - 1.0:
+            continue
+        i0 = min(int(sy), rows - 2)
+        j0 = min(int(sx), cols - 2)
+        for k in range(4):
+            qy = float(near_y[i0 + (k >> 1), j0 + (k & 1)])
+            qx = float(near_x[i0 + (k >> 1), j0 + (k & 1)])
+            d2 = _seg_dist2(qx, qy, pax, pay, dx, dy, len2)
+            if d2 < best2:
+                best2 = d2
+                bqx = qx
+                bqy = qy
+    if len2 == 0.0:
+        tt = 0.0
+    else:
+        tt = min(1.0, max(0.0, ((bqx - pax) * dx + (bqy - pay) * dy) / len2))
+    return math.sqrt(best2), tt, bqx - 1.0, bqy - 1.0
+
+
+@njit(cache=True)
+def shortcut(occ, dist, near_y, near_x, path, clear, keep, r, min_len, h):  # noqa: ANN001, ANN201
+    """Greedy line-of-sight shortcut (the length operator): from each anchor jump to the farthest
+    later node whose direct segment is feasible and clears at least ``keep``.
+
+    Returns the kept node indices and their segment clearances.
+    """
+    n = path.shape[0]
+    idx = np.empty(n, dtype=np.int64)
+    out = np.empty(n - 1)
+    m = 0
+    idx[0] = 0
+    i = 0
+    while i < n - 1:
+        nxt = i + 1
+        c_best = clear[i]
+        for j in range(n - 1, i + 1, -1):
+            c = segment_check(occ, dist, near_y, near_x, path[i, 0], path[i, 1], path[j, 0],
+                              path[j, 1], r, min_len, h, keep)
+            if c >= 0.0:
+                nxt = j
+                c_best = c
+                break
+        out[m] = c_best
+        m += 1
+        idx[m] = nxt
+        i = nxt
+    return idx[: m + 1].copy(), out[:m].copy()

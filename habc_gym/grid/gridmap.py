@@ -1,0 +1,85 @@
+"""The one occupancy-grid type every loader returns and every algorithm reads."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class GridMap:
+    """A 2D occupancy grid.
+
+    Pixel coordinates: ``x`` is the column (rightwards), ``y`` the row (downwards), the origin at
+    the centre of the top-left pixel, so pixel ``(x, y)`` is ``occupied[y, x]``.
+
+    Attributes:
+        occupied: bool array ``(H, W)``; True where the robot may not be (unknown cells included
+            when the loader was told to treat them as occupied, the default).
+        resolution: metres per pixel (1.0 when the source does not say).
+        origin: ROS ``(x, y, yaw)`` of the lower-left pixel's corner in metres.
+        source: where the map came from, for messages.
+        unknown: bool array ``(H, W)`` of cells the source marks unknown (all False if none).
+    """
+
+    occupied: np.ndarray
+    resolution: float = 1.0
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    source: str = "<array>"
+    unknown: np.ndarray = field(default=None)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        occ = np.ascontiguousarray(self.occupied, dtype=bool)
+        if occ.ndim != 2 or occ.size == 0:
+            raise ValueError(f"{self.source}: occupancy must be a non-empty 2D array, got shape {occ.shape}")
+        occ.setflags(write=False)
+        object.__setattr__(self, "occupied", occ)
+        unknown = np.zeros_like(occ) if self.unknown is None else np.ascontiguousarray(self.unknown, dtype=bool)
+        if unknown.shape != occ.shape:
+            raise ValueError(f"{self.source}: unknown mask shape {unknown.shape} != {occ.shape}")
+        unknown.setflags(write=False)
+        object.__setattr__(self, "unknown", unknown)
+
+    @property
+    def height(self) -> int:
+        """Rows."""
+        return int(self.occupied.shape[0])
+
+    @property
+    def width(self) -> int:
+        """Columns."""
+        return int(self.occupied.shape[1])
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(height, width)``."""
+        return self.height, self.width
+
+    def contains(self, x: float, y: float) -> bool:
+        """True when the point lies on the map (within half a pixel of a pixel centre)."""
+        return -0.5 <= x <= self.width - 0.5 and -0.5 <= y <= self.height - 0.5
+
+    def is_occupied(self, x: float, y: float) -> bool:
+        """Occupancy of the pixel containing ``(x, y)``; off the map counts as occupied."""
+        if not self.contains(x, y):
+            return True
+        col = min(int(np.floor(x + 0.5)), self.width - 1)
+        row = min(int(np.floor(y + 0.5)), self.height - 1)
+        return bool(self.occupied[row, col])
+
+    def pixel_to_world(self, x: float, y: float) -> tuple[float, float]:
+        """Pixel coordinates to ROS world metres (``y`` flipped: image rows grow downwards)."""
+        wx = self.origin[0] + (x + 0.5) * self.resolution
+        wy = self.origin[1] + (self.height - 0.5 - y) * self.resolution
+        return wx, wy
+
+    def world_to_pixel(self, wx: float, wy: float) -> tuple[float, float]:
+        """ROS world metres to pixel coordinates; inverse of :meth:`pixel_to_world`."""
+        x = (wx - self.origin[0]) / self.resolution - 0.5
+        y = self.height - 0.5 - (wy - self.origin[1]) / self.resolution
+        return x, y
+
+    def with_occupied(self, occupied: np.ndarray, source: str | None = None) -> GridMap:
+        """A copy with another occupancy array (same resolution and origin)."""
+        return GridMap(occupied, self.resolution, self.origin, source or self.source, None)

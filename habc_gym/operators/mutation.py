@@ -1,0 +1,46 @@
+"""Adaptive obstacle-aware mutation (Algorithm 4)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from habc_gym.individual import Individual
+from habc_gym.operators.base import Operator
+from habc_gym.problem import Problem
+
+
+class ObstacleAwareMutation(Operator):
+    """Move one intermediate node by half its clearance, in a uniformly random direction.
+
+    The node ``p_k`` is drawn uniformly among intermediate nodes; the new point lies at distance
+    ``ratio * clearance(p_k)`` (``ratio`` 0.5 in the paper) and replaces ``p_k`` only when both
+    new segments are feasible; otherwise the input is returned. Returns ``(child, evaluations)``.
+    """
+
+    name = "obstacle_aware_mutation"
+
+    def __init__(self, ratio: float = 0.5) -> None:
+        self.ratio = ratio
+
+    def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
+        pts = z.points
+        if len(pts) < 3:
+            return z, 0
+        k = int(rng.integers(1, len(pts) - 1))
+        theta = float(rng.uniform(0.0, 2.0 * math.pi))
+        radius = self.ratio * problem.clearance(pts[k])
+        new = pts[k] + radius * np.array([math.cos(theta), math.sin(theta)])
+        c1 = problem.segment_check(pts[k - 1], new)
+        if c1 < 0.0:
+            return z, 0
+        c2 = problem.segment_check(new, pts[k + 1])
+        if c2 < 0.0:
+            return z, 0
+        points = pts.copy()
+        points[k] = new
+        clear = z.clear.copy()
+        clear[k - 1] = c1
+        clear[k] = c2
+        return Individual.build(problem, points, clear).inherit(z), 1

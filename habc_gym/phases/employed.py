@@ -1,0 +1,57 @@
+"""Employed bees: the genetic augmented exploration mechanism (Algorithm 2)."""
+
+from __future__ import annotations
+
+import math
+
+from habc_gym.individual import Individual
+from habc_gym.operators.base import Param
+from habc_gym.operators.crossover import PathCrossover
+from habc_gym.operators.mutation import ObstacleAwareMutation
+from habc_gym.operators.selection import DynamicEliteSelection
+from habc_gym.phases.base import Phase, PhaseContext
+
+
+class GeneticEmployed(Phase):
+    """Path crossover with probability ``p_c`` (partner from the top half by objective, never the
+    path itself), mutation of each crossover child with probability ``p_m``, then dynamic elite
+    selection over POP + POP_cross + POP_mutated."""
+
+    name = "genetic_employed"
+    params = (
+        Param("p_c", 0.0, 1.0, 0.6, doc="probability that a path is crossed (else copied)"),
+        Param("p_m", 0.0, 1.0, 0.8, doc="probability that a crossover child is mutated"),
+    )
+
+    def __init__(self, crossover: PathCrossover | None = None, mutation: ObstacleAwareMutation | None = None,
+                 selection: DynamicEliteSelection | None = None) -> None:
+        self.crossover = crossover or PathCrossover()
+        self.mutation = mutation or ObstacleAwareMutation()
+        self.selection = selection or DynamicEliteSelection()
+
+    def __call__(self, pop: list[Individual], ctx: PhaseContext) -> list[Individual]:
+        rng, problem = ctx.rng, ctx.problem
+        p_c, p_m = ctx.settings["p_c"], ctx.settings["p_m"]
+        order = sorted(range(len(pop)), key=lambda i: pop[i].objective)
+        top = order[: max(1, math.ceil(len(pop) / 2))]
+        crossed: list[Individual] = []
+        for i, zi in enumerate(pop):
+            if rng.random() < p_c:
+                partners = [j for j in top if j != i] or top
+                zr = pop[partners[int(rng.integers(len(partners)))]]
+                child, evals = self.crossover(problem, zi, zr, rng)
+                ctx.evaluations += evals
+                ctx.record("crossover", child is not zi and child.objective < zi.objective)
+            else:
+                child = zi
+            crossed.append(child)
+        mutated: list[Individual] = []
+        for child in crossed:
+            if rng.random() < p_m:
+                new, evals = self.mutation(problem, child, rng)
+                ctx.evaluations += evals
+                ctx.record("mutation", new is not child and new.objective < child.objective)
+            else:
+                new = child
+            mutated.append(new)
+        return self.selection(pop + crossed + mutated, ctx.pop_size, ctx.epsilon, rng)

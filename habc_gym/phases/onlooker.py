@@ -1,0 +1,49 @@
+"""Onlooker bees: the objective-guided optimisation strategy (Algorithm 6)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from habc_gym.individual import Individual
+from habc_gym.operators.base import Operator
+from habc_gym.operators.metric import LengthShortcut, SafetyPush, SmoothnessCut
+from habc_gym.phases.base import Phase, PhaseContext
+
+
+def normalised_metrics(pop: list[Individual]) -> np.ndarray:
+    """Eq. 11 per metric over the population, ``(n, 3)`` for (length, safety, smoothness); 0 where max = min."""
+    values = np.array([[ind.length, ind.safety, ind.smoothness] for ind in pop])
+    low, high = values.min(axis=0), values.max(axis=0)
+    span = np.where(high > low, high - low, 1.0)
+    return np.where(high > low, (values - low) / span, 0.0)
+
+
+class ObjectiveGuidedOnlooker(Phase):
+    """For each path, apply the operator of the metric where it is worst relative to the population
+    (argmax of the normalised values; ``rule="literal"`` takes the printed argmin) and keep the
+    result only if ``f`` improves."""
+
+    name = "objective_guided_onlooker"
+
+    def __init__(self, operators: tuple[Operator, Operator, Operator] | None = None, rule: str = "worst") -> None:
+        self.operators = operators or (LengthShortcut(), SafetyPush(), SmoothnessCut())
+        self.rule = rule
+
+    def __call__(self, pop: list[Individual], ctx: PhaseContext) -> list[Individual]:
+        norm = normalised_metrics(pop)
+        choice = norm.argmin(axis=1) if self.rule == "literal" else norm.argmax(axis=1)
+        out: list[Individual] = []
+        for ind, which in zip(pop, choice):
+            op = self.operators[int(which)]
+            if op.name in ind.exhausted:  # a deterministic operator already failed on this path
+                new, evals = ind, 0
+            else:
+                new, evals = op(ctx.problem, ind, ctx.rng)
+            ctx.evaluations += evals
+            better = new is not ind and new.objective < ind.objective
+            ctx.record("onlooker", better)
+            ctx.record(f"onlooker.{op.name}", better)
+            if not better and getattr(op, "deterministic", False):
+                ind.exhausted = ind.exhausted | {op.name}
+            out.append(new if better else ind)
+        return out

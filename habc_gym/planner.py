@@ -1,0 +1,185 @@
+"""HABC-GA as a stepping object: one call of :meth:`HABCGA.step` is one generation.
+
+Algorithm 1 of the paper: an RRT* initial population, then per generation the employed phase
+(genetic augmented exploration), the onlooker phase (objective-guided optimisation) and the scout
+phase (dual exploration restart). ``p_c``, ``p_m`` and ``stag_max`` may change before any
+generation (:meth:`HABCGA.set_params`), which is how the Gymnasium environment drives it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from typing import Any
+
+import numpy as np
+
+from habc_gym.budget import Budget
+from habc_gym.config import PlannerConfig
+from habc_gym.errors import InputError
+from habc_gym.individual import Individual
+from habc_gym.init import RRTStar, initial_population
+from habc_gym.operators.base import Param
+from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
+from habc_gym.problem import Problem
+from habc_gym.result import PlanResult
+
+
+class HABCGA:
+    """The planner.
+
+    Args:
+        problem: what to solve.
+        config: settings (the paper preset by default).
+        budget: when :meth:`has_next` turns False (default 100 generations).
+        seed: seed of the planner's own generator; ignored when ``rng`` is given.
+        rng: the generator every random draw comes from.
+        employed, onlooker, scout: phase objects, replaceable for ablations.
+
+    Attributes:
+        population: the current paths (after the last generation).
+        best: best path found so far (by the search's objective).
+        generation, evaluations: counters; ``seconds`` is wall time spent in the planner.
+        counters: cumulative attempts/successes per operator; ``last_stats`` the last generation's.
+        history: best objective after each generation (entry 0: the initial population).
+    """
+
+    algorithm = "HABC-GA"
+
+    def __init__(self, problem: Problem, config: PlannerConfig | None = None, budget: Budget | None = None, *,
+                 seed: int | None = None, rng: np.random.Generator | None = None,
+                 employed: Phase | None = None, onlooker: Phase | None = None, scout: Phase | None = None) -> None:
+        self.problem = problem
+        self.config = config or PlannerConfig()
+        self.budget = budget or Budget(generations=100)
+        self.seed = seed
+        self.rng = rng if rng is not None else np.random.default_rng(seed)
+        self.rrt = RRTStar(iterations=self.config.rrt_iterations, step=self.config.rrt_step,
+                           goal_bias=self.config.rrt_goal_bias, time_cap=self.config.rrt_time_cap)
+        self.employed = employed or GeneticEmployed()
+        self.onlooker = onlooker or ObjectiveGuidedOnlooker(rule=self.config.onlooker_metric)
+        self.scout = scout or DualRestartScout(self.rrt, candidates=self.config.restart_candidates)
+        self.phases: tuple[Phase, ...] = (self.employed, self.onlooker, self.scout)
+        self._params = {"p_c": self.config.p_c, "p_m": self.config.p_m, "stag_max": self.config.stag_max}
+        for phase in self.phases:
+            for param in phase.params:
+                self._params.setdefault(param.name, param.default)
+        self.population: list[Individual] = []
+        self.best: Individual | None = None
+        self.generation = 0
+        self.evaluations = 0
+        self.seconds = 0.0
+        self.init_seconds = 0.0
+        self.counters: Counter = Counter()
+        self.last_stats: Counter = Counter()
+        self.history: list[dict[str, float]] = []
+
+    # -- control --------------------------------------------------------------------------------
+    @property
+    def tunables(self) -> tuple[Param, ...]:
+        """Every parameter the phases declare (the environment's action space is built from these)."""
+        return tuple(p for phase in self.phases for p in phase.params)
+
+    @property
+    def params(self) -> dict[str, float]:
+        """Settings the next generation will use."""
+        return dict(self._params)
+
+    def set_params(self, **values: float) -> None:
+        """Change ``p_c``, ``p_m``, ``stag_max`` (or any declared parameter) before the next generation."""
+        known = {p.name: p for p in self.tunables}
+        for name, value in values.items():
+            if name not in known:
+                raise InputError(f"unknown planner parameter {name!r}: expected one of {sorted(known)}")
+            self._params[name] = known[name].validate(value)
+
+    # -- stepping -------------------------------------------------------------------------------
+    @property
+    def initialised(self) -> bool:
+        """True once the initial population exists."""
+        return bool(self.population)
+
+    def initialise(self) -> None:
+        """Build the initial population with RRT* (raises NoFeasiblePath when none can be found)."""
+        if self.initialised:
+            return
+        t0 = time.perf_counter()
+        paths = initial_population(self.problem, self.rrt, self.config.pop_size, self.rng,
+                                   max_attempts=self.config.init_attempts)
+        self.population = [Individual.build(self.problem, p) for p in paths]
+        self.evaluations += len(self.population)
+        self._update_best()
+        self.init_seconds = time.perf_counter() - t0
+        self.seconds += self.init_seconds
+        self._log()
+
+    def has_next(self) -> bool:
+        """True while the budget allows another generation."""
+        return not self.budget.spent(self.generation, self.evaluations, self.seconds)
+
+    def step(self, **params: float) -> Counter:
+        """Run one generation (initialising first if needed); returns that generation's operator stats."""
+        if params:
+            self.set_params(**params)
+        self.initialise()
+        t0 = time.perf_counter()
+        for ind in self.population:
+            ind.reference = ind.objective
+        ctx = PhaseContext(self.problem, self.rng, dict(self._params),
+                           epsilon=self.budget.fraction(self.generation + 1, self.evaluations, self.seconds),
+                           pop_size=self.config.pop_size)
+        pop = self.employed(self.population, ctx)
+        pop = self.onlooker(pop, ctx)
+        for ind in pop:
+            ind.stagnation = 0 if ind.objective < ind.reference else ind.stagnation + 1
+        pop = self.scout(pop, ctx)
+        self.population = pop
+        self.generation += 1
+        self.evaluations += ctx.evaluations
+        self.counters.update(ctx.stats)
+        self.last_stats = ctx.stats
+        self._update_best()
+        self.seconds += time.perf_counter() - t0
+        self._log()
+        return ctx.stats
+
+    def run(self) -> PlanResult:
+        """Initialise, step until the budget is spent, return the result."""
+        self.initialise()
+        while self.has_next():
+            self.step()
+        return self.result()
+
+    # -- results --------------------------------------------------------------------------------
+    def _update_best(self) -> None:
+        cand = min(self.population, key=lambda ind: ind.objective)
+        if self.best is None or cand.objective < self.best.objective:
+            self.best = cand.copy()
+
+    def _log(self) -> None:
+        assert self.best is not None
+        self.history.append({"generation": self.generation, "evaluations": self.evaluations,
+                             "seconds": self.seconds, "objective": self.best.objective})
+
+    def result(self) -> PlanResult:
+        """The best path found so far with its exact metrics."""
+        if self.best is None:
+            self.initialise()
+        assert self.best is not None
+        path = np.array(self.best.points)
+        exact = self.problem.evaluate(path, exact=True)
+        assert exact is not None, "the planner's best path must be feasible"
+        return PlanResult(
+            start=(float(self.problem.start[0]), float(self.problem.start[1])),
+            goal=(float(self.problem.goal[0]), float(self.problem.goal[1])),
+            path=path, objective=exact.objective, length=exact.length, mindis=exact.mindis,
+            smoothness=exact.smoothness, feasible=True, generations=self.generation,
+            evaluations=self.evaluations, seconds=self.seconds, seed=self.seed,
+            history=list(self.history), counters=dict(self.counters), settings=self._settings_record(),
+            budget=self.budget.to_dict(), map=self.problem.grid.source, algorithm=self.algorithm,
+            init_seconds=self.init_seconds)
+
+    def _settings_record(self) -> dict[str, Any]:
+        record = self.config.to_dict()
+        record.update(self._params)
+        return record

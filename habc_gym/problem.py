@@ -1,0 +1,167 @@
+"""A planning problem: map, start, goal, weights and minimum clearance, with its distance field.
+
+Every algorithm receives a :class:`Problem`. It answers the questions operators ask (is this
+segment feasible, how much clearance has it, what does this path score) through the kernels of
+:mod:`habc_gym.geometry.kernels`; nothing else walks pixels.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from functools import cached_property
+
+import numpy as np
+from scipy import ndimage
+
+from habc_gym.errors import InputError, NoFeasiblePath
+from habc_gym.geometry import kernels
+from habc_gym.geometry.distance import ClearanceField
+from habc_gym.grid.gridmap import GridMap
+from habc_gym.objective import Metrics, Weights
+
+#: Largest sample spacing along segments (px). Any value <= 1 keeps the checks exact.
+SAMPLE_STEP = 0.5
+
+
+def as_point(value: Sequence[float], what: str) -> np.ndarray:
+    """A finite ``(x, y)`` as a float64 array, or an InputError naming ``what``."""
+    try:
+        point = np.asarray(value, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"{what} {value!r}: expected two numbers x y") from None
+    if point.shape != (2,) or not np.isfinite(point).all():
+        raise InputError(f"{what} {value!r}: expected two finite numbers x y")
+    return point
+
+
+class Problem:
+    """Map + start + goal + model settings, the one object every algorithm receives.
+
+    Args:
+        grid: the occupancy grid.
+        start, goal: pixel coordinates ``(x, y)``; they must lie on the map with clearance
+            ``>= min_clearance``, else :class:`InputError`.
+        weights: objective weights (Eq. 9).
+        min_clearance: a path is feasible when ``mindis >= min_clearance`` (px).
+        min_segment: segments shorter than this (px) are infeasible (0: the paper's model).
+    """
+
+    def __init__(self, grid: GridMap, start: Sequence[float], goal: Sequence[float], *,
+                 weights: Weights | None = None, min_clearance: float = 1.0,
+                 min_segment: float = 0.0) -> None:
+        if not (math.isfinite(min_clearance) and min_clearance > 0):
+            raise InputError(f"min_clearance={min_clearance!r}: expected a number > 0 (px)")
+        if not (math.isfinite(min_segment) and min_segment >= 0):
+            raise InputError(f"min_segment={min_segment!r}: expected a number >= 0 (px)")
+        self.grid = grid
+        self.weights = weights or Weights()
+        self.min_clearance = float(min_clearance)
+        self.min_segment = float(min_segment)
+        self.field = ClearanceField(grid.occupied)
+        self._args = (self.field.occ, self.field.dist, self.field.near_y, self.field.near_x)
+        self.start = self._check_endpoint(as_point(start, "start"), "start")
+        self.goal = self._check_endpoint(as_point(goal, "goal"), "goal")
+
+    def _check_endpoint(self, point: np.ndarray, what: str) -> np.ndarray:
+        x, y = float(point[0]), float(point[1])
+        if not self.grid.contains(x, y):
+            raise InputError(
+                f"{what} ({x:g}, {y:g}) is off the map {self.grid.source}: expected "
+                f"0 <= x <= {self.grid.width - 1} and 0 <= y <= {self.grid.height - 1}")
+        clearance = self.clearance_exact(point)
+        if clearance < self.min_clearance:
+            where = "inside an obstacle" if self.grid.is_occupied(x, y) else "too close to an obstacle"
+            raise InputError(
+                f"{what} ({x:g}, {y:g}) is {where} on {self.grid.source}: clearance {clearance:.2f} px, "
+                f"expected >= min_clearance {self.min_clearance:g} px")
+        point.setflags(write=False)
+        return point
+
+    # -- geometry -------------------------------------------------------------------------------
+    def clearance_exact(self, point: Sequence[float]) -> float:
+        """Exact distance from a point to the nearest obstacle centre."""
+        x, y = float(point[0]), float(point[1])
+        return float(kernels.segment_mindis_exact(*self._args, x, y, x, y, SAMPLE_STEP))
+
+    def clearance(self, point: Sequence[float]) -> float:
+        """Distance from a point to the nearest obstacle centre (exact; alias of clearance_exact)."""
+        return self.clearance_exact(point)
+
+    def segment_check(self, a: Sequence[float], b: Sequence[float], need: float = 0.0) -> float:
+        """Clearance of segment a-b (a tight upper bound), or -1.0 if it is infeasible (exact).
+
+        With ``need`` above ``min_clearance`` it also returns -1.0 (early) for a segment whose
+        clearance is below ``need``.
+        """
+        return float(kernels.segment_check(*self._args, float(a[0]), float(a[1]), float(b[0]),
+                                           float(b[1]), self.min_clearance, self.min_segment,
+                                           SAMPLE_STEP, need))
+
+    def segment_feasible(self, a: Sequence[float], b: Sequence[float]) -> bool:
+        """True when every point of segment a-b has clearance >= ``min_clearance``."""
+        return self.segment_check(a, b) >= 0.0
+
+    def path_clearances(self, path: np.ndarray) -> np.ndarray:
+        """Per-segment clearance of a polyline ``(n, 2)``; -1 marks infeasible segments."""
+        return kernels.path_check(*self._args, np.ascontiguousarray(path, dtype=np.float64),
+                                  self.min_clearance, self.min_segment, SAMPLE_STEP)
+
+    def path_feasible(self, path: np.ndarray) -> bool:
+        """True when the polyline joins start to goal and every segment is feasible."""
+        path = np.asarray(path, dtype=np.float64)
+        if path.ndim != 2 or path.shape[0] < 2 or path.shape[1] != 2:
+            return False
+        if not (np.array_equal(path[0], self.start) and np.array_equal(path[-1], self.goal)):
+            return False
+        return bool((self.path_clearances(path) >= 0.0).all())
+
+    def mindis_exact(self, path: np.ndarray) -> float:
+        """Exact ``mindis`` (Eq. 6) of a polyline, as ``tools/check_path.py`` computes it."""
+        return float(kernels.path_mindis_exact(*self._args, np.ascontiguousarray(path, dtype=np.float64),
+                                               SAMPLE_STEP))
+
+    # -- objective ------------------------------------------------------------------------------
+    def metrics(self, path: np.ndarray, mindis: float) -> Metrics:
+        """Metrics of a path whose ``mindis`` is known."""
+        length, turn = kernels.length_and_turn(path)
+        return Metrics(length, mindis, turn, self.weights.objective(length, mindis, turn))
+
+    def evaluate(self, path: np.ndarray, exact: bool = True) -> Metrics | None:
+        """Metrics of a path, or None when it is infeasible (an infeasible path has no ``f``)."""
+        path = np.ascontiguousarray(path, dtype=np.float64)
+        clear = self.path_clearances(path)
+        if len(clear) == 0 or (clear < 0).any():
+            return None
+        mindis = self.mindis_exact(path) if exact else float(clear.min())
+        return self.metrics(path, mindis)
+
+    # -- reachability ---------------------------------------------------------------------------
+    @cached_property
+    def _components(self) -> np.ndarray:
+        """8-connected labels of cells that may hold a point with clearance >= min_clearance."""
+        may_be_free = self.field.map_clearance >= self.min_clearance - kernels._HALF_DIAG
+        labels, _ = ndimage.label(may_be_free, structure=np.ones((3, 3), dtype=int))
+        return labels
+
+    def provably_unreachable(self) -> bool:
+        """True when start and goal lie in different components of the (over-approximated) free set.
+
+        A point with clearance ``>= r`` lies in a cell whose centre has clearance ``>= r - 0.707``,
+        and a continuous feasible path visits an 8-connected chain of such cells, so different
+        components prove that no feasible path exists.
+        """
+        labels = self._components
+
+        def label(p: np.ndarray) -> int:
+            return int(labels[int(math.floor(p[1] + 0.5)), int(math.floor(p[0] + 0.5))])
+
+        return label(self.start) != label(self.goal)
+
+    def require_reachable(self) -> None:
+        """Raise :class:`NoFeasiblePath` at once when the goal is provably unreachable."""
+        if self.provably_unreachable():
+            raise NoFeasiblePath(
+                f"goal ({self.goal[0]:g}, {self.goal[1]:g}) is unreachable from start "
+                f"({self.start[0]:g}, {self.start[1]:g}) on {self.grid.source} with min_clearance "
+                f"{self.min_clearance:g} px (they lie in different free components)")

@@ -1,0 +1,78 @@
+"""What a run returns: the best path, its exact metrics, counters and the convergence history."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class PlanResult:
+    """Outcome of one planner run.
+
+    ``objective``, ``length``, ``mindis``, ``safety`` and ``smoothness`` are the exact values of
+    the returned path (``mindis`` exact, as ``tools/check_path.py`` computes it). ``history``
+    holds, after each generation (entry 0 is the initial population), the best objective found
+    so far as the search scored it, with the evaluations and seconds spent by then.
+    """
+
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    path: np.ndarray
+    objective: float
+    length: float
+    mindis: float
+    smoothness: float
+    feasible: bool
+    generations: int
+    evaluations: int
+    seconds: float
+    seed: int | None
+    history: list[dict[str, float]] = field(default_factory=list)
+    counters: dict[str, int] = field(default_factory=dict)
+    settings: dict[str, Any] = field(default_factory=dict)
+    budget: dict[str, Any] = field(default_factory=dict)
+    map: str = ""
+    instance: str | None = None
+    algorithm: str = "HABC-GA"
+    init_seconds: float = 0.0
+
+    @property
+    def safety(self) -> float:
+        """Eq. 5: ``1 / mindis``."""
+        return 1.0 / self.mindis if self.mindis > 0 else math.inf
+
+    @property
+    def vertices(self) -> int:
+        """Points of the path, start and goal included."""
+        return int(len(self.path))
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (the CLI's RESULT.json)."""
+        return {
+            "algorithm": self.algorithm,
+            "map": self.map,
+            "instance": self.instance,
+            "start": [float(v) for v in self.start],
+            "goal": [float(v) for v in self.goal],
+            "path": [[float(x), float(y)] for x, y in np.asarray(self.path)],
+            "objective": self.objective,
+            "length": self.length,
+            "mindis": self.mindis,
+            "safety": self.safety,
+            "smoothness": self.smoothness,
+            "vertices": self.vertices,
+            "feasible": self.feasible,
+            "generations": self.generations,
+            "evaluations": self.evaluations,
+            "seconds": self.seconds,
+            "init_seconds": self.init_seconds,
+            "seed": self.seed,
+            "budget": self.budget,
+            "settings": self.settings,
+            "counters": self.counters,
+            "history": self.history,
+        }
