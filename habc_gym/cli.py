@@ -1,0 +1,176 @@
+"""``habc-gym``: command-line face of the planner.
+
+Exit codes: 0 a path was found; 2 bad input (one line ``error: ...`` on stderr); 3 no feasible
+path (one line ``no feasible path: ...``). No traceback for a user mistake.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Any, NoReturn
+
+import yaml
+
+from habc_gym.errors import HabcError, InputError, NoFeasiblePath
+
+EXIT_OK, EXIT_INPUT, EXIT_NO_PATH = 0, 2, 3
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        raise InputError(f"{self.prog}: {message}")
+
+
+def _key_value(text: str) -> tuple[str, Any]:
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"--set {text!r}: expected KEY=VALUE")
+    key, value = text.split("=", 1)
+    try:
+        return key.strip(), yaml.safe_load(value)
+    except yaml.YAMLError:
+        raise argparse.ArgumentTypeError(f"--set {text!r}: VALUE is not a YAML scalar") from None
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= 1") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= 1")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a number > 0") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a finite number > 0")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (exposed for the docs and the tests)."""
+    parser = _Parser(prog="habc-gym", description="HABC-GA path planning on 2D occupancy grids.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("plan", help="plan a path on a map or a built-in instance")
+    p.add_argument("map", nargs="?", help="map file: PNG/PGM/BMP, ROS .yaml, Moving AI .map, .npy")
+    p.add_argument("--instance", help="built-in instance (A_MD ... F_VA); gives map, start and goal")
+    p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"), help="start pixel (x = column, y = row)")
+    p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"), help="goal pixel")
+    budget = p.add_mutually_exclusive_group()
+    budget.add_argument("--seconds", type=_positive_float, help="wall-clock budget (not reproducible)")
+    budget.add_argument("--generations", type=_positive_int, help="generation budget (default 500)")
+    budget.add_argument("--evaluations", type=_positive_int, help="objective-evaluation budget")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--preset", default="paper", help="planner preset in configs/planner (default paper)")
+    p.add_argument("--config", type=Path, help="YAML file of planner settings (overrides the preset)")
+    p.add_argument("--set", dest="overrides", action="append", type=_key_value, default=[], metavar="KEY=VALUE",
+                   help="override one planner setting, e.g. --set pop_size=30 (repeatable)")
+    p.add_argument("--min-clearance", type=_positive_float, help="robot radius in px (default 1)")
+    p.add_argument("--unknown", choices=("occupied", "free"), default="occupied",
+                   help="how unknown cells of ROS maps count (default occupied)")
+    p.add_argument("--out", type=Path, help="write the result JSON here")
+    p.add_argument("--figure", type=Path, help="write a picture of the path here (PNG)")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+
+    sub.add_parser("instances", help="list the built-in instances")
+    return parser
+
+
+def _plan(args: argparse.Namespace) -> int:
+    from habc_gym.api import plan
+    from habc_gym.config import PlannerConfig, preset
+
+    if args.instance is None and args.map is None:
+        raise InputError("plan: expected a MAP file or --instance NAME")
+    if args.instance is None and (args.start is None or args.goal is None):
+        raise InputError("plan: expected --start X Y and --goal X Y with a MAP file")
+    for target in (args.out, args.figure):
+        if target is not None and target.parent and not target.parent.is_dir():
+            raise InputError(f"{target}: folder {target.parent} does not exist")
+    config = PlannerConfig.from_yaml(args.config) if args.config else preset(args.preset)
+    overrides = dict(args.overrides)
+    if args.min_clearance is not None:
+        overrides["min_clearance"] = args.min_clearance
+    if overrides:
+        config = config.replace(**overrides)
+    try:
+        result = plan(args.map, args.start, args.goal, instance=args.instance, config=config,
+                      generations=args.generations, evaluations=args.evaluations, seconds=args.seconds,
+                      seed=args.seed, unknown=args.unknown)
+    except NoFeasiblePath as exc:
+        if args.out is not None:
+            _write_json(args.out, {"feasible": False, "reason": str(exc), "map": args.map, "instance": args.instance,
+                                   "start": args.start, "goal": args.goal, "seed": args.seed, "path": None})
+        raise
+    if args.out is not None:
+        _write_json(args.out, result.to_dict())
+    if args.figure is not None:
+        from habc_gym.grid.gridmap import GridMap  # noqa: F401  (keeps the import cost out of the parser)
+        from habc_gym.render import save_path_figure
+
+        title = (f"{result.instance or Path(result.map).name}: f={result.objective:.4f}  L={result.length:.1f}  "
+                 f"mindis={result.mindis:.2f}  turn={result.smoothness:.3f}  n={result.vertices}")
+        save_path_figure(_grid_for(args), result.path, result.start, result.goal, args.figure, title=title)
+    if not args.quiet:
+        print(f"{result.instance or result.map}: f={result.objective:.4f} length={result.length:.2f} "
+              f"mindis={result.mindis:.3f} smoothness={result.smoothness:.4f} vertices={result.vertices} "
+              f"generations={result.generations} evaluations={result.evaluations} seconds={result.seconds:.2f}")
+    return EXIT_OK
+
+
+def _grid_for(args: argparse.Namespace):  # noqa: ANN202
+    from habc_gym.api import resolve_map
+    from habc_gym.instances import instance_grid
+
+    if args.map is None:
+        return instance_grid(args.instance)
+    return resolve_map(args.map, args.unknown)
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        tmp.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n")
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise InputError(f"{path}: cannot write result ({exc.strerror or exc})") from None
+
+
+def _instances(_: argparse.Namespace) -> int:
+    from habc_gym.instances import load_instances
+
+    for inst in load_instances().values():
+        print(f"{inst.name}\t{inst.kind}\t{inst.map_path.name}\tstart {inst.start}\tgoal {inst.goal}")
+    return EXIT_OK
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``habc-gym`` console script."""
+    try:
+        args = build_parser().parse_args(argv)
+        return {"plan": _plan, "instances": _instances}[args.command](args)
+    except NoFeasiblePath as exc:
+        print(f"no feasible path: {exc}", file=sys.stderr)
+        return EXIT_NO_PATH
+    except HabcError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except KeyboardInterrupt:
+        print("error: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

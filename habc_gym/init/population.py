@@ -1,0 +1,82 @@
+"""Build the initial population from repeated RRT* runs, and the scout phase's best-of-k restart."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from habc_gym.errors import InputError, NoFeasiblePath
+from habc_gym.init.rrt_star import RRTStar
+from habc_gym.problem import Problem
+
+
+def initial_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator,
+                       max_attempts: int | None = None) -> list[np.ndarray]:
+    """Run RRT* until ``size`` feasible paths exist (SPEC.md, "Initialisation: RRT*").
+
+    Args:
+        problem: the planning problem.
+        rrt: the RRT* configuration; each call is one run.
+        size: number of paths wanted (the population size).
+        rng: the source of every random number.
+        max_attempts: failed runs allowed before giving up; None means ``5 * size``.
+
+    Returns:
+        ``size`` paths, each float64 ``(n, 2)`` from ``problem.start`` to ``problem.goal``.
+
+    Raises:
+        NoFeasiblePath: at once when the goal is provably unreachable, or after ``max_attempts``
+            failed runs (Problem 1: "report failure").
+        InputError: when ``size`` or ``max_attempts`` is negative.
+    """
+    if size < 0:
+        raise InputError(f"population size={size!r}: expected an integer >= 0")
+    if max_attempts is None:
+        max_attempts = 5 * size
+    if max_attempts < 0:
+        raise InputError(f"max_attempts={max_attempts!r}: expected an integer >= 0")
+    problem.require_reachable()
+    paths: list[np.ndarray] = []
+    failures = 0
+    while len(paths) < size:
+        path = rrt(problem, rng)
+        if path is not None:
+            paths.append(path)
+            continue
+        failures += 1
+        if failures >= max_attempts:
+            raise NoFeasiblePath(
+                f"no feasible path found on {problem.grid.source} from start "
+                f"({problem.start[0]:g}, {problem.start[1]:g}) to goal ({problem.goal[0]:g}, "
+                f"{problem.goal[1]:g}): {failures} RRT* runs of {rrt.iterations} iterations each "
+                f"failed ({len(paths)} of {size} paths found)")
+    return paths
+
+
+def best_of(problem: Problem, rrt: RRTStar, k: int, rng: np.random.Generator) -> np.ndarray | None:
+    """The best of ``k`` RRT* runs by objective (the scout phase's "best of 5 new RRT* paths").
+
+    Args:
+        problem: the planning problem.
+        rrt: the RRT* configuration.
+        k: number of runs.
+        rng: the source of every random number.
+
+    Returns:
+        The feasible path with the lowest ``problem.evaluate(path, exact=False).objective``
+        (the first one on ties), or None when all ``k`` runs fail.
+    """
+    best: np.ndarray | None = None
+    best_f = math.inf
+    for _ in range(k):
+        path = rrt(problem, rng)
+        if path is None:
+            continue
+        metrics = problem.evaluate(path, exact=False)
+        if metrics is None:  # cannot happen for a kernel path; guard anyway
+            continue
+        if best is None or metrics.objective < best_f:
+            best = path
+            best_f = metrics.objective
+    return best

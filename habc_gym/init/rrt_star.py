@@ -1,0 +1,374 @@
+"""RRT* for the initial population (paper Section 4.1; SPEC.md "Initialisation: RRT*").
+
+One run grows an RRT* tree from the start and stops as soon as a feasible connection to the goal
+is made (the paper's first termination condition). The paper's second condition, 0.01 s of
+MATLAB, becomes a deterministic iteration budget with an optional wall-clock cap. The raw,
+tortuous tree path is returned unsmoothed: it feeds the population's diversity.
+
+Every random number a run uses is drawn up front from the caller's ``numpy.random.Generator``
+as one ``(iterations, 3)`` block of uniforms and handed to a numba kernel that does the whole
+run, so the same seed gives a bit-identical path (when ``time_cap`` is None).
+
+Near radius. We use the standard RRT* radius of Karaman & Frazzoli (2011) in 2D::
+
+    r_n = min(step, rewire_factor * gamma_star * sqrt(log(n) / n)),
+    gamma_star = 2 * sqrt(1 + 1/2) * sqrt(area / pi),
+
+with ``area`` the map's area (an over-approximation of the free area, which only enlarges the
+radius before the cap). ``rewire_factor > 1`` keeps the asymptotic-optimality condition
+``gamma > gamma_star``; ``rewire_factor = 0`` turns the run into plain RRT (no choose-parent, no
+rewiring). For the budgets used here (n up to ~1e4 on maps of 60 px and more) the cap ``step``
+binds, so the near set is the nodes within one steering length of the new node.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+from numba import njit
+
+from habc_gym.errors import InputError
+from habc_gym.geometry.kernels import segment_check
+from habc_gym.problem import SAMPLE_STEP, Problem
+
+#: Iterations per kernel call when a wall-clock cap is set (the cap is checked between chunks).
+_CHUNK = 128
+
+#: The kernel's verdicts besides a goal leaf index ``>= 0``.
+_NOT_YET = -1
+_TREE_FULL = -2
+
+
+@njit(cache=True)
+def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, state,  # noqa: ANN001, ANN201, PLR0912, PLR0913, PLR0915, C901
+          u, i0, i1, gx, gy, x0, y0, span_x, span_y, step, goal_bias, gamma, r, min_len, h,
+          near_buf, key_buf, stack_buf):
+    """Grow the tree for iterations ``i0 .. i1 - 1``; return the goal leaf, -1 or -2.
+
+    The tree lives in preallocated arrays (``state[0]`` is the node count, ``state[1]`` the
+    iterations consumed); a call continues where the previous one stopped, so a run may be split
+    into chunks without changing it.
+
+    Returns:
+        The index of the node whose segment to the goal is feasible (it may be a node placed
+        exactly on the goal), ``-1`` when no connection was made in these iterations, ``-2``
+        when the node arrays are full.
+    """
+    capacity = xs.shape[0]
+    n = state[0]
+    step2 = step * step
+    for it in range(i0, i1):
+        if n >= capacity:
+            state[0] = n
+            state[1] = it
+            return -2
+        # -- sample (goal-biased), uniformly over the map in continuous pixel coordinates
+        if u[it, 2] < goal_bias:
+            qx = gx
+            qy = gy
+        else:
+            qx = x0 + u[it, 0] * span_x
+            qy = y0 + u[it, 1] * span_y
+        # -- nearest node (linear scan)
+        best = 0
+        best_d2 = np.inf
+        for j in range(n):
+            ex = xs[j] - qx
+            ey = ys[j] - qy
+            d2 = ex * ex + ey * ey
+            if d2 < best_d2:
+                best_d2 = d2
+                best = j
+        if best_d2 == 0.0:
+            continue
+        # -- steer
+        if best_d2 > step2:
+            d = math.sqrt(best_d2)
+            nx = xs[best] + (qx - xs[best]) * (step / d)
+            ny = ys[best] + (qy - ys[best]) * (step / d)
+            d_best = step
+        else:
+            nx = qx
+            ny = qy
+            d_best = math.sqrt(best_d2)
+        at_goal = nx == gx and ny == gy
+        # -- the steered edge first: an infeasible one discards the sample
+        if segment_check(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h) < 0.0:
+            continue
+        # -- near nodes, with the cost of reaching the new node through each
+        radius = step
+        if n > 1:
+            rg = gamma * math.sqrt(math.log(n) / n)
+            if rg < radius:
+                radius = rg
+        radius2 = radius * radius
+        m = 0
+        for j in range(n):
+            ex = xs[j] - nx
+            ey = ys[j] - ny
+            d2 = ex * ex + ey * ey
+            if d2 <= radius2 and j != best and d2 > 0.0:
+                near_buf[m] = j
+                key_buf[m] = cost[j] + math.sqrt(d2)
+                m += 1
+        # -- choose parent: cheapest feasible near node, the nearest one as the fallback
+        # insertion sort of the candidates by cost-to-come through them (ties keep index order)
+        for a in range(1, m):
+            kj = near_buf[a]
+            kk = key_buf[a]
+            b = a - 1
+            while b >= 0 and key_buf[b] > kk:
+                near_buf[b + 1] = near_buf[b]
+                key_buf[b + 1] = key_buf[b]
+                b -= 1
+            near_buf[b + 1] = kj
+            key_buf[b + 1] = kk
+        par = best
+        c_new = cost[best] + d_best
+        for a in range(m):
+            if key_buf[a] >= c_new:
+                break
+            j = near_buf[a]
+            if segment_check(occ, dist, near_y, near_x, xs[j], ys[j], nx, ny, r, min_len, h) >= 0.0:
+                par = j
+                c_new = key_buf[a]
+                break
+        # -- add the node
+        k = n
+        xs[k] = nx
+        ys[k] = ny
+        parent[k] = par
+        cost[k] = c_new
+        first_child[k] = -1
+        next_sib[k] = first_child[par]
+        first_child[par] = k
+        n += 1
+        # -- goal connection ends the run (rewiring cannot change the path root..k)
+        if at_goal:
+            state[0] = n
+            state[1] = it + 1
+            return k
+        ex = gx - nx
+        ey = gy - ny
+        if ex * ex + ey * ey <= step2:
+            if segment_check(occ, dist, near_y, near_x, nx, ny, gx, gy, r, min_len, h) >= 0.0:
+                state[0] = n
+                state[1] = it + 1
+                return k
+        # -- rewire near nodes through the new one
+        for a in range(m):
+            j = near_buf[a]
+            if j == par:
+                continue
+            ex = xs[j] - nx
+            ey = ys[j] - ny
+            c_via = c_new + math.sqrt(ex * ex + ey * ey)
+            if c_via >= cost[j]:
+                continue
+            if segment_check(occ, dist, near_y, near_x, nx, ny, xs[j], ys[j], r, min_len, h) < 0.0:
+                continue
+            # unlink j from its old parent's child list
+            old = parent[j]
+            prev = -1
+            c = first_child[old]
+            while c != j:
+                prev = c
+                c = next_sib[c]
+            if prev < 0:
+                first_child[old] = next_sib[j]
+            else:
+                next_sib[prev] = next_sib[j]
+            parent[j] = k
+            next_sib[j] = first_child[k]
+            first_child[k] = j
+            # propagate the cost change to j's subtree
+            delta = c_via - cost[j]
+            cost[j] = c_via
+            top = 0
+            c = first_child[j]
+            while c >= 0:
+                stack_buf[top] = c
+                top += 1
+                c = next_sib[c]
+            while top > 0:
+                top -= 1
+                c = stack_buf[top]
+                cost[c] += delta
+                g = first_child[c]
+                while g >= 0:
+                    stack_buf[top] = g
+                    top += 1
+                    g = next_sib[g]
+    state[0] = n
+    state[1] = i1
+    return -1
+
+
+@njit(cache=True)
+def _extract(xy, parent, leaf, gx, gy):  # noqa: ANN001, ANN201
+    """The tree path root..leaf, with the goal appended unless the leaf lies on it."""
+    depth = 0
+    c = leaf
+    while c >= 0:
+        depth += 1
+        c = parent[c]
+    on_goal = xy[leaf, 0] == gx and xy[leaf, 1] == gy
+    total = depth if on_goal else depth + 1
+    out = np.empty((total, 2))
+    c = leaf
+    for i in range(depth - 1, -1, -1):
+        out[i, 0] = xy[c, 0]
+        out[i, 1] = xy[c, 1]
+        c = parent[c]
+    out[total - 1, 0] = gx
+    out[total - 1, 1] = gy
+    return out
+
+
+@dataclass(frozen=True)
+class Tree:
+    """The tree one run grew (for tests and diagnostics).
+
+    Attributes:
+        xy: float64 ``(n, 2)`` node positions; node 0 is the start.
+        parent: int64 ``(n,)``; -1 at the root.
+        cost: float64 ``(n,)`` cost-to-come along the tree (px).
+        goal_leaf: index of the node joined to the goal, or -1 when the run failed.
+        iterations: iterations actually used.
+    """
+
+    xy: np.ndarray
+    parent: np.ndarray
+    cost: np.ndarray
+    goal_leaf: int
+    iterations: int
+
+
+@dataclass(frozen=True)
+class RRTStar:
+    """One RRT* run per call; stops at the first feasible connection to the goal.
+
+    Attributes:
+        iterations: samples drawn per run (the deterministic budget).
+        step: steering length (px); None means ``max(0.04 * max(width, height),
+            2 * min_clearance, min_segment)``.
+        goal_bias: probability that a sample is the goal itself.
+        rewire_factor: multiplier of ``gamma_star`` in the near radius (see the module docstring);
+            0 gives plain RRT.
+        max_nodes: node capacity of the tree; None means ``iterations + 1`` (never binding).
+            A run whose tree fills up fails.
+        time_cap: optional wall-clock cap per run (s); when None the result depends only on the
+            generator's state.
+    """
+
+    iterations: int = 4000
+    step: float | None = None
+    goal_bias: float = 0.05
+    rewire_factor: float = 1.5
+    max_nodes: int | None = None
+    time_cap: float | None = None
+
+    #: Tunable parameters: name -> (type, low, high).
+    params: ClassVar[dict[str, tuple[type, float, float]]] = {
+        "iterations": (int, 100, 100000),
+        "step": (float, 1.0, 100.0),
+        "goal_bias": (float, 0.0, 0.5),
+        "rewire_factor": (float, 0.0, 5.0),
+    }
+
+    def __post_init__(self) -> None:
+        if isinstance(self.iterations, bool) or not isinstance(self.iterations, (int, np.integer)) \
+                or self.iterations < 1:
+            raise InputError(f"rrt iterations={self.iterations!r}: expected an integer >= 1")
+        if self.step is not None and not (math.isfinite(self.step) and self.step > 0):
+            raise InputError(f"rrt step={self.step!r}: expected a number > 0 (px) or None")
+        if not (math.isfinite(self.goal_bias) and 0.0 <= self.goal_bias <= 1.0):
+            raise InputError(f"rrt goal_bias={self.goal_bias!r}: expected a number in [0, 1]")
+        if not (math.isfinite(self.rewire_factor) and self.rewire_factor >= 0):
+            raise InputError(f"rrt rewire_factor={self.rewire_factor!r}: expected a number >= 0")
+        if self.max_nodes is not None and (isinstance(self.max_nodes, bool) or self.max_nodes < 2):
+            raise InputError(f"rrt max_nodes={self.max_nodes!r}: expected an integer >= 2 or None")
+        if self.time_cap is not None and not (math.isfinite(self.time_cap) and self.time_cap > 0):
+            raise InputError(f"rrt time_cap={self.time_cap!r}: expected a number > 0 (s) or None")
+
+    def step_for(self, problem: Problem) -> float:
+        """The steering length used on ``problem`` (px)."""
+        if self.step is not None:
+            return float(self.step)
+        size = max(problem.grid.width, problem.grid.height)
+        return max(0.04 * size, 2.0 * problem.min_clearance, problem.min_segment)
+
+    def grow(self, problem: Problem, rng: np.random.Generator) -> Tree:
+        """Grow one tree until it joins the goal or the budget runs out (no straight-line try).
+
+        Args:
+            problem: the planning problem.
+            rng: the source of every random number of the run.
+
+        Returns:
+            The tree, with ``goal_leaf`` >= 0 when the goal was joined.
+        """
+        grid = problem.grid
+        iters = int(self.iterations)
+        u = rng.random((iters, 3))
+        capacity = iters + 1 if self.max_nodes is None else min(int(self.max_nodes), iters + 1)
+        xs = np.empty(capacity)
+        ys = np.empty(capacity)
+        parent = np.empty(capacity, dtype=np.int64)
+        cost = np.empty(capacity)
+        first_child = np.empty(capacity, dtype=np.int64)
+        next_sib = np.empty(capacity, dtype=np.int64)
+        near_buf = np.empty(capacity, dtype=np.int64)
+        key_buf = np.empty(capacity)
+        stack_buf = np.empty(capacity, dtype=np.int64)
+        sx, sy = float(problem.start[0]), float(problem.start[1])
+        gx, gy = float(problem.goal[0]), float(problem.goal[1])
+        xs[0], ys[0], parent[0], cost[0], first_child[0], next_sib[0] = sx, sy, -1, 0.0, -1, -1
+        state = np.array([1, 0], dtype=np.int64)
+        area = float(grid.width * grid.height)
+        gamma = self.rewire_factor * 2.0 * math.sqrt(1.5) * math.sqrt(area / math.pi)
+        f = problem.field
+        fixed = (gx, gy, -0.5, -0.5, float(grid.width), float(grid.height), self.step_for(problem),
+                 float(self.goal_bias), gamma, problem.min_clearance, problem.min_segment,
+                 SAMPLE_STEP, near_buf, key_buf, stack_buf)
+        tree = (f.occ, f.dist, f.near_y, f.near_x, xs, ys, parent, cost, first_child, next_sib, state)
+        if self.time_cap is None:
+            leaf = int(_grow(*tree, u, 0, iters, *fixed))
+        else:
+            deadline = time.perf_counter() + self.time_cap
+            leaf = _NOT_YET
+            while state[1] < iters and leaf == _NOT_YET:
+                leaf = int(_grow(*tree, u, int(state[1]), min(int(state[1]) + _CHUNK, iters), *fixed))
+                if time.perf_counter() >= deadline:
+                    break
+        n = int(state[0])
+        xy = np.column_stack((xs[:n], ys[:n]))
+        return Tree(xy, parent[:n].copy(), cost[:n].copy(), max(leaf, -1), int(state[1]))
+
+    def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
+        """One RRT* run.
+
+        Tries the straight segment start-goal first; otherwise grows a tree (see :meth:`grow`).
+
+        Args:
+            problem: the planning problem.
+            rng: the source of every random number of the run.
+
+        Returns:
+            The raw tree path, float64 ``(n, 2)``, whose first row is ``problem.start`` and last
+            row ``problem.goal`` exactly; None when the budget (or time cap) ran out.
+        """
+        if problem.segment_check(problem.start, problem.goal) >= 0.0:
+            return np.array([problem.start, problem.goal], dtype=np.float64)
+        tree = self.grow(problem, rng)
+        if tree.goal_leaf < 0:
+            return None
+        path = _extract(tree.xy, tree.parent, tree.goal_leaf, float(problem.goal[0]),
+                        float(problem.goal[1]))
+        path[0] = problem.start
+        path[-1] = problem.goal
+        return path
