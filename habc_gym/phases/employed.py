@@ -15,12 +15,17 @@ from habc_gym.phases.base import Phase, PhaseContext
 class GeneticEmployed(Phase):
     """Path crossover with probability ``p_c`` (partner from the top half by objective, never the
     path itself), mutation of each crossover child with probability ``p_m``, then dynamic elite
-    selection over POP + POP_cross + POP_mutated."""
+    selection over POP + POP_cross + POP_mutated.
+
+    ``elite_power`` (an extended control knob; 1 in the paper) reshapes the elite schedule:
+    the selection sees ``epsilon ** elite_power``."""
 
     name = "genetic_employed"
     params = (
         Param("p_c", 0.0, 1.0, 0.6, doc="probability that a path is crossed (else copied)"),
         Param("p_m", 0.0, 1.0, 0.8, doc="probability that a crossover child is mutated"),
+        Param("elite_power", 0.25, 4.0, 1.0,
+              doc="elite schedule: the selection uses epsilon**elite_power (1 = the paper's linear schedule)"),
     )
 
     def __init__(self, crossover: PathCrossover | None = None, mutation: ObstacleAwareMutation | None = None,
@@ -54,4 +59,6 @@ class GeneticEmployed(Phase):
             else:
                 new = child
             mutated.append(new)
-        return self.selection(pop + crossed + mutated, ctx.pop_size, ctx.epsilon, rng)
+        power = ctx.settings.get("elite_power", 1.0)
+        epsilon = ctx.epsilon if power == 1.0 else ctx.epsilon ** power
+        return self.selection(pop + crossed + mutated, ctx.pop_size, epsilon, rng)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from habc_gym.individual import Individual
-from habc_gym.operators.base import Operator
+from habc_gym.operators.base import Operator, Param
 from habc_gym.operators.metric import LengthShortcut, SafetyPush, SmoothnessCut
 from habc_gym.phases.base import Phase, PhaseContext
 
@@ -21,9 +21,15 @@ def normalised_metrics(pop: list[Individual]) -> np.ndarray:
 class ObjectiveGuidedOnlooker(Phase):
     """For each path, apply the operator of the metric where it is worst relative to the population
     (argmax of the normalised values; ``rule="literal"`` takes the printed argmin) and keep the
-    result only if ``f`` improves."""
+    result only if ``f`` improves.
+
+    ``onlooker_greedy`` (an extended control knob; 1 in the paper) is the probability that a
+    path gets the operator of its worst metric; otherwise a uniformly drawn metric's operator.
+    At 1 no random number is drawn, so the paper's run is reproduced exactly."""
 
     name = "objective_guided_onlooker"
+    params = (Param("onlooker_greedy", 0.0, 1.0, 1.0,
+                    doc="probability of repairing the worst metric (else a random metric)"),)
 
     def __init__(self, operators: tuple[Operator, Operator, Operator] | None = None, rule: str = "worst") -> None:
         self.operators = operators or (LengthShortcut(), SafetyPush(), SmoothnessCut())
@@ -32,8 +38,11 @@ class ObjectiveGuidedOnlooker(Phase):
     def __call__(self, pop: list[Individual], ctx: PhaseContext) -> list[Individual]:
         norm = normalised_metrics(pop)
         choice = norm.argmin(axis=1) if self.rule == "literal" else norm.argmax(axis=1)
+        greedy = ctx.settings.get("onlooker_greedy", 1.0)
         out: list[Individual] = []
         for ind, which in zip(pop, choice):
+            if greedy < 1.0 and ctx.rng.random() >= greedy:
+                which = ctx.rng.integers(3)
             op = self.operators[int(which)]
             if op.name in ind.exhausted:  # a deterministic operator already failed on this path
                 new, evals = ind, 0
