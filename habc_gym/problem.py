@@ -138,11 +138,24 @@ class Problem:
 
     # -- reachability ---------------------------------------------------------------------------
     @cached_property
+    def _may_be_free(self) -> np.ndarray:
+        """Cells that may hold a point with clearance >= min_clearance (their centre has >= r - 0.707)."""
+        return self.field.map_clearance >= self.min_clearance - kernels._HALF_DIAG
+
+    @cached_property
     def _components(self) -> np.ndarray:
-        """8-connected labels of cells that may hold a point with clearance >= min_clearance."""
-        may_be_free = self.field.map_clearance >= self.min_clearance - kernels._HALF_DIAG
-        labels, _ = ndimage.label(may_be_free, structure=np.ones((3, 3), dtype=int))
+        """8-connected labels of the cells that may hold a feasible point."""
+        labels, _ = ndimage.label(self._may_be_free, structure=np.ones((3, 3), dtype=int))
         return labels
+
+    @cached_property
+    def sampling_cells(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(rows, cols)`` int32 of the cells that may hold a feasible point and are connected to
+        the start: RRT* samples uniformly over them."""
+        labels = self._components
+        own = labels[int(math.floor(self.start[1] + 0.5)), int(math.floor(self.start[0] + 0.5))]
+        rows, cols = np.nonzero(labels == own) if own > 0 else np.nonzero(self._may_be_free)
+        return rows.astype(np.int32), cols.astype(np.int32)
 
     def provably_unreachable(self) -> bool:
         """True when start and goal lie in different components of the (over-approximated) free set.

@@ -1,7 +1,8 @@
 """A plain-Python RRT* (no numba), used only by the tests to cross-check the kernel.
 
 It follows the same algorithm as :mod:`habc_gym.init.rrt_star` (same sampling from the same
-``(iterations, 3)`` block of uniforms, steering, choose-parent over near nodes sorted by
+``(iterations, 3)`` block of uniforms over the same free cells, steering with the same halving
+retries, choose-parent over near nodes sorted by
 cost-to-come, rewiring with cost propagation, stop at the first goal connection) but with Python
 lists and a naive subtree walk, and it checks feasibility through :meth:`Problem.segment_check`.
 It is slow; use it on small maps only.
@@ -40,6 +41,11 @@ def reference_rrt_star(problem: Problem, rrt: RRTStar, rng: np.random.Generator
     step = rrt.step_for(problem)
     gamma = rrt.rewire_factor * 2.0 * math.sqrt(1.5) * math.sqrt(width * height / math.pi)
     u = rng.random((rrt.iterations, 3))
+    if rrt.sample_free:
+        cell_y, cell_x = problem.sampling_cells
+    else:
+        cell_y = cell_x = np.empty(0, dtype=np.int32)
+    n_cells = len(cell_x)
     gx, gy = float(goal[0]), float(goal[1])
     xy: list[tuple[float, float]] = [(float(start[0]), float(start[1]))]
     parent: list[int] = [-1]
@@ -73,6 +79,10 @@ def reference_rrt_star(problem: Problem, rrt: RRTStar, rng: np.random.Generator
     for it in range(rrt.iterations):
         if u[it, 2] < rrt.goal_bias:
             q = (gx, gy)
+        elif n_cells > 0:
+            pick = u[it, 0] * n_cells
+            c = min(int(pick), n_cells - 1)
+            q = (cell_x[c] - 0.5 + (pick - c), cell_y[c] - 0.5 + u[it, 1])
         else:
             q = (-0.5 + u[it, 0] * width, -0.5 + u[it, 1] * height)
         d2s = [(p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) for p in xy]
@@ -86,7 +96,15 @@ def reference_rrt_star(problem: Problem, rrt: RRTStar, rng: np.random.Generator
             d = step
         else:
             new = q
-        if not feasible(xy[best], new):
+        ok = feasible(xy[best], new)
+        tries = 0
+        while not ok and tries < rrt.shrink and d * 0.5 >= 2.0 * problem.min_clearance:
+            tries += 1
+            bx, by = xy[best]
+            new = (bx + (new[0] - bx) * 0.5, by + (new[1] - by) * 0.5)
+            d *= 0.5
+            ok = feasible(xy[best], new)
+        if not ok:
             continue
         n = len(xy)
         radius = step if n <= 1 else min(step, gamma * math.sqrt(math.log(n) / n))

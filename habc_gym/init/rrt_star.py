@@ -44,8 +44,8 @@ _TREE_FULL = -2
 
 
 @njit(cache=True)
-def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, state,  # noqa: ANN001, ANN201, PLR0912, PLR0913, PLR0915, C901
-          u, i0, i1, gx, gy, x0, y0, span_x, span_y, step, goal_bias, gamma, r, min_len, h,
+def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, state,  # noqa: ANN001, ANN201, PLR0912, PLR0913, PLR0915, C901
+          u, i0, i1, gx, gy, x0, y0, span_x, span_y, cell_x, cell_y, step, shrink, goal_bias, gamma, r, min_len, h,
           near_buf, key_buf, stack_buf):
     """Grow the tree for iterations ``i0 .. i1 - 1``; return the goal leaf, -1 or -2.
 
@@ -59,6 +59,9 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
         when the node arrays are full.
     """
     capacity = xs.shape[0]
+    n_cells = cell_x.shape[0]
+    n_by, n_bx = head.shape
+    bucket = step
     n = state[0]
     step2 = step * step
     for it in range(i0, i1):
@@ -66,23 +69,50 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
             state[0] = n
             state[1] = it
             return -2
-        # -- sample (goal-biased), uniformly over the map in continuous pixel coordinates
+        # -- sample (goal-biased): uniformly over the free cells (a uniform cell index plus a
+        # uniform offset inside the cell, both from one uniform), or over the whole map
         if u[it, 2] < goal_bias:
             qx = gx
             qy = gy
+        elif n_cells > 0:
+            pick = u[it, 0] * n_cells
+            c = min(int(pick), n_cells - 1)
+            qx = cell_x[c] - 0.5 + (pick - c)
+            qy = cell_y[c] - 0.5 + u[it, 1]
         else:
             qx = x0 + u[it, 0] * span_x
             qy = y0 + u[it, 1] * span_y
-        # -- nearest node (linear scan)
+        # -- nearest node: search the bucket grid ring by ring (ties to the lowest index, as a
+        # linear scan would); stop once no farther ring can hold a closer node
+        bi = min(max(int((qy + 0.5) / bucket), 0), n_by - 1)
+        bj = min(max(int((qx + 0.5) / bucket), 0), n_bx - 1)
         best = 0
         best_d2 = np.inf
-        for j in range(n):
-            ex = xs[j] - qx
-            ey = ys[j] - qy
-            d2 = ex * ex + ey * ey
-            if d2 < best_d2:
-                best_d2 = d2
-                best = j
+        ring = 0
+        while True:
+            for di in range(-ring, ring + 1):
+                ri = bi + di
+                if ri < 0 or ri >= n_by:
+                    continue
+                edge = di == -ring or di == ring
+                dj = -ring
+                while dj <= ring:
+                    rj = bj + dj
+                    if 0 <= rj < n_bx:
+                        j = head[ri, rj]
+                        while j >= 0:
+                            ex = xs[j] - qx
+                            ey = ys[j] - qy
+                            d2 = ex * ex + ey * ey
+                            if d2 < best_d2 or (d2 == best_d2 and j < best):
+                                best_d2 = d2
+                                best = j
+                            j = link[j]
+                    dj = dj + 1 if edge or dj == ring else ring
+            reach = ring * bucket
+            if best_d2 < reach * reach or (ring >= n_by and ring >= n_bx):
+                break
+            ring += 1
         if best_d2 == 0.0:
             continue
         # -- steer
@@ -95,10 +125,19 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
             nx = qx
             ny = qy
             d_best = math.sqrt(best_d2)
-        at_goal = nx == gx and ny == gy
-        # -- the steered edge first: an infeasible one discards the sample
-        if segment_check(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h) < 0.0:
+        # -- the steered edge first; when it collides, retry at half the length (``shrink`` times,
+        # never below 2 r): narrow passages stay reachable. Still infeasible: discard the sample.
+        ok = segment_check(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h) >= 0.0
+        tries = 0
+        while not ok and tries < shrink and d_best * 0.5 >= 2.0 * r:
+            tries += 1
+            nx = xs[best] + (nx - xs[best]) * 0.5
+            ny = ys[best] + (ny - ys[best]) * 0.5
+            d_best *= 0.5
+            ok = segment_check(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h) >= 0.0
+        if not ok:
             continue
+        at_goal = nx == gx and ny == gy
         # -- near nodes, with the cost of reaching the new node through each
         radius = step
         if n > 1:
@@ -107,21 +146,27 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
                 radius = rg
         radius2 = radius * radius
         m = 0
-        for j in range(n):
-            ex = xs[j] - nx
-            ey = ys[j] - ny
-            d2 = ex * ex + ey * ey
-            if d2 <= radius2 and j != best and d2 > 0.0:
-                near_buf[m] = j
-                key_buf[m] = cost[j] + math.sqrt(d2)
-                m += 1
+        ci = min(max(int((ny + 0.5) / bucket), 0), n_by - 1)
+        cj = min(max(int((nx + 0.5) / bucket), 0), n_bx - 1)
+        for ri in range(max(ci - 1, 0), min(ci + 2, n_by)):
+            for rj in range(max(cj - 1, 0), min(cj + 2, n_bx)):
+                j = head[ri, rj]
+                while j >= 0:
+                    ex = xs[j] - nx
+                    ey = ys[j] - ny
+                    d2 = ex * ex + ey * ey
+                    if d2 <= radius2 and j != best and d2 > 0.0:
+                        near_buf[m] = j
+                        key_buf[m] = cost[j] + math.sqrt(d2)
+                        m += 1
+                    j = link[j]
         # -- choose parent: cheapest feasible near node, the nearest one as the fallback
         # insertion sort of the candidates by cost-to-come through them (ties keep index order)
         for a in range(1, m):
             kj = near_buf[a]
             kk = key_buf[a]
             b = a - 1
-            while b >= 0 and key_buf[b] > kk:
+            while b >= 0 and (key_buf[b] > kk or (key_buf[b] == kk and near_buf[b] > kj)):
                 near_buf[b + 1] = near_buf[b]
                 key_buf[b + 1] = key_buf[b]
                 b -= 1
@@ -146,6 +191,10 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
         first_child[k] = -1
         next_sib[k] = first_child[par]
         first_child[par] = k
+        ki = min(max(int((ny + 0.5) / bucket), 0), n_by - 1)
+        kj = min(max(int((nx + 0.5) / bucket), 0), n_bx - 1)
+        link[k] = head[ki, kj]
+        head[ki, kj] = k
         n += 1
         # -- goal connection ends the run (rewiring cannot change the path root..k)
         if at_goal:
@@ -263,6 +312,13 @@ class RRTStar:
             A run whose tree fills up fails.
         time_cap: optional wall-clock cap per run (s); when None the result depends only on the
             generator's state.
+        sample_free: draw samples uniformly over the cells that can hold a feasible point
+            (``Problem.sampling_cells``) instead of over the whole map: the usual RRT* sampling
+            of X_free, and far fewer wasted iterations on maps that are mostly walls or unknown.
+        shrink: how many times a colliding steered edge is halved and retried (never below
+            ``2 * min_clearance``) before the sample is discarded; 0 is the textbook extend step.
+            Cluttered maps (salt noise, narrow doors) need it: a fixed 20 px step almost always
+            collides there.
     """
 
     iterations: int = 4000
@@ -271,6 +327,8 @@ class RRTStar:
     rewire_factor: float = 1.5
     max_nodes: int | None = None
     time_cap: float | None = None
+    sample_free: bool = True
+    shrink: int = 3
 
     #: Tunable parameters: name -> (type, low, high).
     params: ClassVar[dict[str, tuple[type, float, float]]] = {
@@ -332,10 +390,19 @@ class RRTStar:
         area = float(grid.width * grid.height)
         gamma = self.rewire_factor * 2.0 * math.sqrt(1.5) * math.sqrt(area / math.pi)
         f = problem.field
-        fixed = (gx, gy, -0.5, -0.5, float(grid.width), float(grid.height), self.step_for(problem),
+        if self.sample_free:
+            cell_y, cell_x = problem.sampling_cells
+        else:
+            cell_y = cell_x = np.empty(0, dtype=np.int32)
+        fixed = (gx, gy, -0.5, -0.5, float(grid.width), float(grid.height), cell_x, cell_y, self.step_for(problem), int(self.shrink),
                  float(self.goal_bias), gamma, problem.min_clearance, problem.min_segment,
                  SAMPLE_STEP, near_buf, key_buf, stack_buf)
-        tree = (f.occ, f.dist, f.near_y, f.near_x, xs, ys, parent, cost, first_child, next_sib, state)
+        step = self.step_for(problem)
+        head = np.full((int(grid.height // step) + 1, int(grid.width // step) + 1), -1, dtype=np.int64)
+        link = np.empty(capacity, dtype=np.int64)
+        head[min(int((sy + 0.5) // step), head.shape[0] - 1), min(int((sx + 0.5) // step), head.shape[1] - 1)] = 0
+        link[0] = -1
+        tree = (f.occ, f.dist, f.near_y, f.near_x, xs, ys, parent, cost, first_child, next_sib, head, link, state)
         if self.time_cap is None:
             leaf = int(_grow(*tree, u, 0, iters, *fixed))
         else:
