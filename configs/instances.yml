@@ -8,11 +8,11 @@ instances:
   A_MD:
     map: A_irregular.png
     kind: irregular
-    start: [28, 30]
+    start: [30, 30]
     start_paper: [30, 30]
-    start_moved_px: 2.000
-    start_clearance_px: 2.000
-    goal: [469, 460]
+    start_moved_px: 0.000
+    start_clearance_px: 5.099
+    goal: [471, 460]
     goal_paper: [470, 460]
     goal_moved_px: 1.000
     goal_clearance_px: 2.000
@@ -22,32 +22,32 @@ instances:
     start: [445, 45]
     start_paper: [445, 45]
     start_moved_px: 0.000
-    start_clearance_px: 2.000
-    goal: [74, 481]
+    start_clearance_px: 5.000
+    goal: [75, 478]
     goal_paper: [75, 480]
-    goal_moved_px: 1.414
+    goal_moved_px: 2.000
     goal_clearance_px: 2.000
   A_HA:
     map: A_irregular.png
     kind: irregular
-    start: [235, 22]
+    start: [235, 23]
     start_paper: [235, 25]
-    start_moved_px: 3.000
-    start_clearance_px: 2.236
-    goal: [250, 486]
+    start_moved_px: 2.000
+    start_clearance_px: 2.000
+    goal: [250, 485]
     goal_paper: [250, 485]
-    goal_moved_px: 1.000
-    goal_clearance_px: 2.000
+    goal_moved_px: 0.000
+    goal_clearance_px: 6.000
   A_VA:
     map: A_irregular.png
     kind: irregular
-    start: [25, 264]
+    start: [25, 265]
     start_paper: [25, 265]
-    start_moved_px: 1.000
-    start_clearance_px: 2.236
-    goal: [465, 280]
+    start_moved_px: 0.000
+    start_clearance_px: 11.045
+    goal: [466, 280]
     goal_paper: [465, 280]
-    goal_moved_px: 0.000
+    goal_moved_px: 1.000
     goal_clearance_px: 2.236
   B_MD:
     map: B_street.png
@@ -140,47 +140,47 @@ instances:
   D_MD:
     map: D_indoor.png
     kind: indoor
-    start: [41, 40]
+    start: [40, 40]
     start_paper: [40, 40]
-    start_moved_px: 1.000
-    start_clearance_px: 2.000
-    goal: [453, 450]
+    start_moved_px: 0.000
+    start_clearance_px: 16.031
+    goal: [455, 450]
     goal_paper: [455, 450]
-    goal_moved_px: 2.000
-    goal_clearance_px: 2.000
+    goal_moved_px: 0.000
+    goal_clearance_px: 3.000
   D_SD:
     map: D_indoor.png
     kind: indoor
-    start: [453, 46]
+    start: [455, 45]
     start_paper: [455, 45]
-    start_moved_px: 2.236
-    start_clearance_px: 2.000
-    goal: [49, 458]
+    start_moved_px: 0.000
+    start_clearance_px: 8.000
+    goal: [48, 458]
     goal_paper: [48, 458]
-    goal_moved_px: 1.000
-    goal_clearance_px: 2.000
+    goal_moved_px: 0.000
+    goal_clearance_px: 8.000
   D_HA:
     map: D_indoor.png
     kind: indoor
     start: [228, 24]
     start_paper: [228, 24]
     start_moved_px: 0.000
-    start_clearance_px: 3.000
+    start_clearance_px: 20.000
     goal: [235, 470]
     goal_paper: [235, 470]
     goal_moved_px: 0.000
-    goal_clearance_px: 2.000
+    goal_clearance_px: 13.000
   D_VA:
     map: D_indoor.png
     kind: indoor
-    start: [37, 246]
+    start: [37, 245]
     start_paper: [37, 245]
-    start_moved_px: 1.000
-    start_clearance_px: 2.000
-    goal: [459, 258]
+    start_moved_px: 0.000
+    start_clearance_px: 3.000
+    goal: [459, 259]
     goal_paper: [459, 259]
-    goal_moved_px: 1.000
-    goal_clearance_px: 2.000
+    goal_moved_px: 0.000
+    goal_clearance_px: 5.657
   E_MD:
     map: E_laser_intel.png
     kind: laser

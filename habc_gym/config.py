@@ -32,7 +32,9 @@ class PlannerConfig:
         onlooker_metric: ``"worst"`` repairs each path's worst normalised metric (argmax, the
             reading SPEC.md adopts); ``"literal"`` the printed argmin.
         restart_candidates: RRT* paths drawn per scout restart; the best replaces the path.
-        rrt_iterations: iteration budget of one RRT* run.
+        rrt_iterations: iteration budget of one RRT* run (the first; see rrt_max_iterations).
+        rrt_max_iterations: during initialisation each failed run doubles the next run's budget,
+            up to this; the scout phase keeps the level reached (None: never escalate).
         rrt_step: RRT* steering length in px (None: 4% of the larger map side).
         rrt_goal_bias: probability of sampling the goal.
         init_attempts: RRT* runs allowed for the initial population (None: 5 x pop_size).
@@ -49,6 +51,7 @@ class PlannerConfig:
     onlooker_metric: str = "worst"
     restart_candidates: int = 5
     rrt_iterations: int = 4000
+    rrt_max_iterations: int | None = 64000
     rrt_step: float | None = None
     rrt_goal_bias: float = 0.05
     init_attempts: int | None = None
@@ -64,7 +67,9 @@ class PlannerConfig:
         if self.onlooker_metric not in ONLOOKER_METRIC_RULES:
             raise InputError(f"onlooker_metric={self.onlooker_metric!r}: expected one of {ONLOOKER_METRIC_RULES}")
         _check_int("restart_candidates", self.restart_candidates, 1, 1000)
-        _check_int("rrt_iterations", self.rrt_iterations, 1, 10_000_000)
+        _check_int("rrt_iterations", self.rrt_iterations, 1, 1_000_000)
+        if self.rrt_max_iterations is not None:
+            _check_int("rrt_max_iterations", self.rrt_max_iterations, self.rrt_iterations, 1_000_000)
         if self.rrt_step is not None:
             _check_num("rrt_step", self.rrt_step, low=0.0, strict=True)
         _check_prob("rrt_goal_bias", self.rrt_goal_bias)

@@ -18,7 +18,7 @@ from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.errors import InputError
 from habc_gym.individual import Individual
-from habc_gym.init import RRTStar, initial_population
+from habc_gym.init import RRTStar, grow_population
 from habc_gym.operators.base import Param
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
 from habc_gym.problem import Problem
@@ -104,8 +104,12 @@ class HABCGA:
         if self.initialised:
             return
         t0 = time.perf_counter()
-        paths = initial_population(self.problem, self.rrt, self.config.pop_size, self.rng,
-                                   max_attempts=self.config.init_attempts)
+        paths, rrt = grow_population(self.problem, self.rrt, self.config.pop_size, self.rng,
+                                     max_attempts=self.config.init_attempts,
+                                     max_iterations=self.config.rrt_max_iterations)
+        if rrt is not self.rrt and isinstance(self.scout, DualRestartScout) and self.scout.rrt is self.rrt:
+            self.scout.rrt = rrt
+        self.rrt = rrt
         self.population = [Individual.build(self.problem, p) for p in paths]
         self.evaluations += len(self.population)
         self._update_best()

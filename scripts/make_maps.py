@@ -7,8 +7,15 @@ SOURCE_DIR holds the public source maps (default ``../shared/maps`` relative to 
 its README for where each file comes from). Deterministic: the same sources give byte-identical
 outputs. ``maps/README.md`` records what this does to each file.
 
-* A, B, C, D (Moving AI, 512 x 512): crop the 500 x 500 window holding the most free pixels
+* B, C (Moving AI, 512 x 512): crop the 500 x 500 window holding the most free pixels
   (ties: smallest row, then column offset); no resampling.
+* A (random512-10-0, 10 % single-pixel noise) and D (8room_000, 7 px rooms with 1 px doors):
+  at 1 px per cell these are mazes in which a path of clearance >= 1 px must run exactly along
+  pixel rows (a sampling planner finds none), unlike the paper's maps A and D. We take the
+  ``ceil(500 / k)`` square window holding the most free pixels (same tie rule) and enlarge it
+  ``k`` times with nearest-neighbour (each cell becomes a k x k block: nothing opens or closes),
+  then keep the top-left 500 x 500: A with k = 5 (scattered 5 px blocks, a chaotic field), D with
+  k = 8 (56 px rooms, 8 px walls and doors).
 * E (intel.pgm, bare image, ROS defaults) and F (willow YAML): unknown counts as occupied (willow's
   walls are mid-grey, i.e. unknown); crop to the bounding box of known cells plus a margin of
   ``MARGIN`` px (clipped to the image), pad to a square with occupied pixels (centred), downscale to
@@ -38,10 +45,10 @@ MARGIN = 10
 
 # output name, source file, how
 BUILT = (
-    ("A_irregular.png", "random512-10-0.map", "crop"),
+    ("A_irregular.png", "random512-10-0.map", "upscale5"),
     ("B_street.png", "Berlin_0_512.map", "crop"),
     ("C_forest.png", "darkforest.map", "crop"),
-    ("D_indoor.png", "8room_000.map", "crop"),
+    ("D_indoor.png", "8room_000.map", "upscale8"),
     ("E_laser_intel.png", "intel.pgm", "laser"),
     ("F_laser_willow.png", "willow-2010-02-18-0.10.yaml", "laser"),
 )
@@ -88,12 +95,33 @@ def build(source: Path, how: str) -> tuple[GridMap, str]:
             grid.unknown[r0 : r1 + 1, c0 : c1 + 1],
         )
         plan = plan_standardise(grid, SIZE, method="scale")
+    elif how.startswith("upscale"):
+        return upscale(grid, int(how.removeprefix("upscale")))
     else:
         plan = plan_standardise(grid, SIZE, method="crop")
     out = apply_plan(grid, plan)
     check_no_wall_opened(grid, out, plan)
     steps.append(plan.describe())
     return out, "; ".join(steps)
+
+
+def upscale(grid: GridMap, k: int) -> tuple[GridMap, str]:
+    """The most-free ``ceil(SIZE / k)`` window, each cell enlarged to ``k x k``, cut to SIZE."""
+    side = -(-SIZE // k)
+    free = np.pad((~grid.occupied).astype(np.int64).cumsum(0).cumsum(1), ((1, 0), (1, 0)))
+    counts = free[side:, side:] - free[:-side, side:] - free[side:, :-side] + free[:-side, :-side]
+    r0, c0 = (int(v) for v in np.unravel_index(np.argmax(counts), counts.shape))  # first max: row, then col
+    occ = grid.occupied[r0 : r0 + side, c0 : c0 + side]
+    unk = grid.unknown[r0 : r0 + side, c0 : c0 + side]
+    big = np.kron(occ, np.ones((k, k), dtype=bool))[:SIZE, :SIZE]
+    big_unk = np.kron(unk, np.ones((k, k), dtype=bool))[:SIZE, :SIZE]
+    # the block of source cell (r, c) covers target rows r*k .. r*k + k - 1: nothing opens
+    corners = big[::k, ::k]
+    assert np.array_equal(corners, occ[: corners.shape[0], : corners.shape[1]])
+    account = (f"{grid.width}x{grid.height} -> window rows {r0}..{r0 + side - 1}, columns {c0}..{c0 + side - 1} "
+               f"({side}x{side}, most free), each cell enlarged to {k}x{k} (nearest neighbour), top-left "
+               f"{SIZE}x{SIZE} kept")
+    return GridMap(big, grid.resolution / k, grid.origin, grid.source, big_unk), account
 
 
 def check_no_wall_opened(src: GridMap, out: GridMap, plan: ResizePlan) -> None:

@@ -9,4 +9,5 @@ min_segment: 0.0
 onlooker_metric: worst
 restart_candidates: 5
 rrt_iterations: 4000
+rrt_max_iterations: 64000
 rrt_goal_bias: 0.05

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -30,6 +31,22 @@ def initial_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random
             failed runs (Problem 1: "report failure").
         InputError: when ``size`` or ``max_attempts`` is negative.
     """
+    return grow_population(problem, rrt, size, rng, max_attempts=max_attempts)[0]
+
+
+def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator, *,
+                    max_attempts: int | None = None, max_iterations: int | None = None
+                    ) -> tuple[list[np.ndarray], RRTStar]:
+    """:func:`initial_population` with an escalating per-run iteration budget.
+
+    After each failed run the next run gets twice the iterations, up to ``max_iterations`` (None:
+    never escalate). Deterministic: the schedule depends only on which runs failed. Maps with long
+    corridors or many doors (our D and F) need 20,000-30,000 iterations per RRT* run where open
+    maps need a few hundred, and no fixed budget suits both.
+
+    Returns:
+        The paths and the RRT* configuration in force at the end (the scout phase reuses it).
+    """
     if size < 0:
         raise InputError(f"population size={size!r}: expected an integer >= 0")
     if max_attempts is None:
@@ -49,9 +66,11 @@ def initial_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random
             raise NoFeasiblePath(
                 f"no feasible path found on {problem.grid.source} from start "
                 f"({problem.start[0]:g}, {problem.start[1]:g}) to goal ({problem.goal[0]:g}, "
-                f"{problem.goal[1]:g}): {failures} RRT* runs of {rrt.iterations} iterations each "
+                f"{problem.goal[1]:g}): {failures} RRT* runs of up to {rrt.iterations} iterations each "
                 f"failed ({len(paths)} of {size} paths found)")
-    return paths
+        if max_iterations is not None and rrt.iterations < max_iterations:
+            rrt = dataclasses.replace(rrt, iterations=min(2 * rrt.iterations, max_iterations))
+    return paths, rrt
 
 
 def best_of(problem: Problem, rrt: RRTStar, k: int, rng: np.random.Generator) -> np.ndarray | None:

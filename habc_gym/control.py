@@ -1,0 +1,303 @@
+"""Parameter control: the normalised action <-> planner settings mapping, and fixed policies.
+
+The Gymnasium environment (:mod:`habc_gym.envs`) exposes the planner's declared tunables
+(:class:`habc_gym.operators.base.Param`) as one ``Box(-1, 1, (k,), float32)`` action. This module
+owns that mapping, so the environment, the policies below and any script driving
+:class:`habc_gym.planner.HABCGA` directly agree on it:
+
+- component ``i`` of the action maps linearly to ``[low_i, high_i]`` of parameter ``i``
+  (``-1 -> low``, ``+1 -> high``); integer parameters are rounded half up; continuous ones are
+  rounded to :data:`SETTING_DECIMALS` decimals, so that the float32 action of a round setting
+  (``p_c = 0.6``) maps back to exactly that setting and a policy that asks for the paper's
+  settings reproduces the paper's run bit for bit;
+- components may exceed ``[-1, 1]`` by at most :data:`ACTION_TOLERANCE` (float noise); anything
+  further, a non-finite value or a wrong shape raises :class:`~habc_gym.errors.ActionError`. Actions
+  are never clipped silently.
+
+Action sets: ``"basic"`` is ``(p_c, p_m, stag_max)``; ``"extended"`` is every declared tunable,
+the basic three first (so the first three components mean the same in both sets) and then the
+others in declaration order (``elite_power``, ``onlooker_greedy``).
+
+Policies (:class:`PaperPolicy`, :class:`StaticPolicy`, :class:`RandomPolicy`) have SB3's
+``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)``, so
+``stable_baselines3.common.evaluation.evaluate_policy`` accepts them, and :meth:`Policy.settings`
+for driving a planner without an environment::
+
+    policy = PaperPolicy()
+    while planner.has_next():
+        planner.step(**policy.settings())
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from habc_gym.errors import ActionError, InputError
+from habc_gym.operators.base import Param
+
+__all__ = [
+    "ACTION_SETS",
+    "ACTION_TOLERANCE",
+    "BASIC_NAMES",
+    "SETTING_DECIMALS",
+    "PaperPolicy",
+    "Policy",
+    "RandomPolicy",
+    "StaticPolicy",
+    "action_params",
+    "action_to_settings",
+    "declared_tunables",
+    "paper_settings",
+    "resolve_params",
+    "settings_to_action",
+]
+
+BASIC_NAMES: tuple[str, ...] = ("p_c", "p_m", "stag_max")
+"""The parameters of the ``"basic"`` action set, in action order."""
+ACTION_SETS: tuple[str, ...] = ("basic", "extended")
+"""Valid action-set names."""
+ACTION_TOLERANCE = 1e-6
+"""How far an action component may lie outside ``[-1, 1]`` (float noise) before it is an error."""
+SETTING_DECIMALS = 6
+"""Decimals continuous settings are rounded to after mapping an action."""
+
+ParamSource = Any
+"""What the helpers accept to know the action layout: None (basic set), an action-set name, a
+sequence of :class:`Param`, an env (``.unwrapped.action_params``) or an SB3 VecEnv of such envs."""
+
+
+# -- the action layout ------------------------------------------------------------------------
+def declared_tunables() -> tuple[Param, ...]:
+    """Every tunable the default HABC-GA phases declare, in the planner's order.
+
+    This is what ``HABCGA(problem).tunables`` returns for the default phases, available without
+    building a problem (the environment needs its action space before any map is loaded).
+    """
+    from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker
+
+    return tuple(p for phase in (GeneticEmployed, ObjectiveGuidedOnlooker, DualRestartScout) for p in phase.params)
+
+
+def action_params(action_set: str = "basic", tunables: Sequence[Param] | None = None) -> tuple[Param, ...]:
+    """The parameters an action set controls, in action order.
+
+    Args:
+        action_set: ``"basic"`` or ``"extended"``.
+        tunables: the declared parameters (default :func:`declared_tunables`).
+
+    Raises:
+        InputError: unknown action set, or a basic parameter is not declared.
+    """
+    if not isinstance(action_set, str) or action_set not in ACTION_SETS:
+        raise InputError(f"action_set={action_set!r}: expected one of {', '.join(ACTION_SETS)}")
+    declared = tuple(declared_tunables() if tunables is None else tunables)
+    by_name = {p.name: p for p in declared}
+    missing = [name for name in BASIC_NAMES if name not in by_name]
+    if missing:
+        raise InputError(f"action_set={action_set!r}: parameter {missing[0]!r} is not declared by the planner")
+    basic = tuple(by_name[name] for name in BASIC_NAMES)
+    if action_set == "basic":
+        return basic
+    return basic + tuple(p for p in declared if p.name not in BASIC_NAMES)
+
+
+def resolve_params(source: ParamSource = None) -> tuple[Param, ...]:
+    """The action layout of ``source`` (see :data:`ParamSource`).
+
+    Raises:
+        InputError: ``source`` is none of the accepted kinds.
+    """
+    if source is None or isinstance(source, str):
+        return action_params(source or "basic")
+    if isinstance(source, Sequence) and all(isinstance(p, Param) for p in source) and source:
+        return tuple(source)
+    for holder in (source, getattr(source, "unwrapped", None)):
+        params = getattr(holder, "action_params", None)
+        if params is not None:
+            return tuple(params)
+    get_attr = getattr(source, "get_attr", None)  # an SB3 VecEnv
+    if callable(get_attr):
+        return tuple(get_attr("action_params", [0])[0])
+    raise InputError(f"{source!r}: expected an action-set name, a sequence of Param or an HABCGA-v0 env")
+
+
+def action_to_settings(source: ParamSource, action: Any) -> dict[str, float | int]:
+    """Map a normalised action to planner settings (see the module docstring).
+
+    Args:
+        source: the action layout (see :data:`ParamSource`).
+        action: ``(k,)`` numbers in ``[-1, 1]``.
+
+    Returns:
+        ``{name: value}`` in action order; Python ``float`` (``int`` for integer parameters).
+
+    Raises:
+        ActionError: wrong shape, a non-finite component, or one outside ``[-1, 1]`` by more than
+            :data:`ACTION_TOLERANCE` (one-line message naming the value and the expected range).
+    """
+    params = resolve_params(source)
+    k = len(params)
+    names = ", ".join(p.name for p in params)
+    try:
+        values = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ActionError(f"action {_short(action)}: expected {k} numbers ({names}) in [-1, 1]") from None
+    if values.shape != (k,):
+        raise ActionError(f"action of shape {values.shape}: expected shape ({k},) = ({names}), each in [-1, 1]")
+    settings: dict[str, float | int] = {}
+    for i, (param, a) in enumerate(zip(params, values.tolist())):
+        if not math.isfinite(a) or abs(a) > 1.0 + ACTION_TOLERANCE:
+            raise ActionError(f"action[{i}] ({param.name}) = {a!r}: expected a finite number in [-1, 1]")
+        a = min(1.0, max(-1.0, a))
+        value = param.low + (a + 1.0) * 0.5 * (param.high - param.low)
+        if param.integer:
+            settings[param.name] = int(min(param.high, max(param.low, math.floor(value + 0.5))))
+        else:
+            settings[param.name] = float(min(param.high, max(param.low, round(value, SETTING_DECIMALS))))
+    return settings
+
+
+def settings_to_action(source: ParamSource, settings: Mapping[str, float]) -> np.ndarray:
+    """Map planner settings to the normalised action that :func:`action_to_settings` maps back to them.
+
+    Args:
+        source: the action layout (see :data:`ParamSource`).
+        settings: values by parameter name; a parameter left out takes its declared default.
+            Values outside a parameter's bounds map to the nearest end (``-1`` or ``1``).
+
+    Returns:
+        ``(k,)`` float32 in ``[-1, 1]``.
+
+    Raises:
+        InputError: a name that the layout does not control, or a non-finite value.
+    """
+    params = resolve_params(source)
+    known = {p.name for p in params}
+    unknown = sorted(set(settings) - known)
+    if unknown:
+        raise InputError(f"setting {unknown[0]!r} is not in the action: expected names among {', '.join(sorted(known))}")
+    out = np.empty(len(params), dtype=np.float64)
+    for i, param in enumerate(params):
+        value = settings.get(param.name, param.default)
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.number)) or not math.isfinite(value):
+            raise InputError(f"{param.name}={value!r}: expected a finite number in [{param.low:g}, {param.high:g}]")
+        out[i] = 2.0 * (float(value) - param.low) / (param.high - param.low) - 1.0
+    return np.clip(out, -1.0, 1.0).astype(np.float32)
+
+
+def paper_settings(source: ParamSource = None, preset: str = "paper") -> dict[str, float]:
+    """The settings of a preset (the paper's by default) for the parameters of an action layout.
+
+    ``p_c``, ``p_m``, ``stag_max`` come from the preset; the extended knobs take their declared
+    defaults, which reproduce the paper.
+    """
+    from habc_gym.config import preset as load_preset
+
+    cfg = load_preset(preset)
+    values = {"p_c": cfg.p_c, "p_m": cfg.p_m, "stag_max": cfg.stag_max}
+    return {p.name: values.get(p.name, p.default) for p in resolve_params(source)}
+
+
+def _short(value: Any) -> str:
+    text = " ".join(repr(value).split())
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+# -- policies ----------------------------------------------------------------------------------
+class Policy:
+    """Base class: an action layout and SB3's ``predict``.
+
+    Args:
+        source: the action layout (see :data:`ParamSource`): None = the basic set, ``"extended"``,
+            an env made with ``gym.make("HABCGA-v0", ...)``, or a sequence of Param.
+    """
+
+    def __init__(self, source: ParamSource = None) -> None:
+        self.params = resolve_params(source)
+
+    def _action(self, obs: np.ndarray | None) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def predict(self, obs: Any = None, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> tuple[np.ndarray, Any]:
+        """SB3-compatible: the action for one observation ``(d,)`` or a batch ``(n, d)``.
+
+        Returns:
+            ``(action, state)``: ``(k,)`` or ``(n, k)`` float32 in ``[-1, 1]``; ``state`` unchanged.
+        """
+        obs_arr = None if obs is None else np.asarray(obs)
+        if obs_arr is not None and obs_arr.ndim == 2:
+            return np.stack([self._action(row) for row in obs_arr]).astype(np.float32), state
+        return self._action(obs_arr), state
+
+    def settings(self, obs: Any = None) -> dict[str, float | int]:
+        """The planner settings of the next action: ``planner.step(**policy.settings(obs))``."""
+        action, _ = self.predict(obs)
+        return action_to_settings(self.params, action)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({', '.join(p.name for p in self.params)})"
+
+
+class StaticPolicy(Policy):
+    """The same settings at every step.
+
+    Args:
+        p_c, p_m, stag_max: the basic settings (the paper's by default).
+        source: the action layout (see :class:`Policy`).
+        **others: settings of extended parameters (``elite_power=2.0``); left out: declared default.
+
+    Raises:
+        InputError: a setting outside its parameter's bounds, or one the layout does not control.
+    """
+
+    def __init__(self, p_c: float = 0.6, p_m: float = 0.8, stag_max: int = 15, *, source: ParamSource = None,
+                 **others: float) -> None:
+        super().__init__(source)
+        values = {"p_c": p_c, "p_m": p_m, "stag_max": stag_max, **others}
+        by_name = {p.name: p for p in self.params}
+        unknown = sorted(set(others) - set(by_name))
+        if unknown:
+            raise InputError(f"setting {unknown[0]!r} is not in the action: expected names among "
+                             f"{', '.join(sorted(by_name))}")
+        self.values = {p.name: p.validate(values.get(p.name, p.default)) for p in self.params}
+        self._fixed = settings_to_action(self.params, self.values)
+
+    def _action(self, obs: np.ndarray | None) -> np.ndarray:
+        return self._fixed.copy()
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({', '.join(f'{k}={v!r}' for k, v in self.values.items())})"
+
+
+class PaperPolicy(StaticPolicy):
+    """Always the settings of a preset (the paper's: ``p_c`` 0.6, ``p_m`` 0.8, ``stag_max`` 15).
+
+    Through the action mapping these come back exactly, so an agent-mode episode driven by this
+    policy equals a ``controller="paper"`` episode and ``habc_gym.plan`` with the same seed.
+    """
+
+    def __init__(self, source: ParamSource = None, preset: str = "paper") -> None:
+        self.preset = preset
+        super().__init__(source=source, **paper_settings(source, preset))
+
+
+class RandomPolicy(Policy):
+    """Uniform random actions in ``[-1, 1]`` from its own seeded generator (a baseline).
+
+    Args:
+        seed: seed of the policy's generator (``numpy.random.default_rng(seed)``).
+        source: the action layout (see :class:`Policy`).
+    """
+
+    def __init__(self, seed: int | None = None, source: ParamSource = None) -> None:
+        super().__init__(source)
+        self.seed = seed
+        self.rng = np.random.default_rng(seed)
+
+    def _action(self, obs: np.ndarray | None) -> np.ndarray:
+        return self.rng.uniform(-1.0, 1.0, len(self.params)).astype(np.float32)
