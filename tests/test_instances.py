@@ -152,3 +152,17 @@ def test_bad_instances_file(tmp_path: Path, text: str, fragment: str) -> None:
     assert fragment in str(exc.value) and "\n" not in str(exc.value)
     with pytest.raises(InputError, match="not found"):
         load_instances(tmp_path / "none.yml", maps_dir=tmp_path)
+
+
+@pytest.mark.parametrize("name", INSTANCE_NAMES)
+def test_every_instance_gets_an_initial_population(name: str) -> None:
+    """The planner can start on every shipped instance (RRT* finds pop_size feasible paths)."""
+    from habc_gym.planner import HABCGA
+    from habc_gym.problem import Problem
+
+    inst = get_instance(name)
+    problem = Problem(instance_grid(name), inst.start, inst.goal)
+    planner = HABCGA(problem, seed=0)
+    planner.initialise()
+    assert len(planner.population) == 20
+    assert all(problem.path_feasible(ind.points) for ind in planner.population)

@@ -153,6 +153,11 @@ def segment_check(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h, need
     if 0.0 < length < min_len:
         return -1.0
     need = max(r, need)
+    if length > 8.0 * h:
+        # coarse rejection first: a feature closer than ``need`` to the segment proves it bad,
+        # whatever the sampling density (most segments tried by the search are bad)
+        if _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, need) < need:
+            return -1.0
     upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, need)
     if upper < need:
         return -1.0

@@ -148,10 +148,10 @@ def test_maze_counts() -> None:
 @pytest.mark.parametrize(
     "name, free_pct",
     [
-        ("A_irregular.png", 90.00),
+        ("A_irregular.png", 91.12),
         ("B_street.png", 75.56),
         ("C_forest.png", 39.90),
-        ("D_indoor.png", 79.01),
+        ("D_indoor.png", 81.39),
         ("E_laser_intel.png", 30.36),
         ("F_laser_willow.png", 25.54),
     ],

@@ -1,0 +1,148 @@
+#!/usr/bin/env python3
+"""Planner speed and quality on the 24 paper instances; scaling with map and population size.
+
+    python benchmarks/bench_planner.py                    # the full table (long: ~24 x seeds x seconds)
+    python benchmarks/bench_planner.py --seconds 5 --seeds 2 --instances B_MD C_SD   # a quick look
+    python benchmarks/bench_planner.py --scaling-only
+
+Prints Markdown tables (medians over seeds) and writes the raw numbers as JSON with ``--json``.
+Columns: ``init s``: seconds to build the initial population (20 RRT* paths); ``gen/s``:
+generations per second at pop 20 over ``--gens`` generations after initialisation; ``f@1s``,
+``f@5s``, ``f@50s``: best objective reached within that wall time (initialisation included) in a
+run with a seconds budget; ``5s/50s``: ``f@5s / f@50s - 1`` in percent. One process per worker;
+the machine is shared, so read medians and ratios, not single numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+import numpy as np  # noqa: E402
+
+from habc_gym.budget import Budget  # noqa: E402
+from habc_gym.config import PlannerConfig  # noqa: E402
+from habc_gym.grid.gridmap import GridMap  # noqa: E402
+from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid  # noqa: E402
+from habc_gym.planner import HABCGA  # noqa: E402
+from habc_gym.problem import Problem  # noqa: E402
+
+
+def _problem(name: str) -> Problem:
+    inst = get_instance(name)
+    return Problem(instance_grid(name), inst.start, inst.goal)
+
+
+def best_at(history: list[dict], t: float) -> float:
+    """Best objective reached by wall time ``t`` (nan if the run had no result by then)."""
+    values = [h["objective"] for h in history if h["seconds"] <= t]
+    return min(values) if values else float("nan")
+
+
+def run_instance(args: tuple[str, int, int, float]) -> dict:
+    """One seed on one instance: initialisation time, generations/s, quality over time."""
+    name, seed, gens, seconds = args
+    problem = _problem(name)
+    planner = HABCGA(problem, PlannerConfig(), Budget(generations=gens), seed=seed)
+    planner.initialise()
+    t0 = time.perf_counter()
+    while planner.has_next():
+        planner.step()
+    rate = gens / (time.perf_counter() - t0)
+    row = {"instance": name, "seed": seed, "init_s": planner.init_seconds, "gen_per_s": rate,
+           "restarts_per_gen": planner.counters["restart.attempts"] / gens}
+    if seconds > 0:
+        timed = HABCGA(problem, PlannerConfig(), Budget(seconds=seconds), seed=seed)
+        result = timed.run()
+        for t in (1.0, 5.0, 50.0):
+            if t <= seconds:
+                row[f"f@{t:g}s"] = best_at(result.history, t)
+        row["final_f"] = result.objective
+        row["vertices"] = result.vertices
+    return row
+
+
+def scaling(seed: int, gens: int) -> list[dict]:
+    """Time per generation against map size (B_MD enlarged 1x, 2x, 4x) and population size."""
+    rows = []
+    inst = get_instance("B_MD")
+    base = instance_grid("B_MD")
+    for k in (1, 2, 4):
+        grid = GridMap(np.kron(base.occupied, np.ones((k, k), dtype=bool)), source=f"B_street x{k}")
+        problem = Problem(grid, (inst.start[0] * k, inst.start[1] * k), (inst.goal[0] * k, inst.goal[1] * k))
+        t = time.perf_counter()
+        planner = HABCGA(problem, PlannerConfig(), Budget(generations=gens), seed=seed)
+        planner.initialise()
+        setup = time.perf_counter() - t
+        t = time.perf_counter()
+        planner.run()
+        rows.append({"what": "map side", "value": 500 * k, "ms_per_gen": 1000 * (time.perf_counter() - t) / gens,
+                     "init_s": planner.init_seconds, "setup_s": setup, "vertices": planner.best.vertices})
+    problem = _problem("B_MD")
+    for pop in (10, 20, 50, 100):
+        planner = HABCGA(problem, PlannerConfig(pop_size=pop), Budget(generations=gens), seed=seed)
+        planner.initialise()
+        t = time.perf_counter()
+        planner.run()
+        rows.append({"what": "pop size", "value": pop, "ms_per_gen": 1000 * (time.perf_counter() - t) / gens,
+                     "init_s": planner.init_seconds, "setup_s": 0.0, "vertices": planner.best.vertices})
+    return rows
+
+
+def median(rows: list[dict], key: str) -> float:
+    values = [r[key] for r in rows if key in r and np.isfinite(r[key])]
+    return statistics.median(values) if values else float("nan")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--instances", nargs="*", default=list(INSTANCE_NAMES))
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--gens", type=int, default=300, help="generations timed for gen/s")
+    parser.add_argument("--seconds", type=float, default=50.0, help="wall budget of the quality run (0: skip)")
+    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--scaling-only", action="store_true")
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args()
+
+    # compile the kernels once before timing anything
+    HABCGA(_problem("B_MD"), budget=Budget(generations=2), seed=0).run()
+    out: dict = {}
+    if not args.scaling_only:
+        jobs = [(n, s, args.gens, args.seconds) for n in args.instances for s in range(args.seeds)]
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            rows = list(pool.map(run_instance, jobs))
+        out["instances"] = rows
+        cols = ["init_s", "gen_per_s", "restarts_per_gen"] + [k for k in ("f@1s", "f@5s", "f@50s") if k in rows[0]]
+        print(f"| instance | {' | '.join(cols)} | 5s/50s % |")
+        print("|" + "---|" * (len(cols) + 2))
+        summary = {c: [] for c in cols}
+        for name in args.instances:
+            mine = [r for r in rows if r["instance"] == name]
+            vals = {c: median(mine, c) for c in cols}
+            for c in cols:
+                summary[c].append(vals[c])
+            gap = 100 * (vals["f@5s"] / vals["f@50s"] - 1) if "f@50s" in vals else float("nan")
+            print(f"| {name} | " + " | ".join(f"{vals[c]:.4g}" for c in cols) + f" | {gap:.2f} |")
+        print("| **median** | " + " | ".join(f"{statistics.median(summary[c]):.4g}" for c in cols) + " | |")
+    srows = scaling(0, min(args.gens, 200))
+    out["scaling"] = srows
+    print("\n| scaling | value | ms/gen | init s | vertices of best |")
+    print("|---|---|---|---|---|")
+    for r in srows:
+        print(f"| {r['what']} | {r['value']} | {r['ms_per_gen']:.2f} | {r['init_s']:.3f} | {r['vertices']} |")
+    if args.json:
+        args.json.write_text(json.dumps(out, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
