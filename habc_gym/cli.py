@@ -17,6 +17,7 @@ from typing import Any, NoReturn
 import yaml
 
 from habc_gym.errors import HabcError, InputError, NoFeasiblePath
+from habc_gym.grid.gridmap import GridMap
 
 EXIT_OK, EXIT_INPUT, EXIT_NO_PATH = 0, 2, 3
 
@@ -105,8 +106,9 @@ def _plan(args: argparse.Namespace) -> int:
         overrides["min_clearance"] = args.min_clearance
     if overrides:
         config = config.replace(**overrides)
+    grid = _grid_for(args)
     try:
-        result = plan(args.map, args.start, args.goal, instance=args.instance, config=config,
+        result = plan(grid, args.start, args.goal, instance=args.instance, config=config,
                       generations=args.generations, evaluations=args.evaluations, seconds=args.seconds,
                       seed=args.seed, unknown=args.unknown)
     except NoFeasiblePath as exc:
@@ -117,12 +119,11 @@ def _plan(args: argparse.Namespace) -> int:
     if args.out is not None:
         _write_json(args.out, result.to_dict())
     if args.figure is not None:
-        from habc_gym.grid.gridmap import GridMap  # noqa: F401  (keeps the import cost out of the parser)
         from habc_gym.render import save_path_figure
 
-        title = (f"{result.instance or Path(result.map).name}: f={result.objective:.4f}  L={result.length:.1f}  "
+        title = (f"{result.instance or Path(result.map).name}\nf={result.objective:.4f}  L={result.length:.1f}  "
                  f"mindis={result.mindis:.2f}  turn={result.smoothness:.3f}  n={result.vertices}")
-        save_path_figure(_grid_for(args), result.path, result.start, result.goal, args.figure, title=title)
+        save_path_figure(grid, result.path, result.start, result.goal, args.figure, title=title)
     if not args.quiet:
         print(f"{result.instance or result.map}: f={result.objective:.4f} length={result.length:.2f} "
               f"mindis={result.mindis:.3f} smoothness={result.smoothness:.4f} vertices={result.vertices} "
@@ -130,7 +131,8 @@ def _plan(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _grid_for(args: argparse.Namespace):  # noqa: ANN202
+def _grid_for(args: argparse.Namespace) -> GridMap:
+    """The map the command plans on: the MAP file, or the instance's map."""
     from habc_gym.api import resolve_map
     from habc_gym.instances import instance_grid
 
