@@ -16,5 +16,8 @@ from habc_gym.result import PlanResult
 
 __all__ = [
     "HABCGA", "ActionError", "Budget", "GridMap", "HabcError", "InputError", "MapError", "NoFeasiblePath",
-    "PlanResult", "PlannerConfig", "Problem", "Weights", "__version__", "plan", "preset",
+    "PlanResult", "PlannerConfig", "Problem", "Weights", "__version__", "plan", "preset", "register_envs",
 ]
+from habc_gym.envs.registration import register_envs
+
+register_envs()

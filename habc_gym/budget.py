@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from habc_gym._checks import is_integer, is_number
 from habc_gym.errors import InputError
 
 
@@ -27,10 +28,10 @@ class Budget:
             raise InputError(f"budget: expected exactly one of generations, evaluations, seconds; got {given or 'none'}")
         for key in ("generations", "evaluations"):
             value = getattr(self, key)
-            if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+            if value is not None and (not is_integer(value) or value < 1):
                 raise InputError(f"{key}={value!r}: expected an integer >= 1")
-        if self.seconds is not None and (isinstance(self.seconds, bool) or not isinstance(self.seconds, (int, float))
-                                         or not math.isfinite(self.seconds) or self.seconds <= 0):
+        if self.seconds is not None and (not is_number(self.seconds) or not math.isfinite(self.seconds)
+                                         or self.seconds <= 0):
             raise InputError(f"seconds={self.seconds!r}: expected a finite number > 0")
 
     @property

@@ -10,6 +10,7 @@ from typing import Any
 
 import yaml
 
+from habc_gym._checks import is_integer, is_number
 from habc_gym.errors import InputError
 from habc_gym.objective import Weights
 
@@ -25,7 +26,8 @@ class PlannerConfig:
         pop_size: population size ``p_size``.
         p_c: probability that an employed bee crosses its path (else it is copied).
         p_m: probability that a crossover child is mutated.
-        stag_max: restart threshold of the scout phase (a path restarts when its counter exceeds it).
+        stag_max: restart threshold of the scout phase (a path restarts when its counter exceeds
+            it), in [1, 50]: the range the scout phase declares for control.
         weights: ``(w1, w2, w3)`` of Eq. 9.
         min_clearance: feasibility threshold on ``mindis`` (px).
         min_segment: shortest allowed segment (px); 0 is the paper's model.
@@ -61,7 +63,7 @@ class PlannerConfig:
         _check_int("pop_size", self.pop_size, 2, 10_000)
         _check_prob("p_c", self.p_c)
         _check_prob("p_m", self.p_m)
-        _check_int("stag_max", self.stag_max, 0, 10_000_000)
+        _check_int("stag_max", self.stag_max, 1, 50)
         _check_num("min_clearance", self.min_clearance, low=0.0, strict=True)
         _check_num("min_segment", self.min_segment, low=0.0)
         if self.onlooker_metric not in ONLOOKER_METRIC_RULES:
@@ -150,17 +152,17 @@ def preset(name: str) -> PlannerConfig:
 
 
 def _check_int(name: str, value: Any, low: int, high: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+    if not is_integer(value) or not low <= value <= high:
         raise InputError(f"{name}={value!r}: expected an integer in [{low}, {high}]")
 
 
 def _check_prob(name: str, value: Any) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+    if not is_number(value) or not 0.0 <= value <= 1.0:
         raise InputError(f"{name}={value!r}: expected a probability in [0, 1]")
 
 
 def _check_num(name: str, value: Any, *, low: float, strict: bool = False) -> None:
-    ok = not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+    ok = is_number(value) and math.isfinite(value)
     ok = ok and (value > low if strict else value >= low)
     if not ok:
         raise InputError(f"{name}={value!r}: expected a finite number {'>' if strict else '>='} {low:g}")

@@ -67,7 +67,8 @@ SETTING_DECIMALS = 6
 
 ParamSource = Any
 """What the helpers accept to know the action layout: None (basic set), an action-set name, a
-sequence of :class:`Param`, an env (``.unwrapped.action_params``) or an SB3 VecEnv of such envs."""
+sequence of :class:`Param`, an env (``.unwrapped.action_params``), or an SB3 VecEnv or a Gymnasium
+vector env of such envs (``get_attr("action_params")``)."""
 
 
 # -- the action layout ------------------------------------------------------------------------
@@ -119,9 +120,9 @@ def resolve_params(source: ParamSource = None) -> tuple[Param, ...]:
         params = getattr(holder, "action_params", None)
         if params is not None:
             return tuple(params)
-    get_attr = getattr(source, "get_attr", None)  # an SB3 VecEnv
+    get_attr = getattr(source, "get_attr", None)  # an SB3 VecEnv or a Gymnasium vector env
     if callable(get_attr):
-        return tuple(get_attr("action_params", [0])[0])
+        return tuple(get_attr("action_params")[0])
     raise InputError(f"{source!r}: expected an action-set name, a sequence of Param or an HABCGA-v0 env")
 
 
@@ -149,7 +150,7 @@ def action_to_settings(source: ParamSource, action: Any) -> dict[str, float | in
     if values.shape != (k,):
         raise ActionError(f"action of shape {values.shape}: expected shape ({k},) = ({names}), each in [-1, 1]")
     settings: dict[str, float | int] = {}
-    for i, (param, a) in enumerate(zip(params, values.tolist())):
+    for i, (param, a) in enumerate(zip(params, values.tolist(), strict=True)):
         if not math.isfinite(a) or abs(a) > 1.0 + ACTION_TOLERANCE:
             raise ActionError(f"action[{i}] ({param.name}) = {a!r}: expected a finite number in [-1, 1]")
         a = min(1.0, max(-1.0, a))
@@ -179,7 +180,8 @@ def settings_to_action(source: ParamSource, settings: Mapping[str, float]) -> np
     known = {p.name for p in params}
     unknown = sorted(set(settings) - known)
     if unknown:
-        raise InputError(f"setting {unknown[0]!r} is not in the action: expected names among {', '.join(sorted(known))}")
+        raise InputError(f"setting {unknown[0]!r} is not in the action: expected names among "
+                         f"{', '.join(sorted(known))}")
     out = np.empty(len(params), dtype=np.float64)
     for i, param in enumerate(params):
         value = settings.get(param.name, param.default)
@@ -217,6 +219,7 @@ class Policy:
     """
 
     def __init__(self, source: ParamSource = None) -> None:
+        """Resolve the action layout."""
         self.params = resolve_params(source)
 
     def _action(self, obs: np.ndarray | None) -> np.ndarray:  # pragma: no cover - abstract
@@ -240,6 +243,7 @@ class Policy:
         return action_to_settings(self.params, action)
 
     def __repr__(self) -> str:
+        """Class name and controlled parameters."""
         return f"{type(self).__name__}({', '.join(p.name for p in self.params)})"
 
 
@@ -257,6 +261,7 @@ class StaticPolicy(Policy):
 
     def __init__(self, p_c: float = 0.6, p_m: float = 0.8, stag_max: int = 15, *, source: ParamSource = None,
                  **others: float) -> None:
+        """Validate the settings and precompute their action."""
         super().__init__(source)
         values = {"p_c": p_c, "p_m": p_m, "stag_max": stag_max, **others}
         by_name = {p.name: p for p in self.params}
@@ -271,6 +276,7 @@ class StaticPolicy(Policy):
         return self._fixed.copy()
 
     def __repr__(self) -> str:
+        """Class name and settings."""
         return f"{type(self).__name__}({', '.join(f'{k}={v!r}' for k, v in self.values.items())})"
 
 
@@ -282,6 +288,7 @@ class PaperPolicy(StaticPolicy):
     """
 
     def __init__(self, source: ParamSource = None, preset: str = "paper") -> None:
+        """Read the preset's settings."""
         self.preset = preset
         super().__init__(source=source, **paper_settings(source, preset))
 
@@ -295,6 +302,7 @@ class RandomPolicy(Policy):
     """
 
     def __init__(self, seed: int | None = None, source: ParamSource = None) -> None:
+        """Seed the policy's own generator."""
         super().__init__(source)
         self.seed = seed
         self.rng = np.random.default_rng(seed)

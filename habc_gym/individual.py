@@ -17,7 +17,7 @@ class Individual:
 
     ``points`` and ``clear`` are read-only arrays, shared freely between individuals: operators
     build new arrays and never write into old ones. ``clear[i]`` is the clearance of segment
-    ``i`` (the search's tight upper bound; see :mod:`habc_gym.geometry.kernels`), so a child that
+    ``i`` (exact; see :mod:`habc_gym.geometry.kernels`), so a child that
     reuses parent segments reuses their clearances instead of walking pixels again.
 
     Attributes:
@@ -46,6 +46,10 @@ class Individual:
         clear = np.ascontiguousarray(clear, dtype=np.float64)
         if len(clear) != len(points) - 1 or (clear < 0).any():
             raise ValueError("Individual.build needs a feasible path with one clearance per segment")
+        if kernels.has_zero_segment(points):  # SPEC: consecutive duplicate points are dropped
+            keep = np.any(points[1:] != points[:-1], axis=1)
+            points = np.concatenate([points[:1], points[1:][keep]])
+            clear = clear[keep]
         points.setflags(write=False)
         clear.setflags(write=False)
         length, turn = kernels.length_and_turn(points)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from habc_gym._checks import is_number
 from habc_gym.errors import InputError
 
 
@@ -19,7 +20,7 @@ class Weights:
     def __post_init__(self) -> None:
         for name in ("length", "safety", "smoothness"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+            if not (is_number(value) and math.isfinite(value) and value >= 0):
                 raise InputError(f"weight {name}={value!r}: expected a finite number >= 0")
 
     def objective(self, length: float, mindis: float, smoothness: float) -> float:

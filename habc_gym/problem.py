@@ -89,7 +89,7 @@ class Problem:
         return self.clearance_exact(point)
 
     def segment_check(self, a: Sequence[float], b: Sequence[float], need: float = 0.0) -> float:
-        """Clearance of segment a-b (a tight upper bound), or -1.0 if it is infeasible (exact).
+        """Exact clearance of segment a-b, or -1.0 if it is infeasible.
 
         With ``need`` above ``min_clearance`` it also returns -1.0 (early) for a segment whose
         clearance is below ``need``.
@@ -137,6 +137,12 @@ class Problem:
         return self.metrics(path, mindis)
 
     # -- reachability ---------------------------------------------------------------------------
+    def _cell(self, p: np.ndarray) -> tuple[int, int]:
+        """``(row, col)`` of the pixel containing a point on the map (edges clamped)."""
+        row = min(max(int(math.floor(p[1] + 0.5)), 0), self.grid.height - 1)
+        col = min(max(int(math.floor(p[0] + 0.5)), 0), self.grid.width - 1)
+        return row, col
+
     @cached_property
     def _may_be_free(self) -> np.ndarray:
         """Cells that may hold a point with clearance >= min_clearance (their centre has >= r - 0.707)."""
@@ -153,7 +159,7 @@ class Problem:
         """``(rows, cols)`` int32 of the cells that may hold a feasible point and are connected to
         the start: RRT* samples uniformly over them."""
         labels = self._components
-        own = labels[int(math.floor(self.start[1] + 0.5)), int(math.floor(self.start[0] + 0.5))]
+        own = labels[self._cell(self.start)]
         rows, cols = np.nonzero(labels == own) if own > 0 else np.nonzero(self._may_be_free)
         return rows.astype(np.int32), cols.astype(np.int32)
 
@@ -167,7 +173,7 @@ class Problem:
         labels = self._components
 
         def label(p: np.ndarray) -> int:
-            return int(labels[int(math.floor(p[1] + 0.5)), int(math.floor(p[0] + 0.5))])
+            return int(labels[self._cell(p)])
 
         return label(self.start) != label(self.goal)
 

@@ -16,7 +16,7 @@ class PlanResult:
     ``objective``, ``length``, ``mindis``, ``safety`` and ``smoothness`` are the exact values of
     the returned path (``mindis`` exact, as ``tools/check_path.py`` computes it). ``history``
     holds, after each generation (entry 0 is the initial population), the best objective found
-    so far as the search scored it, with the evaluations and seconds spent by then.
+    so far (exact, like the search's own scores), with the evaluations and seconds spent by then.
     """
 
     start: tuple[float, float]

@@ -47,14 +47,15 @@ POPULATION_FEATURES: tuple[Feature, ...] = (
     Feature("stagnant_half", 0.0, 1.0, "fraction of paths whose counter exceeds stag_max / 2"),
     Feature("length_cv", 0.0, 1.0, "std / mean of the path lengths (clipped)"),
     Feature("vertices_cv", 0.0, 1.0, "std / mean of the vertex counts (clipped)"),
-    Feature("unique", 0.0, 1.0, "fraction of distinct paths in the population"),
+    Feature("centroid_spread", 0.0, 1.0, "RMS spread of the paths' inner-vertex centroids / start-goal distance"),
+    Feature("near_best", 0.0, 1.0, "fraction of paths with f within 1% of the population's best"),
     Feature("crossover_rate", 0.0, 1.0, "smoothed success rate of crossover (child better than its parent)"),
     Feature("mutation_rate", 0.0, 1.0, "smoothed success rate of mutation (mutant better than its input)"),
     Feature("onlooker_rate", 0.0, 1.0, "smoothed success rate of the onlooker operators"),
     Feature("restart_rate", 0.0, 1.0, "smoothed success rate of scout restarts (path replaced)"),
     Feature("restart_share", 0.0, 1.0, "smoothed fraction of the population restarted per generation"),
 )
-"""Search-state features (indices 0-15)."""
+"""Search-state features (indices 0-16)."""
 
 INSTANCE_FEATURES: tuple[Feature, ...] = (
     Feature("free_fraction", 0.0, 1.0, "free cells / all cells of the map"),
@@ -63,7 +64,7 @@ INSTANCE_FEATURES: tuple[Feature, ...] = (
     Feature("start_clearance", 0.0, 1.0, "clearance of the start / largest clearance on the map"),
     Feature("goal_clearance", 0.0, 1.0, "clearance of the goal / largest clearance on the map"),
 )
-"""Instance descriptors (indices 16-20), constant over an episode."""
+"""Instance descriptors (indices 17-21), constant over an episode."""
 
 
 def observation_features(params: Sequence[Param]) -> tuple[Feature, ...]:
@@ -74,7 +75,7 @@ def observation_features(params: Sequence[Param]) -> tuple[Feature, ...]:
 
 
 def observation_space(params: Sequence[Param]) -> spaces.Box:
-    """``Box(low, high, (21 + k,), float32)`` from :func:`observation_features`."""
+    """``Box(low, high, (22 + k,), float32)`` from :func:`observation_features`."""
     features = observation_features(params)
     low = np.array([f.low for f in features], dtype=np.float32)
     high = np.array([f.high for f in features], dtype=np.float32)

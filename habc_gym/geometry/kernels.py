@@ -9,10 +9,11 @@ included), so every point of it lies within ``h/2`` of a sample. Two facts make 
 * elsewhere, every obstacle closer than ``R`` to a point within ``h/2`` of ``s`` lies in the square
   of half-side ``R + h/2`` around ``s``, and we measure the exact point-segment distance to each.
 
-:func:`segment_check` is the search's workhorse: an exact feasibility verdict for a minimum
-clearance ``r`` plus an upper bound of the segment's clearance (the distance to real obstacles
-found by the feature transform at the samples; within a few hundredths of a pixel in practice).
-:func:`segment_mindis_exact` refines that bound to the exact value, for reported paths.
+:func:`segment_check` is the search's workhorse: it rejects a segment as soon as it sees an
+obstacle closer than the required clearance (a coarse pass first, since most segments the search
+tries are bad), bounds the clearance from above with the nearest-obstacle features of the cells
+around the samples, then refines that bound to the exact value with the square scan above. So every
+clearance the search caches, and every ``mindis`` it scores, is exact; feasibility is exact too.
 Slow numpy versions of each live in :mod:`habc_gym.geometry.reference` and the tests compare them.
 """
 
@@ -42,6 +43,15 @@ def _seg_dist2(px: float, py: float, ax: float, ay: float, dx: float, dy: float,
     return ex * ex + ey * ey
 
 
+@njit(cache=True, inline="always")
+def _inside(ax: float, ay: float, bx: float, by: float, rows: int, cols: int) -> bool:
+    """Both ends (padded coordinates) lie in the padded array; False for NaN too. The box is
+    convex, so the whole segment then lies in it and its sample count is bounded."""
+    hi_x = cols - 1.0
+    hi_y = rows - 1.0
+    return (0.0 <= ax <= hi_x and 0.0 <= bx <= hi_x and 0.0 <= ay <= hi_y and 0.0 <= by <= hi_y)
+
+
 @njit(cache=True)
 def _n_samples(length: float, h: float) -> int:
     if length == 0.0:
@@ -61,6 +71,8 @@ def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: AN
     ay += 1.0
     bx += 1.0
     by += 1.0
+    if not _inside(ax, ay, bx, by, rows, cols):
+        return 0.0
     dx = bx - ax
     dy = by - ay
     len2 = dx * dx + dy * dy
@@ -105,6 +117,8 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h):  # noqa: ANN001, ANN202
     ay += 1.0
     bx += 1.0
     by += 1.0
+    if not _inside(ax, ay, bx, by, rows, cols):
+        return 0.0
     dx = bx - ax
     dy = by - ay
     len2 = dx * dx + dy * dy
@@ -141,7 +155,7 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h):  # noqa: ANN001, ANN202
 
 @njit(cache=True)
 def segment_check(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h, need=0.0):  # noqa: ANN001, ANN201
-    """Clearance upper bound of segment a-b, or -1.0 when it is infeasible or clears less than ``need``.
+    """Exact clearance of segment a-b, or -1.0 when it is infeasible or clears less than ``need``.
 
     Infeasible means: some point of the segment is closer than ``r`` to an obstacle (exact), or
     the segment is shorter than ``min_len`` (and not of length 0). With ``need > r`` the check
@@ -161,9 +175,10 @@ def segment_check(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h, need
     upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, need)
     if upper < need:
         return -1.0
-    if _closer_than(occ, dist, ax, ay, bx, by, r, h) < r:
+    exact = _closer_than(occ, dist, ax, ay, bx, by, upper, h)
+    if exact < need:
         return -1.0
-    return upper
+    return exact
 
 
 @njit(cache=True)
@@ -261,6 +276,8 @@ def nearest_feature(dist, near_y, near_x, ax, ay, bx, by, h):  # noqa: ANN001, A
     rows, cols = dist.shape
     pax = ax + 1.0
     pay = ay + 1.0
+    if not _inside(pax, pay, bx + 1.0, by + 1.0, rows, cols):
+        return 0.0, 0.0, ax, ay
     dx = bx - ax
     dy = by - ay
     len2 = dx * dx + dy * dy
@@ -319,3 +336,12 @@ def shortcut(occ, dist, near_y, near_x, path, clear, keep, r, min_len, h):  # no
         idx[m] = nxt
         i = nxt
     return idx[: m + 1].copy(), out[:m].copy()
+
+
+@njit(cache=True)
+def has_zero_segment(path):  # noqa: ANN001, ANN201
+    """True when two consecutive points coincide."""
+    for i in range(path.shape[0] - 1):
+        if path[i, 0] == path[i + 1, 0] and path[i, 1] == path[i + 1, 1]:
+            return True
+    return False

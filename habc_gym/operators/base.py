@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from habc_gym._checks import is_number
 from habc_gym.errors import InputError
 
 
@@ -26,7 +27,7 @@ class Param:
 
     def validate(self, value: Any) -> float | int:
         """The value if it is a finite number within bounds (an int for integer params), else InputError."""
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
+        if not is_number(value) or not math.isfinite(float(value)):
             raise InputError(f"{self.name}={value!r}: expected a finite number in [{self.low:g}, {self.high:g}]")
         if not self.low <= float(value) <= self.high:
             raise InputError(f"{self.name}={value!r}: expected a value in [{self.low:g}, {self.high:g}]")

@@ -121,6 +121,8 @@ class SmoothnessCut(Operator):
         for lam in self.lams:
             q1 = node + (lam * d / lu) * u
             q2 = node + (lam * d / lv) * v
+            if np.array_equal(q1, q2):  # an exact U-turn: no cut can help
+                return z, 0
             c0 = problem.segment_check(prev, q1)
             c1 = problem.segment_check(q1, q2)
             c2 = problem.segment_check(q2, nxt)

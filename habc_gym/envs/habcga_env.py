@@ -1,0 +1,647 @@
+"""``HABCGA-v0``: learn to control HABC-GA's parameters, one generation per step."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections import OrderedDict
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.error import ResetNeeded
+
+from habc_gym.budget import Budget
+from habc_gym.config import PlannerConfig
+from habc_gym.config import preset as load_preset
+from habc_gym.control import action_params, action_to_settings, settings_to_action
+from habc_gym.envs.spaces import (
+    INSTANCE_FEATURES,
+    POPULATION_FEATURES,
+    action_space,
+    observation_features,
+    observation_space,
+)
+from habc_gym.errors import InputError, NoFeasiblePath
+from habc_gym.grid.gridmap import GridMap
+from habc_gym.planner import HABCGA
+from habc_gym.problem import Problem
+
+__all__ = ["CONTROLLERS", "DEFAULT_GENERATIONS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv"]
+
+DEFAULT_GENERATIONS = 100
+"""Generation budget of an episode when none is given."""
+REWARDS = ("improvement", "log_improvement", "final")
+"""Valid reward names."""
+CONTROLLERS = (None, "paper")
+"""Valid ``controller`` values: None (the agent's actions) or ``"paper"`` (fixed preset settings)."""
+RATE_SMOOTHING = 0.3
+"""Weight of the newest generation in the exponentially smoothed operator rates."""
+RENDER_MODES = ("rgb_array",)
+
+_N_POP = len(POPULATION_FEATURES)
+_N_INST = len(INSTANCE_FEATURES)
+_OPERATORS = ("crossover", "mutation", "onlooker", "restart")
+
+
+# -- instances ----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Target:
+    """One configured instance: a repository instance (``instance``) or a map with start and goal."""
+
+    name: str
+    instance: str | None = None
+    map: Any = None
+    start: tuple[float, float] | None = None
+    goal: tuple[float, float] | None = None
+
+    @property
+    def key(self) -> tuple | None:
+        """Hashable identity for the shared cache (None for in-memory maps)."""
+        if self.instance is not None:
+            return ("instance", self.instance)
+        if isinstance(self.map, (str, os.PathLike)):
+            return ("file", str(Path(self.map).resolve()), self.start, self.goal)
+        return None
+
+
+@dataclass
+class _Prepared:
+    """A target's problem with its cached descriptors and map picture."""
+
+    problem: Problem
+    descriptors: np.ndarray
+    base: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def straight(self) -> float:
+        """Start-goal distance (px), at least 1."""
+        return max(1.0, math.dist(self.problem.start, self.problem.goal))
+
+    def map_rgb(self) -> np.ndarray:
+        if self.base is None:
+            from habc_gym.render import map_rgb
+
+            self.base = map_rgb(self.problem.grid)
+        return self.base
+
+
+#: Problems shared by every env of the process (building one costs ~20 ms and ~5 MB on 500 x 500).
+_SHARED: OrderedDict[tuple, _Prepared] = OrderedDict()
+_SHARED_MAX = 48
+
+
+def _describe(problem: Problem) -> np.ndarray:
+    grid = problem.grid
+    start, goal = problem.start, problem.goal
+    diagonal = math.hypot(grid.width - 1, grid.height - 1) or 1.0
+    widest = float(problem.field.map_clearance.max()) or 1.0
+    values = (
+        1.0 - float(grid.occupied.mean()),
+        math.dist(start, goal) / diagonal,
+        1.0 if problem.segment_feasible(start, goal) else 0.0,
+        problem.clearance_exact(start) / widest,
+        problem.clearance_exact(goal) / widest,
+    )
+    return np.clip(np.array(values, dtype=np.float32), 0.0, 1.0)
+
+
+def _point(value: Any, what: str) -> tuple[float, float]:
+    ok = (isinstance(value, (list, tuple, np.ndarray)) and len(value) == 2
+          and all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) and math.isfinite(v)
+                  for v in value))
+    if not ok:
+        raise InputError(f"{what} {value!r}: expected (x, y), two finite numbers")
+    return float(value[0]), float(value[1])
+
+
+def _custom(index: int, item: Any) -> _Target:
+    where = f"instances[{index}]"
+    if isinstance(item, Mapping):
+        unknown = sorted(set(item) - {"map", "start", "goal", "name"})
+        if unknown or not {"map", "start", "goal"} <= set(item):
+            raise InputError(f"{where}: keys {sorted(item)}, expected map, start, goal (and optional name)")
+        map_, start, goal, name = item["map"], item["start"], item["goal"], item.get("name")
+    elif isinstance(item, (tuple, list)) and len(item) == 3:
+        (map_, start, goal), name = item, None
+    else:
+        raise InputError(f"{where} = {item!r}: expected an instance name, {{'map', 'start', 'goal'}} or "
+                         "(map, start, goal)")
+    if not isinstance(map_, (str, os.PathLike, GridMap, np.ndarray)):
+        raise InputError(f"{where}: map {map_!r}, expected a map file path, a GridMap or a boolean array")
+    start, goal = _point(start, f"{where}: start"), _point(goal, f"{where}: goal")
+    if name is None:
+        stem = Path(map_).stem if isinstance(map_, (str, os.PathLike)) else "map"
+        name = f"{stem}:{start[0]:g},{start[1]:g}->{goal[0]:g},{goal[1]:g}"
+    if not isinstance(name, str) or not name:
+        raise InputError(f"{where}: name {name!r}, expected a non-empty string")
+    return _Target(name, map=map_, start=start, goal=goal)
+
+
+def _repo_target(name: str) -> _Target:
+    from habc_gym.instances import get_instance
+
+    return _Target(get_instance(name).name, instance=name)
+
+
+def _resolve_instances(instances: Any) -> tuple[_Target, ...]:
+    from habc_gym.envs.splits import load_splits
+    from habc_gym.instances import INSTANCE_NAMES
+
+    if instances is None:
+        targets = [_repo_target(name) for name in INSTANCE_NAMES]
+    elif isinstance(instances, str):
+        splits = load_splits()
+        if instances in splits:
+            targets = [_repo_target(name) for name in splits[instances]]
+        elif instances in INSTANCE_NAMES:
+            targets = [_repo_target(instances)]
+        else:
+            raise InputError(f"instances={instances!r}: expected a split name ({', '.join(splits)}), an instance "
+                             f"name ({INSTANCE_NAMES[0]} ... {INSTANCE_NAMES[-1]}) or a list of them")
+    elif isinstance(instances, Mapping):
+        targets = [_custom(0, instances)]
+    elif isinstance(instances, (list, tuple)):
+        if not instances:
+            raise InputError("instances=[]: expected at least one instance")
+        targets = [_repo_target(item) if isinstance(item, str) else _custom(i, item)
+                   for i, item in enumerate(instances)]
+    else:
+        raise InputError(f"instances={instances!r}: expected None, a split name, or a list of instance names, "
+                         "{'map', 'start', 'goal'} dicts or (map, start, goal) tuples")
+    names = [t.name for t in targets]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise InputError(f"instances: {twice[0]!r} is listed twice (give custom maps distinct 'name's)")
+    return tuple(targets)
+
+
+# -- the environment ----------------------------------------------------------------------------
+class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
+    """Learned parameter control of HABC-GA: one step is one planner generation.
+
+    ## Description
+
+    Parameter control of the HABC-GA path planner (``habc_gym.planner.HABCGA``). An episode is one
+    planner run on one instance (a map with start and goal): ``reset`` builds the RRT* initial
+    population, each ``step`` sets the planner's parameters from the action and runs **one
+    generation** (employed, onlooker and scout phases). The agent learns a schedule of ``p_c``,
+    ``p_m``, ``stag_max`` (and, with ``action_set="extended"``, ``elite_power`` and
+    ``onlooker_greedy``) that makes the best path's objective ``f`` (paper Eq. 9) fall fast.
+
+    With ``controller="paper"`` actions are checked but ignored and the preset's settings are
+    applied, so ``gym.make("HABCGA-v0", instances=["B_MD"], generations=50, controller="paper")``
+    with ``reset(seed=s)`` reproduces ``habc_gym.plan(instance="B_MD", generations=50, seed=s)`` and
+    ``habc-gym plan --instance B_MD --generations 50 --seed s`` exactly (best path and objective).
+
+    ## Action Space
+
+    ``Box(-1, 1, (k,), float32)``; entry ``i`` maps linearly onto parameter ``i``'s declared range
+    (``-1 -> low``, ``+1 -> high``; integers rounded half up, continuous values rounded to 1e-6;
+    see ``habc_gym.control``):
+
+    | Index | Parameter         | Range       | Action sets      | Meaning |
+    |-------|-------------------|-------------|------------------|---------|
+    | 0     | `p_c`             | [0, 1]      | basic, extended  | probability that a path is crossed |
+    | 1     | `p_m`             | [0, 1]      | basic, extended  | probability that a crossover child is mutated |
+    | 2     | `stag_max`        | [1, 50] int | basic, extended  | scout restart threshold (generations) |
+    | 3     | `elite_power`     | [0.25, 4]   | extended         | elite schedule ``epsilon ** elite_power`` |
+    | 4     | `onlooker_greedy` | [0, 1]      | extended         | probability of repairing the worst metric |
+
+    The ranges are the planner's declared ``Param`` bounds (the table shows the current ones). An
+    entry outside ``[-1, 1]`` by more than 1e-6, a non-finite entry or a wrong shape raises
+    ``habc_gym.errors.ActionError``; actions are never clipped silently.
+
+    ## Observation Space
+
+    ``Box(low, high, (22 + k,), float32)``; every entry is clipped into its range. ``f0`` is the
+    best ``f`` of the initial population; ``f`` is the search's objective of each path.
+
+    | Index  | Name                | Meaning                                                               | Range     |
+    |--------|---------------------|-----------------------------------------------------------------------|-----------|
+    | 0      | `budget_used`       | generations done / generation budget                                  | [0, 1]    |
+    | 1      | `best_rel`          | best f so far / f0                                                    | [0, 1]    |
+    | 2      | `mean_rel`          | population mean of f / f0                                             | [0, 10]   |
+    | 3      | `std_rel`           | population std of f / f0                                              | [0, 10]   |
+    | 4      | `improve_1`         | decrease of the best f over the last generation / f0                  | [0, 1]    |
+    | 5      | `improve_5`         | decrease of the best f over the last 5 generations / f0               | [0, 1]    |
+    | 6      | `stagnation`        | mean over paths of min(stagnation counter / stag_max, 1)              | [0, 1]    |
+    | 7      | `stagnant_half`     | fraction of paths whose counter exceeds stag_max / 2                  | [0, 1]    |
+    | 8      | `length_cv`         | std / mean of the path lengths                                        | [0, 1]    |
+    | 9      | `vertices_cv`       | std / mean of the paths' vertex counts                                | [0, 1]    |
+    | 10     | `centroid_spread`   | RMS spread of the paths' inner-vertex centroids / start-goal distance | [0, 1]    |
+    | 11     | `near_best`         | fraction of paths with f within 1% of the population's best           | [0, 1]    |
+    | 12     | `crossover_rate`    | smoothed success rate of crossover (child better than parent)         | [0, 1]    |
+    | 13     | `mutation_rate`     | smoothed success rate of mutation (mutant better than input)          | [0, 1]    |
+    | 14     | `onlooker_rate`     | smoothed success rate of the onlooker operators                       | [0, 1]    |
+    | 15     | `restart_rate`      | smoothed success rate of scout restarts (path replaced)               | [0, 1]    |
+    | 16     | `restart_share`     | smoothed fraction of the population restarted per generation          | [0, 1]    |
+    | 17     | `free_fraction`     | free cells / all cells of the map                                     | [0, 1]    |
+    | 18     | `straight_distance` | straight-line start-goal distance / map diagonal                      | [0, 1]    |
+    | 19     | `straight_feasible` | 1 if the straight start-goal segment is feasible, else 0              | {0, 1}    |
+    | 20     | `start_clearance`   | clearance of the start / largest clearance on the map                 | [0, 1]    |
+    | 21     | `goal_clearance`    | clearance of the goal / largest clearance on the map                  | [0, 1]    |
+    | 22..   | `last_<param>`      | the last applied settings as a normalised action (k entries)          | [-1, 1]   |
+
+    ``stag_max`` in 6-7 is the current setting. The smoothed rates (12-16) start at 0 and follow
+    ``r <- 0.7 r + 0.3 x`` each generation, where ``x`` is that generation's successes / attempts
+    (a rate is left unchanged in a generation without attempts). Entries 17-21 describe the
+    instance and are constant over an episode. After ``reset`` the last action (22..) is the
+    initial settings.
+
+    ## Rewards
+
+    ``reward="improvement"`` (default): ``(best_{t-1} - best_t) / f0``, the decrease of the best f
+    in this generation relative to the initial best, so an episode's return is the relative
+    improvement ``(f0 - f_final) / f0`` over the initial population. ``"log_improvement"``:
+    ``log(best_{t-1}) - log(best_t)`` (return ``log(f0 / f_final)``). ``"final"``: 0 until the last
+    step, then ``(f0 - f_final) / f0``. All use the search's objective of the best path (the value
+    the planner ranks by; never increasing), so every reward is ``>= 0``.
+
+    ## Starting State
+
+    ``reset`` draws the instance uniformly from the configured ones with ``self.np_random`` (no
+    draw when one is configured; ``options={"instance": name}`` picks one, also any repository
+    instance) and builds the planner with ``rng=self.np_random``, which draws the RRT* initial
+    population from it. That generator is the only source of randomness: the same seed and the same
+    actions give bit-identical observations, rewards and paths, in any process.
+
+    An instance on which no initial population can be found (``NoFeasiblePath``) is skipped: the env
+    draws again from the remaining instances (``info["skipped"]`` lists the failures of this reset;
+    each costs its RRT* attempts). The outcome depends only on the seed, not on earlier episodes. It
+    raises ``NoFeasiblePath`` naming the instance when that instance is the only one configured or
+    was chosen by ``options``, and naming all of them when every configured instance fails.
+
+    ## Episode End
+
+    ``terminated=True`` after exactly ``generations`` steps (the budget is spent; the observation's
+    ``budget_used`` shows the progress). ``truncated`` is always False: no ``max_episode_steps`` is
+    registered; a TimeLimit wrapper you add may truncate. Stepping a finished episode raises
+    ``gymnasium.error.ResetNeeded``.
+
+    ## Info
+
+    ``reset`` and ``step``: ``instance``, ``generation``, ``evaluations``, ``best_objective`` (exact
+    ``f`` of the best path, as ``habc_gym.plan`` reports it), ``search_objective`` (the search's
+    ``f``, used by the reward), ``best_path`` (the best path as a tuple of ``(x, y)`` float pairs:
+    ``np.asarray(info["best_path"])`` is the ``(n, 2)`` array, bit for bit; not an array because
+    Gymnasium's vector envs stack array infos into one array and paths differ in length), its
+    ``length``, ``mindis`` (exact), ``smoothness`` and ``vertices``, and ``settings`` (the planner settings used by this
+    step; after ``reset`` the initial ones). ``reset`` adds ``skipped`` and ``init_seconds``. The last
+    step adds ``seconds`` (planner wall time of the episode); wall time is kept out of the other
+    steps so that their info is deterministic.
+
+    ## Arguments
+
+    ```python
+    gym.make("HABCGA-v0", instances=None, generations=100, action_set="basic", reward="improvement",
+             controller=None, preset="paper", config=None, render_mode=None, render_size=None)
+    ```
+
+    - `instances`: None (the 24 paper instances, ``A_MD`` ... ``F_VA``); a split name of
+      ``configs/splits.yml`` (``"train"``, ``"test"``, ``"all"``) or one instance name; or a list of
+      instance names, ``{"map": path, "start": (x, y), "goal": (x, y), "name": optional}`` dicts or
+      ``(map, start, goal)`` tuples (``map`` may also be a ``GridMap`` or a boolean array; such maps
+      break ``spec.to_json()``).
+    - `generations`: generation budget of an episode (integer >= 1).
+    - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (every tunable).
+    - `reward`: ``"improvement"``, ``"log_improvement"`` or ``"final"``.
+    - `controller`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
+      ``preset`` and ``config``, which for the default preset are the paper's).
+    - `preset`: planner preset name (``configs/planner/<name>.yml``).
+    - `config`: a dict of ``PlannerConfig`` overrides (``{"pop_size": 30}``), or a ``PlannerConfig``.
+    - `render_mode`: None or ``"rgb_array"`` (map, population, best path, start and goal).
+    - `render_size`: side of the rendered frame in pixels (None: the map's size).
+
+    Bad arguments raise ``habc_gym.errors.InputError`` with a one-line message.
+
+    ## Version History
+
+    - v0: initial version (observation of 22 + k features, actions from the declared tunables).
+    """
+
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 10}
+
+    def __init__(self, instances: Any = None, generations: int = DEFAULT_GENERATIONS, action_set: str = "basic",
+                 reward: str = "improvement", controller: str | None = None, preset: str = "paper",
+                 config: Mapping[str, Any] | PlannerConfig | None = None, render_mode: str | None = None,
+                 render_size: int | None = None) -> None:
+        """Check the arguments (see Arguments above) and load in-memory and file maps.
+
+        Raises:
+            InputError: a bad argument (one-line message).
+            MapError: a map file cannot be read.
+        """
+        if isinstance(generations, bool) or not isinstance(generations, (int, np.integer)) or generations < 1:
+            raise InputError(f"generations={generations!r}: expected an integer >= 1")
+        if not isinstance(reward, str) or reward not in REWARDS:
+            raise InputError(f"reward={reward!r}: expected one of {', '.join(REWARDS)}")
+        if controller not in CONTROLLERS:
+            raise InputError(f"controller={controller!r}: expected None (the agent's actions) or 'paper'")
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise InputError(f"render_mode={render_mode!r}: expected None or one of {', '.join(RENDER_MODES)}")
+        if render_size is not None and (isinstance(render_size, bool) or not isinstance(render_size, int)
+                                        or render_size < 16):
+            raise InputError(f"render_size={render_size!r}: expected None or an integer >= 16 (pixels)")
+        cfg = load_preset(preset)
+        if isinstance(config, PlannerConfig):
+            cfg = config
+        elif isinstance(config, Mapping):
+            cfg = cfg.replace(**dict(config)) if config else cfg
+        elif config is not None:
+            raise InputError(f"config={config!r}: expected None, a dict of planner settings or a PlannerConfig")
+        self.config = cfg
+        self.generations = int(generations)
+        self.action_set = action_set
+        self.action_params = action_params(action_set)
+        self.reward_name = reward
+        self.controller = controller
+        self.preset = preset
+        self.render_mode = render_mode
+        self.render_size = render_size
+        self.targets = _resolve_instances(instances)
+        self._by_name = {t.name: t for t in self.targets}
+        self.instance_names: tuple[str, ...] = tuple(self._by_name)
+        self._local: dict[str, _Prepared] = {}
+        for target in self.targets:  # in-memory and file maps: load now, so a bad map fails here
+            if target.instance is None:
+                self._prepare(target)
+
+        self.action_space = action_space(self.action_params)
+        self.observation_space = observation_space(self.action_params)
+        self.feature_names = tuple(f.name for f in observation_features(self.action_params))
+        self._low = self.observation_space.low.astype(np.float64)
+        self._high = self.observation_space.high.astype(np.float64)
+        self._planner: HABCGA | None = None
+        self._reset_episode_state()
+
+    # -- instances -------------------------------------------------------------------------------
+    def _prepare(self, target: _Target) -> _Prepared:
+        key = target.key
+        if key is not None:
+            key = (*key, self.config.weights, self.config.min_clearance, self.config.min_segment)
+            prepared = _SHARED.get(key)
+            if prepared is not None:
+                _SHARED.move_to_end(key)
+                return prepared
+        elif target.name in self._local:
+            return self._local[target.name]
+        if target.instance is not None:
+            from habc_gym.instances import get_instance, instance_grid
+
+            inst = get_instance(target.instance)
+            grid, start, goal = instance_grid(inst.name), inst.start, inst.goal
+        else:
+            from habc_gym.api import resolve_map
+
+            grid, start, goal = resolve_map(target.map), target.start, target.goal
+        problem = Problem(grid, start, goal, weights=self.config.weights, min_clearance=self.config.min_clearance,
+                          min_segment=self.config.min_segment)
+        prepared = _Prepared(problem, _describe(problem))
+        if key is not None:
+            _SHARED[key] = prepared
+            while len(_SHARED) > _SHARED_MAX:
+                _SHARED.popitem(last=False)
+        else:
+            self._local[target.name] = prepared
+        return prepared
+
+    def _target(self, name: Any) -> _Target:
+        if isinstance(name, str) and name in self._by_name:
+            return self._by_name[name]
+        from habc_gym.instances import INSTANCE_NAMES
+
+        if isinstance(name, str) and name in INSTANCE_NAMES:
+            return _repo_target(name)
+        raise InputError(f"options['instance']={name!r}: expected one of the configured instances "
+                         f"({', '.join(self.instance_names)}) or a repository instance name")
+
+    # -- episode ---------------------------------------------------------------------------------
+    def _reset_episode_state(self) -> None:
+        self._name: str | None = None
+        self._prepared: _Prepared | None = None
+        self._scale = 1.0
+        self._best_hist: list[float] = []
+        self._rates = np.zeros(5, dtype=np.float64)
+        self._last_action = np.zeros(len(self.action_params), dtype=np.float64)
+        self._settings: dict[str, float] = {}
+        self._done = False
+        self._exact_of: Any = None
+        self._exact: tuple[float, float, float, float] = (math.nan,) * 4
+
+    def _start(self, target: _Target, seed: int | None) -> HABCGA:
+        prepared = self._prepare(target)
+        planner = HABCGA(prepared.problem, self.config, Budget(generations=self.generations), seed=seed,
+                         rng=self.np_random)
+        declared = {p.name: p for p in planner.tunables}
+        for param in self.action_params:
+            got = declared.get(param.name)
+            if got is None or (got.low, got.high, got.integer) != (param.low, param.high, param.integer):
+                raise RuntimeError(f"planner parameter {param.name}: declared {got}, the action space assumes {param}")
+        try:
+            planner.initialise()
+        except NoFeasiblePath as exc:
+            raise NoFeasiblePath(f"instance {target.name}: {exc}") from exc
+        self._prepared = prepared
+        return planner
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        """Start an episode: pick an instance, build the initial population.
+
+        Args:
+            seed: seeds ``self.np_random`` (the only generator of the env and its planner).
+            options: ``{"instance": name}`` to pick the instance instead of drawing it.
+
+        Raises:
+            NoFeasiblePath: see Starting State in the class docstring.
+            InputError: unknown option or instance name.
+        """
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = sorted(set(options) - {"instance"})
+        if unknown:
+            raise InputError(f"reset options: unknown key {unknown[0]!r}, expected 'instance'")
+        self._planner = None
+        self._reset_episode_state()
+        skipped: list[str] = []
+        if "instance" in options:
+            target = self._target(options["instance"])
+            planner = self._start(target, seed)
+        else:
+            candidates = list(self.targets)
+            while True:
+                index = int(self.np_random.integers(len(candidates))) if len(candidates) > 1 else 0
+                target = candidates[index]
+                try:
+                    planner = self._start(target, seed)
+                    break
+                except NoFeasiblePath as exc:
+                    if len(self.targets) == 1:
+                        raise
+                    skipped.append(target.name)
+                    del candidates[index]
+                    if not candidates:
+                        raise NoFeasiblePath(f"none of the {len(self.targets)} configured instances could be "
+                                             f"initialised: {', '.join(skipped)}") from exc
+        self._planner = planner
+        self._name = target.name
+        assert planner.best is not None
+        f0 = planner.best.objective
+        self._scale = f0 if math.isfinite(f0) and f0 > 0 else 1.0
+        self._best_hist = [f0]
+        self._settings = planner.params
+        self._last_action = settings_to_action(self.action_params, self._applied()).astype(np.float64)
+        info = self._get_info()
+        info["skipped"] = tuple(skipped)
+        info["init_seconds"] = planner.init_seconds
+        return self._get_obs(), info
+
+    def _applied(self) -> dict[str, float]:
+        return {p.name: self._settings[p.name] for p in self.action_params}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
+        """Apply the action's settings (ignored with ``controller="paper"``) and run one generation.
+
+        Raises:
+            habc_gym.errors.ActionError: the action is malformed or out of range.
+            gymnasium.error.ResetNeeded: no episode is running.
+        """
+        planner = self._planner
+        if planner is None:
+            raise ResetNeeded("HABCGA-v0: call reset() before step()")
+        if self._done:
+            raise ResetNeeded("HABCGA-v0: the episode is over (generation budget spent): call reset()")
+        settings = action_to_settings(self.action_params, action)
+        stats = planner.step() if self.controller == "paper" else planner.step(**settings)
+        self._settings = planner.params
+        self._last_action = settings_to_action(self.action_params, self._applied()).astype(np.float64)
+
+        pop_size = max(1, len(planner.population))
+        for i, name in enumerate(_OPERATORS):
+            attempts = stats.get(f"{name}.attempts", 0)
+            if attempts:
+                self._rates[i] += RATE_SMOOTHING * (stats.get(f"{name}.successes", 0) / attempts - self._rates[i])
+        self._rates[4] += RATE_SMOOTHING * (min(1.0, stats.get("restart.attempts", 0) / pop_size) - self._rates[4])
+
+        assert planner.best is not None
+        previous, current = self._best_hist[-1], planner.best.objective
+        self._best_hist.append(current)
+        terminated = not planner.has_next()
+        self._done = terminated
+        if self.reward_name == "improvement":
+            reward = (previous - current) / self._scale
+        elif self.reward_name == "log_improvement":
+            reward = math.log(max(previous, 1e-300)) - math.log(max(current, 1e-300))
+        else:
+            reward = (self._best_hist[0] - current) / self._scale if terminated else 0.0
+        info = self._get_info()
+        if terminated:
+            info["seconds"] = planner.seconds
+        return self._get_obs(), float(reward), terminated, False, info
+
+    # -- observation and info ----------------------------------------------------------------------
+    def _get_obs(self) -> np.ndarray:
+        planner = self._planner
+        assert planner is not None and self._prepared is not None
+        pop = planner.population
+        n = len(pop)
+        data = np.array([(ind.objective, ind.length, ind.points.shape[0], ind.stagnation) for ind in pop])
+        mean, std = data.mean(axis=0), data.std(axis=0)
+        f, stag = data[:, 0], data[:, 3]
+        stag_max = max(float(self._settings.get("stag_max", 1)), 1.0)
+        hist, scale = self._best_hist, self._scale
+        out = np.empty(len(self._low), dtype=np.float64)
+        out[0] = planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds)
+        out[1] = hist[-1] / scale
+        out[2] = mean[0] / scale
+        out[3] = std[0] / scale
+        out[4] = (hist[-2] - hist[-1]) / scale if len(hist) > 1 else 0.0
+        out[5] = (hist[max(0, len(hist) - 6)] - hist[-1]) / scale
+        out[6] = np.minimum(stag, stag_max).sum() / (stag_max * n)
+        out[7] = np.count_nonzero(stag > 0.5 * stag_max) / n
+        out[8] = std[1] / mean[1] if mean[1] > 0 else 0.0
+        out[9] = std[2] / mean[2] if mean[2] > 0 else 0.0
+        inner = [ind.points[1:-1] for ind in pop if ind.points.shape[0] > 2]
+        if len(inner) > 1:
+            counts = np.array([len(p) for p in inner])
+            starts = np.zeros(len(inner), dtype=np.intp)
+            np.cumsum(counts[:-1], out=starts[1:])
+            centroids = np.add.reduceat(np.concatenate(inner), starts, axis=0) / counts[:, None]
+            out[10] = math.sqrt(centroids.var(axis=0).sum()) / self._prepared.straight
+        else:
+            out[10] = 0.0
+        out[11] = np.count_nonzero(f <= f.min() * 1.01) / n
+        out[12:_N_POP] = self._rates
+        out[_N_POP:_N_POP + _N_INST] = self._prepared.descriptors
+        out[_N_POP + _N_INST:] = self._last_action
+        if not np.isfinite(out).all():
+            out[~np.isfinite(out)] = 0.0
+        np.clip(out, self._low, self._high, out=out)
+        return out.astype(np.float32)
+
+    def _get_info(self) -> dict[str, Any]:
+        planner = self._planner
+        assert planner is not None and planner.best is not None
+        best = planner.best
+        if best is not self._exact_of:
+            exact = planner.problem.evaluate(best.points, exact=True)
+            self._exact = ((exact.objective, exact.length, exact.mindis, exact.smoothness) if exact is not None
+                           else (best.objective, best.length, best.mindis, best.smoothness))
+            self._exact_of = best
+        objective, length, mindis, smoothness = self._exact
+        return {
+            "instance": self._name,
+            "generation": planner.generation,
+            "evaluations": planner.evaluations,
+            "best_objective": objective,
+            "search_objective": best.objective,
+            "best_path": tuple(map(tuple, best.points.tolist())),
+            "length": length,
+            "mindis": mindis,
+            "smoothness": smoothness,
+            "vertices": int(best.points.shape[0]),
+            "settings": dict(self._settings),
+        }
+
+    @property
+    def planner(self) -> HABCGA | None:
+        """The running episode's planner (None before ``reset``); read it, do not step it."""
+        return self._planner
+
+    # -- rendering, closing, pickling ---------------------------------------------------------------
+    def render(self) -> np.ndarray | None:
+        """``(H, W, 3)`` uint8 frame of map, population (light blue) and best path (blue) in ``rgb_array`` mode."""
+        if self.render_mode is None:
+            return None
+        planner = self._planner
+        if planner is None or self._prepared is None or planner.best is None:
+            raise ResetNeeded("HABCGA-v0: call reset() before render()")
+        from habc_gym.render import draw_frame
+
+        problem = planner.problem
+        return draw_frame(problem.grid, planner.best.points, [ind.points for ind in planner.population],
+                          problem.start, problem.goal, size=self.render_size, base=self._prepared.map_rgb())
+
+    def close(self) -> None:
+        """End the episode and drop this env's caches (safe to call twice)."""
+        self._planner = None
+        self._prepared = None
+        self._local = {}
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickle the arguments and the generator state, not the episode (reset after unpickling)."""
+        state = self.__dict__.copy()
+        state.update(_planner=None, _prepared=None, _local={}, _exact_of=None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Restore a pickled env (no episode running)."""
+        self.__dict__.update(state)
+        self._reset_episode_state()
+        for target in self.targets:
+            if target.instance is None:
+                self._prepare(target)
+

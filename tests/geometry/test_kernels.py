@@ -1,0 +1,339 @@
+"""The numba kernels against the brute-force reference and the independent checker.
+
+Every distance the kernels call exact must equal ``reference.path_mindis`` and the checker's
+``exact_mindis`` to 1e-9, near-grazing segments, zero-length segments and the map border (the
+virtual ring of obstacles just outside the image) included. ``segment_check`` must give -1
+exactly when the exact distance is below ``r``, and otherwise an upper bound that is (almost
+always) tight.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from habc_gym.geometry import kernels, reference
+from habc_gym.geometry.distance import ClearanceField
+from habc_gym.problem import SAMPLE_STEP
+
+TOL = 1e-9
+H = SAMPLE_STEP
+
+
+def field_args(occ: np.ndarray) -> tuple[np.ndarray, ...]:
+    f = ClearanceField(occ)
+    return f.occ, f.dist, f.near_y, f.near_x
+
+
+def k_exact(args: tuple, a, b) -> float:  # noqa: ANN001
+    return float(kernels.segment_mindis_exact(*args, float(a[0]), float(a[1]), float(b[0]), float(b[1]), H))
+
+
+def k_check(args: tuple, a, b, r: float, min_len: float = 0.0, need: float = 0.0) -> float:  # noqa: ANN001
+    return float(kernels.segment_check(*args, float(a[0]), float(a[1]), float(b[0]), float(b[1]),
+                                       r, min_len, H, need))
+
+
+def ref_seg(occ: np.ndarray, a, b) -> float:  # noqa: ANN001
+    return reference.path_mindis(np.array([a, b], dtype=np.float64), occ)
+
+
+def random_segments(rng: np.random.Generator, shape: tuple[int, int], n: int, spread: float = 8.0):  # noqa: ANN201
+    """Random segments inside the map: a uniform start, a normally distributed offset, a few
+    axis-aligned, zero-length and quarter-pixel-grid ones (which graze obstacles often)."""
+    h, w = shape
+    lo, hi = np.array([-0.5, -0.5]), np.array([w - 0.5, h - 0.5])
+    for i in range(n):
+        a = rng.uniform(lo, hi)
+        kind = i % 5
+        if kind == 0:  # quarter-pixel grid: exact tangencies at integer distances are common
+            a = np.round(a * 4) / 4
+            b = np.round(np.clip(a + rng.normal(0, spread, 2), lo, hi) * 4) / 4
+        elif kind == 1:  # axis-aligned through pixel centres or pixel edges
+            a = np.round(a * 2) / 2
+            b = a.copy()
+            b[i % 2] = np.round(rng.uniform(lo[i % 2], hi[i % 2]) * 2) / 2
+        elif kind == 2 and i % 10 == 2:
+            b = a.copy()
+        else:
+            b = np.clip(a + rng.normal(0, spread, 2), lo, hi)
+        yield a, b
+
+
+@pytest.fixture(scope="module")
+def maps_under_test(maps) -> dict[str, np.ndarray]:  # noqa: ANN001
+    return {"random60": maps.random_map(), "maze21": maps.maze_map(), "gap40": maps.gap_map(),
+            "empty40": maps.empty_map(40), "dense30": maps.random_map(seed=3, size=30, density=0.3)}
+
+
+# -- exact distance: kernel == reference == checker -----------------------------------------------
+@pytest.mark.parametrize("name", ["random60", "maze21", "gap40", "empty40", "dense30"])
+def test_segment_mindis_exact_matches_reference_and_checker(name, maps_under_test, checker) -> None:  # noqa: ANN001
+    occ = maps_under_test[name]
+    args = field_args(occ)
+    pts = checker.obstacle_points(occ)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))
+    for a, b in random_segments(rng, occ.shape, 300):
+        ref = ref_seg(occ, a, b)
+        assert k_exact(args, a, b) == pytest.approx(ref, abs=TOL), (a, b)
+        assert checker.exact_mindis(np.array([a, b]), pts) == pytest.approx(ref, abs=TOL), (a, b)
+
+
+@pytest.mark.parametrize("name", ["random60", "maze21", "dense30"])
+def test_path_mindis_exact_matches_reference_and_checker(name, maps_under_test, checker) -> None:  # noqa: ANN001
+    occ = maps_under_test[name]
+    args = field_args(occ)
+    pts = checker.obstacle_points(occ)
+    h, w = occ.shape
+    rng = np.random.default_rng(11)
+    for _ in range(60):
+        n = int(rng.integers(1, 7))
+        path = rng.uniform([-0.5, -0.5], [w - 0.5, h - 0.5], size=(n, 2))
+        ref = reference.path_mindis(path, occ)
+        assert float(kernels.path_mindis_exact(*args, path, H)) == pytest.approx(ref, abs=TOL)
+        if n >= 2:
+            assert checker.exact_mindis(path, pts) == pytest.approx(ref, abs=TOL)
+
+
+quarter = st.integers(-2, 4 * 59 + 2).map(lambda v: v / 4.0)
+anywhere = st.floats(-0.5, 59.5, allow_nan=False)
+coord = st.one_of(quarter, anywhere)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(ax=coord, ay=coord, bx=coord, by=coord, r=st.sampled_from([0.5, 1.0, 1.5, 2.0, 2.5]))
+def test_hypothesis_segment_kernels_agree_with_reference(ax, ay, bx, by, r, random60) -> None:  # noqa: ANN001
+    args = field_args(random60)
+    a, b = (ax, ay), (bx, by)
+    ref = ref_seg(random60, a, b)
+    assert k_exact(args, a, b) == pytest.approx(ref, abs=TOL)
+    c = k_check(args, a, b, r)
+    if ref < r - 1e-12:
+        assert c == -1.0
+    elif ref > r + 1e-12:
+        assert c >= ref - 1e-12, "segment_check must return an upper bound of the clearance"
+        assert c >= r
+
+
+@settings(max_examples=80, deadline=None)
+@given(pts=st.lists(st.tuples(st.integers(0, 80).map(lambda v: v / 4.0), st.integers(0, 80).map(lambda v: v / 4.0)),
+                    min_size=1, max_size=6))
+def test_hypothesis_maze_paths_agree_with_reference(pts, maze21) -> None:  # noqa: ANN001
+    args = field_args(maze21)
+    path = np.array(pts, dtype=np.float64)
+    ref = reference.path_mindis(path, maze21)
+    assert float(kernels.path_mindis_exact(*args, path, H)) == pytest.approx(ref, abs=TOL)
+
+
+# -- near-grazing, zero-length and border cases ---------------------------------------------------
+def single_obstacle_map() -> np.ndarray:
+    occ = np.zeros((40, 40), dtype=bool)
+    occ[20, 20] = True
+    return occ
+
+
+@pytest.mark.parametrize(("a", "b", "toward"), [
+    ((10.0, 21.0), (30.0, 21.0), (0.0, -1.0)),   # horizontal, tangent below the obstacle
+    ((19.0, 5.0), (19.0, 35.0), (1.0, 0.0)),     # vertical, tangent left of it
+    ((10.0, 20.0), (19.0, 20.0), (1.0, 0.0)),    # ends exactly 1 px before it
+    ((21.0, 30.0), (21.0, 20.0), (-1.0, 0.0)),   # ends level with it, 1 px to the side
+])
+def test_axis_aligned_tangent_segment_has_mindis_exactly_one(a, b, toward, checker) -> None:  # noqa: ANN001
+    occ = single_obstacle_map()
+    args = field_args(occ)
+    assert k_exact(args, a, b) == 1.0
+    assert ref_seg(occ, a, b) == 1.0
+    assert checker.exact_mindis(np.array([a, b], float), checker.obstacle_points(occ)) == 1.0
+    assert k_check(args, a, b, 1.0) == 1.0, "distance exactly 1.0 is feasible at min_clearance 1"
+    assert k_check(args, a, b, 1.0 + 1e-9) == -1.0
+    # moved 1e-6 px towards the obstacle, it is infeasible
+    shift = 1e-6 * np.array(toward)
+    assert k_check(args, np.array(a) + shift, np.array(b) + shift, 1.0) == -1.0
+    assert k_exact(args, np.array(a) + shift, np.array(b) + shift) == pytest.approx(1.0 - 1e-6, abs=TOL)
+
+
+@pytest.mark.parametrize("direction", [(3.0, 4.0), (1.0, 1.0), (5.0, -12.0), (0.3, 1.0)])
+def test_oblique_tangent_segment_matches_reference(direction) -> None:  # noqa: ANN001
+    occ = single_obstacle_map()
+    args = field_args(occ)
+    u = np.array(direction) / np.hypot(*direction)
+    normal = np.array([u[1], -u[0]])
+    foot = np.array([20.0, 20.0]) + normal  # at distance 1 from the obstacle
+    a, b = foot - 6 * u, foot + 7 * u
+    ref = ref_seg(occ, a, b)
+    assert ref == pytest.approx(1.0, abs=1e-12)
+    assert k_exact(args, a, b) == pytest.approx(ref, abs=TOL)
+    assert k_check(args, a, b, 1.0 - 1e-9) >= 1.0 - 1e-9
+    assert k_check(args, a, b, 1.0 + 1e-9) == -1.0
+    # the same line shifted 1e-4 px towards the obstacle is infeasible at r = 1
+    assert k_check(args, a - 1e-4 * normal, b - 1e-4 * normal, 1.0) == -1.0
+
+
+def test_maze_corridor_is_feasible_with_mindis_exactly_one(maps, make_problem, checker) -> None:  # noqa: ANN001
+    occ = maps.maze_map()
+    start, corner, goal = (3.0, 5.0), (15.0, 5.0), (15.0, 15.0)
+    prob = make_problem(occ, start, goal)
+    path = np.array([start, corner, goal])
+    assert prob.path_feasible(path)
+    assert prob.mindis_exact(path) == 1.0
+    assert prob.evaluate(path).mindis == 1.0
+    report = checker.check(occ, {"path": path.tolist(), "start": start, "goal": goal})
+    assert report["feasible"] and report["mindis"] == pytest.approx(1.0, abs=TOL)
+    # every single corridor step, cell to cell, is feasible with clearance exactly 1
+    cells = [(x, 5.0) for x in range(3, 16)] + [(15.0, y) for y in range(6, 16)]
+    for p, q in zip(cells[:-1], cells[1:], strict=True):
+        assert prob.segment_check(p, q) == 1.0
+
+
+@pytest.mark.parametrize(("a", "b"), [((14.0, 5.0), (15.0, 6.0)), ((15.0, 6.0), (14.0, 5.0)),
+                                      ((13.0, 5.0), (15.0, 7.0))])
+def test_maze_diagonal_step_between_corridor_cells_is_infeasible(a, b, maps, make_problem, checker) -> None:  # noqa: ANN001
+    occ = maps.maze_map()
+    prob = make_problem(occ, (3.0, 5.0), (15.0, 15.0))
+    assert prob.segment_check(a, b) == -1.0
+    assert not prob.segment_feasible(a, b)
+    assert prob.mindis_exact(np.array([a, b])) == pytest.approx(ref_seg(occ, a, b), abs=TOL)
+    assert prob.mindis_exact(np.array([a, b])) < 1.0
+    path = np.array([(3.0, 5.0), (13.0, 5.0), a, b, (15.0, 15.0)]) if a[0] < b[0] else None
+    if path is not None:
+        assert not prob.path_feasible(path)
+        assert not checker.check(occ, {"path": path.tolist()})["feasible"]
+
+
+def test_zero_length_segment_is_the_point_clearance(maps) -> None:  # noqa: ANN001
+    occ = maps.random_map()
+    args = field_args(occ)
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        p = rng.uniform(-0.5, 59.5, 2)
+        ref = reference.path_mindis(p[None], occ)
+        assert k_exact(args, p, p) == pytest.approx(ref, abs=TOL)
+        assert float(kernels.path_mindis_exact(*args, p[None].copy(), H)) == pytest.approx(ref, abs=TOL)
+        c = k_check(args, p, p, 1.0, min_len=3.0)  # length 0 is exempt from min_segment
+        assert (c == -1.0) == (ref < 1.0)
+        if c >= 0:
+            assert c == pytest.approx(ref, abs=1e-6)
+
+
+@pytest.mark.parametrize(("a", "b", "expected"), [
+    ((0.0, 20.0), (0.0, 20.0), 1.0),     # a point on the first column: the ring at x = -1
+    ((0.0, 0.0), (0.0, 0.0), 1.0),       # the corner
+    ((39.0, 39.0), (39.0, 39.0), 1.0),   # the far corner
+    ((-0.5, 20.0), (-0.5, 20.0), 0.5),   # the map's very edge
+    ((0.0, 5.0), (0.0, 30.0), 1.0),      # along the left border
+    ((5.0, 39.0), (30.0, 39.0), 1.0),    # along the bottom border
+    ((39.0, 0.0), (0.0, 39.0), 1.0),     # corner to corner (touches the ring at both ends)
+    ((20.0, 20.0), (20.0, 20.0), 20.0),  # the centre: 20 px to the ring at x = 40 or y = 40
+])
+def test_virtual_ring_outside_the_map(a, b, expected, checker) -> None:  # noqa: ANN001
+    occ = np.zeros((40, 40), dtype=bool)
+    args = field_args(occ)
+    assert k_exact(args, a, b) == pytest.approx(expected, abs=TOL)
+    assert ref_seg(occ, a, b) == pytest.approx(expected, abs=TOL)
+    pts = checker.obstacle_points(occ)
+    assert checker.exact_mindis(np.array([a, b], float), pts) == pytest.approx(expected, abs=TOL)
+    assert (k_check(args, a, b, 1.0) >= 0.0) == (expected >= 1.0)
+
+
+def test_empty_map_clearance_field_is_distance_to_the_ring() -> None:
+    occ = np.zeros((40, 30), dtype=bool)
+    f = ClearanceField(occ)
+    ys, xs = np.mgrid[0:40, 0:30]
+    expected = np.minimum.reduce([xs + 1, ys + 1, 30 - xs, 40 - ys]).astype(float)
+    np.testing.assert_array_equal(f.map_clearance, expected)
+    assert not f.dist.flags.writeable
+
+
+# -- segment_check: exact verdict, tight upper bound ----------------------------------------------
+@pytest.mark.parametrize("name", ["random60", "dense30", "maze21"])
+def test_segment_check_verdict_is_exact_and_bound_is_tight(name, maps_under_test) -> None:  # noqa: ANN001
+    occ = maps_under_test[name]
+    args = field_args(occ)
+    rng = np.random.default_rng(2)
+    n_feasible = n_loose = 0
+    for a, b in random_segments(rng, occ.shape, 1500, spread=6.0):
+        ref = ref_seg(occ, a, b)
+        for r in (0.5, 1.0, 1.5, 2.0):
+            c = k_check(args, a, b, r)
+            assert (c == -1.0) == (ref < r), (a, b, r, ref, c)
+            if c >= 0.0:
+                assert c >= ref - 1e-12, "must be an upper bound"
+                if np.any(a != b):  # a single point's bound may be loose: only segments count
+                    n_feasible += 1
+                    n_loose += c - ref > 1e-6
+    assert n_feasible > 100
+    assert n_loose <= 0.001 * n_feasible, f"{n_loose} of {n_feasible} bounds looser than 1e-6"
+
+
+def test_segment_check_need_gives_up_only_below_need(maps) -> None:  # noqa: ANN001
+    occ = maps.random_map()
+    args = field_args(occ)
+    rng = np.random.default_rng(3)
+    for a, b in random_segments(rng, occ.shape, 500, spread=5.0):
+        ref = ref_seg(occ, a, b)
+        for need in (1.5, 2.5):
+            c = k_check(args, a, b, 1.0, need=need)
+            if c >= 0.0:
+                assert c >= need
+            else:
+                assert ref < need + 1e-6  # -1 is never the answer for a segment clearing ``need``
+
+
+def test_min_len_rejects_short_segments_only() -> None:
+    args = field_args(np.zeros((40, 40), dtype=bool))
+    assert k_check(args, (5, 5), (6, 5), 1.0, min_len=2.0) == -1.0
+    assert k_check(args, (5, 5), (6.9, 5), 1.0, min_len=2.0) == -1.0
+    assert k_check(args, (5, 5), (7.0, 5), 1.0, min_len=2.0) >= 0.0
+    assert k_check(args, (5, 5), (5, 5), 1.0, min_len=2.0) >= 0.0  # length 0 is exempt
+
+
+# -- length and turn ------------------------------------------------------------------------------
+def test_length_and_turn_matches_reference_and_checker(checker) -> None:  # noqa: ANN001
+    rng = np.random.default_rng(9)
+    for _ in range(200):
+        n = int(rng.integers(2, 8))
+        path = rng.integers(0, 6, size=(n, 2)).astype(float)  # small grid: duplicates, U-turns, collinear
+        length, turn = kernels.length_and_turn(path)
+        ref_len, ref_turn = reference.length_and_turn(path)
+        assert length == pytest.approx(ref_len, abs=1e-12)
+        assert turn == pytest.approx(ref_turn, abs=1e-9)
+        assert turn == pytest.approx(checker.max_turn(path), abs=1e-9)
+        assert 0.0 <= turn <= math.pi
+
+
+def tie_map() -> np.ndarray:
+    """Three obstacles whose feature transform ties hide the nearest one from a segment's end."""
+    occ = np.zeros((20, 20), dtype=bool)
+    for x, y in [(9, 14), (10, 13), (9, 11)]:
+        occ[y, x] = True
+    return occ
+
+
+def test_segment_check_bound_is_tight_at_a_feature_tie() -> None:
+    occ = tie_map()
+    args = field_args(occ)
+    a, b = (5.0, 12.61), (8.95, 12.61)
+    exact = ref_seg(occ, a, b)
+    assert k_exact(args, a, b) == pytest.approx(exact, abs=TOL)  # the exact kernel is right
+    assert k_check(args, a, b, 1.0) == pytest.approx(exact, abs=0.05)
+
+
+def test_segment_check_bound_tight_on_short_random_segments(maps) -> None:  # noqa: ANN001
+    occ = maps.random_map()
+    args = field_args(occ)
+    pts = reference.obstacle_points(occ)
+    rng = np.random.default_rng(4)
+    n_feasible = n_loose = 0
+    for _ in range(6000):
+        a = rng.uniform(-0.5, 59.5, 2)
+        b = np.clip(a + rng.normal(0, 1.0, 2), -0.5, 59.5)
+        c = k_check(args, a, b, 1.0)
+        if c >= 0.0:
+            n_feasible += 1
+            n_loose += c - reference.segment_distance(a, b, pts) > 1e-6
+    assert n_loose <= 0.001 * n_feasible, f"{n_loose} of {n_feasible} bounds looser than 1e-6"

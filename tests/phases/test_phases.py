@@ -1,0 +1,240 @@
+"""The three bee phases: employed (Alg. 2), onlooker (Alg. 6) and scout (Alg. 7)."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from habc_gym.individual import Individual
+from habc_gym.init import RRTStar
+from habc_gym.operators import LengthShortcut, ObstacleAwareMutation, PathCrossover, SafetyPush, SmoothnessCut
+from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, PhaseContext
+from habc_gym.phases.onlooker import normalised_metrics
+from habc_gym.problem import Problem
+
+POP = 10
+
+
+def context(problem: Problem, seed: int = 0, epsilon: float = 0.3, **settings: float) -> PhaseContext:
+    values = {"p_c": 0.6, "p_m": 0.8, "stag_max": 15}
+    values.update(settings)
+    return PhaseContext(problem, np.random.default_rng(seed), values, epsilon=epsilon, pop_size=POP)
+
+
+@pytest.fixture
+def pop(random_problem, make_population) -> list[Individual]:  # noqa: ANN001
+    return make_population(random_problem, POP, seed=21)
+
+
+# -- employed --------------------------------------------------------------------------------------
+def test_employed_without_crossover_or_mutation_keeps_the_best_and_spends_nothing(random_problem, pop) -> None:  # noqa: ANN001
+    best = min(pop, key=lambda ind: ind.objective)
+    best_points = best.points.copy()
+    ctx = context(random_problem, p_c=0.0, p_m=0.0)
+    out = GeneticEmployed()(pop, ctx)
+    assert ctx.evaluations == 0
+    assert not any(key.startswith(("crossover", "mutation")) for key in ctx.stats)
+    assert len(out) == POP
+    kept = [ind for ind in out if ind.key() == best.key()]
+    assert len(kept) == 1
+    np.testing.assert_array_equal(kept[0].points, best_points)
+    assert kept[0].objective == best.objective
+    assert {ind.key() for ind in out} <= {ind.key() for ind in pop}
+
+
+class RecordingCrossover(PathCrossover):
+    def __init__(self) -> None:
+        self.pairs: list[tuple[Individual, Individual]] = []
+        self.evals = 0
+
+    def __call__(self, problem, zi, zr, rng):  # noqa: ANN001, ANN204
+        self.pairs.append((zi, zr))
+        child, evals = super().__call__(problem, zi, zr, rng)
+        self.evals += evals
+        return child, evals
+
+
+class RecordingMutation(ObstacleAwareMutation):
+    def __init__(self) -> None:
+        super().__init__()
+        self.inputs: list[Individual] = []
+        self.evals = 0
+
+    def __call__(self, problem, z, rng):  # noqa: ANN001, ANN204
+        self.inputs.append(z)
+        out, evals = super().__call__(problem, z, rng)
+        self.evals += evals
+        return out, evals
+
+
+def test_employed_partner_comes_from_the_top_half_and_is_never_itself(random_problem, pop) -> None:  # noqa: ANN001
+    order = sorted(range(POP), key=lambda i: pop[i].objective)
+    top = {id(pop[i]) for i in order[: math.ceil(POP / 2)]}
+    partners: Counter = Counter()
+    for seed in range(8):
+        cross, mut = RecordingCrossover(), RecordingMutation()
+        ctx = context(random_problem, seed=seed, p_c=1.0, p_m=1.0)
+        out = GeneticEmployed(crossover=cross, mutation=mut)(pop, ctx)
+        assert [zi for zi, _ in cross.pairs] == pop  # every path is crossed (p_c = 1)
+        for zi, zr in cross.pairs:
+            assert zr is not zi
+            assert id(zr) in top
+            partners[id(zr)] += 1
+        assert len(mut.inputs) == POP  # every crossover child is mutated (p_m = 1)
+        assert ctx.evaluations == cross.evals + mut.evals
+        assert ctx.stats["crossover.attempts"] == POP and ctx.stats["mutation.attempts"] == POP
+        assert len(out) == POP
+        assert min(ind.objective for ind in out) <= min(ind.objective for ind in pop)
+        for ind in out:
+            assert random_problem.path_feasible(ind.points)
+    assert set(partners) == top  # every top-half path serves as a partner at some point
+
+
+def test_employed_probabilities_are_per_individual(random_problem, pop) -> None:  # noqa: ANN001
+    crossed = mutated = 0
+    for seed in range(20):
+        cross, mut = RecordingCrossover(), RecordingMutation()
+        GeneticEmployed(crossover=cross, mutation=mut)(pop, context(random_problem, seed=seed, p_c=0.6, p_m=0.8))
+        crossed += len(cross.pairs)
+        mutated += len(mut.inputs)
+    assert 0.45 < crossed / (20 * POP) < 0.75
+    assert 0.65 < mutated / (20 * POP) < 0.95
+
+
+# -- onlooker --------------------------------------------------------------------------------------
+def eq11(pop: list[Individual]) -> np.ndarray:
+    values = np.array([[ind.length, 1.0 / ind.mindis, ind.smoothness] for ind in pop])
+    out = np.zeros_like(values)
+    for m in range(3):
+        lo, hi = values[:, m].min(), values[:, m].max()
+        if hi > lo:
+            out[:, m] = (values[:, m] - lo) / (hi - lo)
+    return out
+
+
+OPS = ("length_shortcut", "safety_push", "smoothness_cut")
+
+
+def recording(cls):  # noqa: ANN001, ANN201
+    class Recording(cls):
+        def __init__(self, log: list) -> None:
+            super().__init__()
+            self.log = log
+
+        def __call__(self, problem, z, rng):  # noqa: ANN001, ANN204
+            self.log.append((self.name, id(z)))
+            return super().__call__(problem, z, rng)
+
+    return Recording
+
+
+@pytest.mark.parametrize("rule", ["worst", "literal"])
+def test_onlooker_picks_the_metric_by_the_rule_and_never_worsens(rule, random_problem, pop) -> None:  # noqa: ANN001
+    norm = eq11(pop)
+    np.testing.assert_allclose(normalised_metrics(pop), norm, atol=1e-12)
+    choice = norm.argmax(axis=1) if rule == "worst" else norm.argmin(axis=1)
+    assert len(set(choice)) >= 2, "the population should exercise more than one operator"
+    before = [(ind.points.copy(), ind.objective) for ind in pop]
+    log: list = []
+    ops = tuple(recording(c)(log) for c in (LengthShortcut, SafetyPush, SmoothnessCut))
+    ctx = context(random_problem)
+    out = ObjectiveGuidedOnlooker(operators=ops, rule=rule)(pop, ctx)
+    assert log == [(OPS[c], id(ind)) for c, ind in zip(choice, pop, strict=True)]
+    for name_index, name in enumerate(OPS):
+        assert ctx.stats[f"onlooker.{name}.attempts"] == int((choice == name_index).sum())
+    assert ctx.stats["onlooker.attempts"] == POP
+    improved = 0
+    for ind, new, (pts, f) in zip(pop, out, before, strict=True):
+        np.testing.assert_array_equal(ind.points, pts)
+        assert new.objective <= f
+        if new is not ind:
+            improved += 1
+            assert new.objective < f
+            assert random_problem.path_feasible(new.points)
+    assert improved >= 1
+    assert ctx.stats["onlooker.successes"] == improved
+
+
+@pytest.mark.parametrize("rule", ["worst", "literal"])
+def test_onlooker_stats_with_default_operators(rule, random_problem, pop) -> None:  # noqa: ANN001
+    choice = eq11(pop).argmax(axis=1) if rule == "worst" else eq11(pop).argmin(axis=1)
+    ctx = context(random_problem)
+    out = ObjectiveGuidedOnlooker(rule=rule)(pop, ctx)
+    expected = Counter(OPS[c] for c in choice)
+    for name in OPS:
+        assert ctx.stats[f"onlooker.{name}.attempts"] == expected[name]
+    assert all(new.objective <= old.objective for new, old in zip(out, pop, strict=True))
+
+
+def test_onlooker_on_identical_metrics_normalises_to_zero(random_problem, pop) -> None:  # noqa: ANN001
+    same = [pop[0].copy() for _ in range(4)]
+    assert not normalised_metrics(same).any()
+
+
+def test_onlooker_does_not_rerun_a_deterministic_operator_that_failed(random_problem, pop) -> None:  # noqa: ANN001
+    log: list = []
+    ops = tuple(recording(c)(log) for c in (LengthShortcut, SafetyPush, SmoothnessCut))
+    onlooker = ObjectiveGuidedOnlooker(operators=ops)
+    choice1 = eq11(pop).argmax(axis=1)
+    first = onlooker(pop, context(random_problem))
+    kept = [i for i in range(POP) if first[i] is pop[i]]
+    for i in kept:
+        assert OPS[choice1[i]] in pop[i].exhausted
+    log.clear()
+    choice2 = eq11(first).argmax(axis=1)
+    second = onlooker(first, context(random_problem))
+    skipped = [i for i in kept if choice2[i] == choice1[i]]
+    assert skipped, "no path was offered the same failed operator twice: the cache was not exercised"
+    for i in skipped:
+        assert (OPS[choice2[i]], id(first[i])) not in log
+        assert second[i] is first[i]
+    assert all(b.objective <= a.objective for a, b in zip(first, second, strict=True))
+
+
+# -- scout -----------------------------------------------------------------------------------------
+def test_scout_restarts_exactly_the_stagnant_paths(random_problem, pop, checker, random60) -> None:  # noqa: ANN001
+    stag = [0, 3, 4, 5, 9, 0, 4, 5, 16, 2]
+    for ind, s in zip(pop, stag, strict=True):
+        ind.stagnation = s
+        ind.reference = ind.objective + 1.0
+    snapshot = [(ind, ind.points.copy()) for ind in pop]
+    order = sorted(range(POP), key=lambda i: pop[i].objective)
+    rank = {i: r for r, i in enumerate(order)}
+    ctx = context(random_problem, stag_max=4)
+    scout = DualRestartScout(RRTStar(iterations=1500), candidates=3)
+    out = scout(pop, ctx)
+    assert len(out) == POP
+    restarted = [i for i, s in enumerate(stag) if s > 4]
+    assert ctx.stats["restart.attempts"] == len(restarted)
+    rrt_restarts = 0
+    for i, (old, pts) in enumerate(snapshot):
+        new = out[i]
+        np.testing.assert_array_equal(old.points, pts)
+        if i in restarted:
+            assert new is not old
+            assert new.stagnation == 0
+            assert new.reference == new.objective
+            assert random_problem.path_feasible(new.points)
+            assert checker.check(random60, {"path": new.points.tolist()})["feasible"]
+            if rank[i] < POP / 2:  # top half: one mutation (same node count, at most one node moved)
+                assert new.points.shape == old.points.shape
+                assert np.any(new.points != old.points, axis=1).sum() <= 1
+            else:
+                rrt_restarts += 1
+        else:
+            assert new is old
+            assert new.stagnation == stag[i]
+    assert rrt_restarts >= 1
+    assert ctx.evaluations >= 3 * rrt_restarts
+
+
+def test_scout_with_nothing_stagnant_changes_nothing(random_problem, pop) -> None:  # noqa: ANN001
+    for ind in pop:
+        ind.stagnation = 15
+    ctx = context(random_problem, stag_max=15)
+    out = DualRestartScout(RRTStar(iterations=500))(pop, ctx)
+    assert all(a is b for a, b in zip(out, pop, strict=True))
+    assert ctx.evaluations == 0 and not ctx.stats

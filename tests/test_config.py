@@ -1,0 +1,137 @@
+"""Planner settings (the paper preset, strict keys and values) and budgets."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from habc_gym.budget import Budget
+from habc_gym.config import PlannerConfig, preset
+from habc_gym.errors import InputError
+from habc_gym.objective import Weights
+
+REPO = Path(__file__).resolve().parents[1]
+PAPER = REPO / "configs" / "planner" / "paper.yml"
+
+
+def test_paper_preset_file_holds_the_papers_settings() -> None:
+    cfg = PlannerConfig.from_yaml(PAPER)
+    assert cfg.pop_size == 20
+    assert cfg.p_c == 0.6
+    assert cfg.p_m == 0.8
+    assert cfg.stag_max == 15
+    assert (cfg.weights.length, cfg.weights.safety, cfg.weights.smoothness) == (0.002, 7.65, 1.0)
+    assert cfg.min_clearance == 1.0 and cfg.min_segment == 0.0
+    assert cfg.onlooker_metric == "worst"
+    assert cfg.restart_candidates == 5
+
+
+def test_paper_preset_by_name_and_defaults_agree() -> None:
+    by_name, defaults = preset("paper"), PlannerConfig()
+    for key in ("pop_size", "p_c", "p_m", "stag_max", "weights", "min_clearance", "onlooker_metric"):
+        assert getattr(by_name, key) == getattr(defaults, key) == getattr(PlannerConfig.from_yaml(PAPER), key)
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "planner.yml"
+    path.write_text(text)
+    return path
+
+
+def test_unknown_key_is_named(tmp_path) -> None:  # noqa: ANN001
+    with pytest.raises(InputError) as info:
+        PlannerConfig.from_yaml(write(tmp_path, "pop_size: 20\npopsize: 30\n"))
+    msg = str(info.value)
+    assert "'popsize'" in msg and "\n" not in msg and "planner.yml" in msg
+    with pytest.raises(InputError, match="'colour'"):
+        PlannerConfig.from_dict({"colour": "red"})
+    with pytest.raises(InputError, match="'bogus'"):
+        PlannerConfig().replace(bogus=1)
+
+
+@pytest.mark.parametrize(("text", "key"), [
+    ("p_c: 1.5", "p_c"),
+    ("p_m: -0.2", "p_m"),
+    ("p_c: .nan", "p_c"),
+    ("pop_size: 2.5", "pop_size"),
+    ("pop_size: 1", "pop_size"),
+    ("pop_size: '20'", "pop_size"),
+    ("stag_max: 2.5", "stag_max"),
+    ("stag_max: -1", "stag_max"),
+    ("stag_max: true", "stag_max"),
+    ("min_clearance: 0", "min_clearance"),
+    ("min_clearance: .inf", "min_clearance"),
+    ("min_segment: -1", "min_segment"),
+    ("onlooker_metric: best", "onlooker_metric"),
+    ("restart_candidates: 0", "restart_candidates"),
+    ("rrt_iterations: 0", "rrt_iterations"),
+    ("weights: {length: -1, safety: 7.65, smoothness: 1.0}", "length"),
+    ("weights: {length: 0.002, safty: 7.65}", "weights"),
+    ("weights: [0.002, 7.65]", "weights"),
+])
+def test_bad_value_is_named(text, key, tmp_path) -> None:  # noqa: ANN001
+    with pytest.raises(InputError) as info:
+        PlannerConfig.from_yaml(write(tmp_path, text + "\n"))
+    msg = str(info.value)
+    assert key in msg and "\n" not in msg
+
+
+def test_weights_as_mapping_or_triple() -> None:
+    a = PlannerConfig.from_dict({"weights": {"length": 0.01, "safety": 5.0, "smoothness": 2.0}})
+    b = PlannerConfig.from_dict({"weights": [0.01, 5.0, 2.0]})
+    assert a.weights == b.weights == Weights(0.01, 5.0, 2.0)
+
+
+def test_bad_yaml_and_missing_file(tmp_path) -> None:  # noqa: ANN001
+    with pytest.raises(InputError, match="YAML"):
+        PlannerConfig.from_yaml(write(tmp_path, "p_c: [1, 2\n"))
+    with pytest.raises(InputError, match="cannot read"):
+        PlannerConfig.from_yaml(tmp_path / "missing.yml")
+    with pytest.raises(InputError, match="mapping"):
+        PlannerConfig.from_yaml(write(tmp_path, "- 1\n- 2\n"))
+    assert PlannerConfig.from_yaml(write(tmp_path, "")) == PlannerConfig()
+
+
+def test_replace_validates_and_keeps_the_rest() -> None:
+    cfg = PlannerConfig().replace(p_c=0.3, pop_size=8)
+    assert (cfg.p_c, cfg.pop_size, cfg.p_m, cfg.stag_max) == (0.3, 8, 0.8, 15)
+    with pytest.raises(InputError, match="p_m"):
+        PlannerConfig().replace(p_m=2)
+
+
+def test_unknown_preset_lists_the_available_ones() -> None:
+    with pytest.raises(InputError, match="paper"):
+        preset("no_such_preset")
+    with pytest.raises(InputError):
+        preset("../paper")
+
+
+# -- budget ----------------------------------------------------------------------------------------
+@pytest.mark.parametrize("kwargs", [{}, {"generations": 5, "evaluations": 100},
+                                    {"generations": 5, "seconds": 1.0},
+                                    {"generations": 5, "evaluations": 100, "seconds": 1.0}])
+def test_budget_requires_exactly_one_kind(kwargs) -> None:  # noqa: ANN001
+    with pytest.raises(InputError, match="exactly one"):
+        Budget(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs", [{"generations": 0}, {"generations": 2.5}, {"generations": True},
+                                    {"evaluations": -1}, {"seconds": 0.0}, {"seconds": math.nan},
+                                    {"seconds": math.inf}])
+def test_budget_rejects_bad_values(kwargs) -> None:  # noqa: ANN001
+    with pytest.raises(InputError) as info:
+        Budget(**kwargs)
+    assert next(iter(kwargs)) in str(info.value)
+
+
+def test_budget_fraction_and_spent() -> None:
+    b = Budget(generations=4)
+    assert b.kind == "generations" and b.deterministic and b.to_dict() == {"generations": 4}
+    assert b.fraction(1, 999, 999.0) == 0.25
+    assert not b.spent(3, 0, 0.0) and b.spent(4, 0, 0.0) and b.fraction(9, 0, 0.0) == 1.0
+    e = Budget(evaluations=100)
+    assert e.fraction(99, 50, 0.0) == 0.5 and not e.spent(0, 99, 0.0) and e.spent(0, 100, 0.0)
+    s = Budget(seconds=2.0)
+    assert not s.deterministic and s.fraction(0, 0, 1.0) == 0.5 and s.spent(0, 0, 2.0)
