@@ -44,16 +44,25 @@ class Individual:
         if clear is None:
             clear = problem.path_clearances(points)
         clear = np.ascontiguousarray(clear, dtype=np.float64)
-        if len(clear) != len(points) - 1 or (clear < 0).any():
-            raise ValueError("Individual.build needs a feasible path with one clearance per segment")
-        if kernels.has_zero_segment(points):  # SPEC: consecutive duplicate points are dropped
+        if len(clear) != len(points) - 1 or len(clear) == 0:
+            raise ValueError("Individual.build needs a path of >= 2 points with one clearance per segment")
+        length, turn, mindis, zero = kernels.path_stats(points, clear)
+        if mindis < 0:
+            raise ValueError("Individual.build needs a feasible path (a segment has clearance -1)")
+        if zero:  # SPEC: consecutive duplicate points are dropped
             keep = np.any(points[1:] != points[:-1], axis=1)
             points = np.concatenate([points[:1], points[1:][keep]])
             clear = clear[keep]
         points.setflags(write=False)
         clear.setflags(write=False)
-        length, turn = kernels.length_and_turn(points)
-        mindis = float(clear.min())
+        return cls(points, clear, length, mindis, turn, problem.weights.objective(length, mindis, turn))
+
+    @classmethod
+    def from_stats(cls, problem: Problem, points: np.ndarray, clear: np.ndarray, length: float, turn: float,
+                   mindis: float) -> Individual:
+        """An individual whose metrics a kernel already computed (no duplicate points allowed)."""
+        points.setflags(write=False)
+        clear.setflags(write=False)
         return cls(points, clear, length, mindis, turn, problem.weights.objective(length, mindis, turn))
 
     def inherit(self, parent: Individual) -> Individual:

@@ -182,6 +182,21 @@ def segment_check(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h, need
 
 
 @njit(cache=True)
+def segment_feasible(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h):  # noqa: ANN001, ANN201
+    """Exact verdict only (no clearance value): True when every point of a-b clears ``r`` and the
+    segment is not shorter than ``min_len``. Cheaper than :func:`segment_check` where the clearance
+    is large, since nothing beyond ``r`` is measured; RRT* uses it."""
+    dx = bx - ax
+    dy = by - ay
+    length = math.sqrt(dx * dx + dy * dy)
+    if 0.0 < length < min_len:
+        return False
+    if length > 8.0 * h and _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, r) < r:
+        return False
+    return _closer_than(occ, dist, ax, ay, bx, by, r, h) >= r
+
+
+@njit(cache=True)
 def segment_mindis_exact(occ, dist, near_y, near_x, ax, ay, bx, by, h):  # noqa: ANN001, ANN201
     """Exact minimum distance from segment a-b to the obstacle centres."""
     upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, 0.0)
@@ -345,3 +360,120 @@ def has_zero_segment(path):  # noqa: ANN001, ANN201
         if path[i, 0] == path[i + 1, 0] and path[i, 1] == path[i + 1, 1]:
             return True
     return False
+
+
+@njit(cache=True)
+def path_stats(points, clear):  # noqa: ANN001, ANN201
+    """``(length, smoothness, mindis, has_zero_segment)`` of a path with known segment clearances."""
+    length, turn = length_and_turn(points)
+    mindis = np.inf
+    for i in range(clear.shape[0]):
+        if clear[i] < mindis:
+            mindis = clear[i]
+    return length, turn, mindis, has_zero_segment(points)
+
+
+@njit(cache=True)
+def best_link(occ, dist, near_y, near_x, a, b, k, l, r, min_len, h):  # noqa: ANN001, ANN201
+    """Algorithm 3's links ``(k-1, l-1), (k-1, l+2), (k+2, l-1), (k+2, l+2)`` from path ``a`` to path
+    ``b``: ``(i, j, clearance)`` of the shortest collision-free one, or ``(-1, -1, -1.0)``."""
+    best_i = -1
+    best_j = -1
+    best_c = -1.0
+    best_d = np.inf
+    for i in (k - 1, k + 2):
+        for j in (l - 1, l + 2):
+            c = segment_check(occ, dist, near_y, near_x, a[i, 0], a[i, 1], b[j, 0], b[j, 1], r, min_len, h)
+            if c < 0.0:
+                continue
+            ex = a[i, 0] - b[j, 0]
+            ey = a[i, 1] - b[j, 1]
+            d = math.sqrt(ex * ex + ey * ey)
+            if d < best_d:
+                best_d = d
+                best_i = i
+                best_j = j
+                best_c = c
+    return best_i, best_j, best_c
+
+
+@njit(cache=True)
+def move_node(occ, dist, near_y, near_x, pts, k, cos_t, sin_t, ratio, r, min_len, h):  # noqa: ANN001, ANN201
+    """Algorithm 4's move: node ``k`` shifted by ``ratio * clearance`` along ``(cos_t, sin_t)``.
+
+    Returns ``(x, y, c1, c2)``: the new point and the clearances of its two segments (``c1 < 0``
+    when the move is infeasible)."""
+    x = pts[k, 0]
+    y = pts[k, 1]
+    radius = ratio * segment_mindis_exact(occ, dist, near_y, near_x, x, y, x, y, h)
+    nx = x + radius * cos_t
+    ny = y + radius * sin_t
+    c1 = segment_check(occ, dist, near_y, near_x, pts[k - 1, 0], pts[k - 1, 1], nx, ny, r, min_len, h)
+    if c1 < 0.0:
+        return nx, ny, -1.0, -1.0
+    c2 = segment_check(occ, dist, near_y, near_x, nx, ny, pts[k + 1, 0], pts[k + 1, 1], r, min_len, h)
+    if c2 < 0.0:
+        return nx, ny, -1.0, -1.0
+    return nx, ny, c1, c2
+
+
+@njit(cache=True)
+def join_paths(a, a_clear, i, b, b_clear, j, link_clear):  # noqa: ANN001, ANN201
+    """``a[:i+1] + b[j:]`` with its segment clearances (the link a[i]-b[j] has ``link_clear``; a
+    zero-length link is dropped) and ``(length, smoothness, mindis)``."""
+    same = a[i, 0] == b[j, 0] and a[i, 1] == b[j, 1]
+    head = i if same else i + 1
+    n = head + b.shape[0] - j
+    pts = np.empty((n, 2))
+    pts[:head] = a[:head]
+    pts[head:] = b[j:]
+    clear = np.empty(n - 1)
+    clear[:i] = a_clear[:i]
+    if same:
+        clear[i:] = b_clear[j:]
+    else:
+        clear[i] = link_clear
+        clear[i + 1:] = b_clear[j:]
+    length, turn = length_and_turn(pts)
+    mindis = np.inf
+    for t in range(n - 1):
+        if clear[t] < mindis:
+            mindis = clear[t]
+    return pts, clear, length, turn, mindis
+
+
+@njit(cache=True)
+def cut_corner(occ, dist, near_y, near_x, pts, lam, r, min_len, h):  # noqa: ANN001, ANN201
+    """The smoothness operator's move: at the sharpest vertex ``k`` put two points at
+    ``lam * min(adjacent segment lengths)`` along its two segments.
+
+    Returns ``(k, q1x, q1y, q2x, q2y, c0, c1, c2)`` with the clearances of the three new segments;
+    ``k = -1`` when there is no corner to cut (straight path or exact U-turn), ``c0 = -1`` when
+    the cut is infeasible."""
+    angles = turn_angles(pts)
+    k = int(np.argmax(angles)) + 1
+    if angles[k - 1] == 0.0:
+        return -1, 0.0, 0.0, 0.0, 0.0, -1.0, -1.0, -1.0
+    ux = pts[k - 1, 0] - pts[k, 0]
+    uy = pts[k - 1, 1] - pts[k, 1]
+    vx = pts[k + 1, 0] - pts[k, 0]
+    vy = pts[k + 1, 1] - pts[k, 1]
+    lu = math.sqrt(ux * ux + uy * uy)
+    lv = math.sqrt(vx * vx + vy * vy)
+    d = min(lu, lv)
+    q1x = pts[k, 0] + (lam * d / lu) * ux
+    q1y = pts[k, 1] + (lam * d / lu) * uy
+    q2x = pts[k, 0] + (lam * d / lv) * vx
+    q2y = pts[k, 1] + (lam * d / lv) * vy
+    if q1x == q2x and q1y == q2y:
+        return -1, 0.0, 0.0, 0.0, 0.0, -1.0, -1.0, -1.0
+    c0 = segment_check(occ, dist, near_y, near_x, pts[k - 1, 0], pts[k - 1, 1], q1x, q1y, r, min_len, h)
+    if c0 < 0.0:
+        return k, q1x, q1y, q2x, q2y, -1.0, -1.0, -1.0
+    c1 = segment_check(occ, dist, near_y, near_x, q1x, q1y, q2x, q2y, r, min_len, h)
+    if c1 < 0.0:
+        return k, q1x, q1y, q2x, q2y, -1.0, -1.0, -1.0
+    c2 = segment_check(occ, dist, near_y, near_x, q2x, q2y, pts[k + 1, 0], pts[k + 1, 1], r, min_len, h)
+    if c2 < 0.0:
+        return k, q1x, q1y, q2x, q2y, -1.0, -1.0, -1.0
+    return k, q1x, q1y, q2x, q2y, c0, c1, c2

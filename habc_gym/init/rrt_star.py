@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit
 
 from habc_gym.errors import InputError
-from habc_gym.geometry.kernels import segment_check
+from habc_gym.geometry.kernels import segment_feasible
 from habc_gym.problem import SAMPLE_STEP, Problem
 
 #: Iterations per kernel call when a wall-clock cap is set (the cap is checked between chunks).
@@ -127,14 +127,14 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
             d_best = math.sqrt(best_d2)
         # -- the steered edge first; when it collides, retry at half the length (``shrink`` times,
         # never below 2 r): narrow passages stay reachable. Still infeasible: discard the sample.
-        ok = segment_check(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h) >= 0.0
+        ok = segment_feasible(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h)
         tries = 0
         while not ok and tries < shrink and d_best * 0.5 >= 2.0 * r:
             tries += 1
             nx = xs[best] + (nx - xs[best]) * 0.5
             ny = ys[best] + (ny - ys[best]) * 0.5
             d_best *= 0.5
-            ok = segment_check(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h) >= 0.0
+            ok = segment_feasible(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h)
         if not ok:
             continue
         at_goal = nx == gx and ny == gy
@@ -178,7 +178,7 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
             if key_buf[a] >= c_new:
                 break
             j = near_buf[a]
-            if segment_check(occ, dist, near_y, near_x, xs[j], ys[j], nx, ny, r, min_len, h) >= 0.0:
+            if segment_feasible(occ, dist, near_y, near_x, xs[j], ys[j], nx, ny, r, min_len, h):
                 par = j
                 c_new = key_buf[a]
                 break
@@ -204,7 +204,7 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
         ex = gx - nx
         ey = gy - ny
         if ex * ex + ey * ey <= step2:
-            if segment_check(occ, dist, near_y, near_x, nx, ny, gx, gy, r, min_len, h) >= 0.0:
+            if segment_feasible(occ, dist, near_y, near_x, nx, ny, gx, gy, r, min_len, h):
                 state[0] = n
                 state[1] = it + 1
                 return k
@@ -218,7 +218,7 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
             c_via = c_new + math.sqrt(ex * ex + ey * ey)
             if c_via >= cost[j]:
                 continue
-            if segment_check(occ, dist, near_y, near_x, nx, ny, xs[j], ys[j], r, min_len, h) < 0.0:
+            if not segment_feasible(occ, dist, near_y, near_x, nx, ny, xs[j], ys[j], r, min_len, h):
                 continue
             # unlink j from its old parent's child list
             old = parent[j]

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from habc_gym.geometry import kernels
 from habc_gym.individual import Individual
 from habc_gym.operators.base import Operator
-from habc_gym.problem import Problem
+from habc_gym.problem import SAMPLE_STEP, Problem
 
 
 class PathCrossover(Operator):
@@ -31,31 +32,19 @@ class PathCrossover(Operator):
             return zi, 0
         k = int(rng.integers(1, len(a) - 2))
         l = int(rng.integers(1, len(b) - 2))
-        best = None
-        for i in (k - 1, k + 2):
-            for j in (l - 1, l + 2):
-                c = problem.segment_check(a[i], b[j])
-                if c < 0.0:
-                    continue
-                d = float(np.hypot(*(a[i] - b[j])))
-                if best is None or d < best[0]:
-                    best = (d, i, j, c)
-        if best is None:
+        f = problem.field
+        i, j, c = kernels.best_link(f.occ, f.dist, f.near_y, f.near_x, a, b, k, l, problem.min_clearance,
+                                    problem.min_segment, SAMPLE_STEP)
+        if i < 0:
             return zi, 0
-        d, i, j, c = best
-        one = _join(problem, zi, i, zr, j, c, d)
-        two = _join(problem, zr, j, zi, i, c, d)
+        one = _join(problem, zi, i, zr, j, c)
+        two = _join(problem, zr, j, zi, i, c)
         child = one if one.objective <= two.objective else two
         return child.inherit(zi), 2
 
 
-def _join(problem: Problem, head: Individual, i: int, tail: Individual, j: int,
-          link_clear: float, link_len: float) -> Individual:
+def _join(problem: Problem, head: Individual, i: int, tail: Individual, j: int, link_clear: float) -> Individual:
     """``head[:i+1] + tail[j:]`` joined by the link head[i]-tail[j] (dropped if it has length 0)."""
-    if link_len == 0.0:
-        points = np.concatenate([head.points[:i], tail.points[j:]])
-        clear = np.concatenate([head.clear[:i], tail.clear[j:]])
-    else:
-        points = np.concatenate([head.points[: i + 1], tail.points[j:]])
-        clear = np.concatenate([head.clear[:i], [link_clear], tail.clear[j:]])
-    return Individual.build(problem, points, clear)
+    pts, clear, length, turn, mindis = kernels.join_paths(head.points, head.clear, i, tail.points, tail.clear, j,
+                                                          link_clear)
+    return Individual.from_stats(problem, pts, clear, length, turn, mindis)

@@ -110,25 +110,15 @@ class SmoothnessCut(Operator):
         pts = z.points
         if len(pts) < 3:
             return z, 0
-        angles = kernels.turn_angles(pts)
-        k = int(np.argmax(angles)) + 1
-        if angles[k - 1] == 0.0:
-            return z, 0
-        prev, node, nxt = pts[k - 1], pts[k], pts[k + 1]
-        u, v = prev - node, nxt - node
-        lu, lv = float(np.hypot(*u)), float(np.hypot(*v))
-        d = min(lu, lv)
+        f = problem.field
         for lam in self.lams:
-            q1 = node + (lam * d / lu) * u
-            q2 = node + (lam * d / lv) * v
-            if np.array_equal(q1, q2):  # an exact U-turn: no cut can help
+            k, q1x, q1y, q2x, q2y, c0, c1, c2 = kernels.cut_corner(
+                f.occ, f.dist, f.near_y, f.near_x, pts, lam, problem.min_clearance, problem.min_segment, SAMPLE_STEP)
+            if k < 0:
                 return z, 0
-            c0 = problem.segment_check(prev, q1)
-            c1 = problem.segment_check(q1, q2)
-            c2 = problem.segment_check(q2, nxt)
-            if min(c0, c1, c2) < 0.0:
+            if c0 < 0.0:
                 continue
-            points = np.concatenate([pts[:k], q1[None], q2[None], pts[k + 1:]])
+            points = np.concatenate([pts[:k], [[q1x, q1y], [q2x, q2y]], pts[k + 1:]])
             clear = np.concatenate([z.clear[: k - 1], [c0, c1, c2], z.clear[k + 1:]])
             return Individual.build(problem, points, clear).inherit(z), 1
         return z, 0

@@ -6,9 +6,10 @@ import math
 
 import numpy as np
 
+from habc_gym.geometry import kernels
 from habc_gym.individual import Individual
 from habc_gym.operators.base import Operator
-from habc_gym.problem import Problem
+from habc_gym.problem import SAMPLE_STEP, Problem
 
 
 class ObstacleAwareMutation(Operator):
@@ -30,16 +31,14 @@ class ObstacleAwareMutation(Operator):
             return z, 0
         k = int(rng.integers(1, len(pts) - 1))
         theta = float(rng.uniform(0.0, 2.0 * math.pi))
-        radius = self.ratio * problem.clearance(pts[k])
-        new = pts[k] + radius * np.array([math.cos(theta), math.sin(theta)])
-        c1 = problem.segment_check(pts[k - 1], new)
+        f = problem.field
+        x, y, c1, c2 = kernels.move_node(f.occ, f.dist, f.near_y, f.near_x, pts, k, math.cos(theta),
+                                         math.sin(theta), self.ratio, problem.min_clearance,
+                                         problem.min_segment, SAMPLE_STEP)
         if c1 < 0.0:
             return z, 0
-        c2 = problem.segment_check(new, pts[k + 1])
-        if c2 < 0.0:
-            return z, 0
         points = pts.copy()
-        points[k] = new
+        points[k] = (x, y)
         clear = z.clear.copy()
         clear[k - 1] = c1
         clear[k] = c2

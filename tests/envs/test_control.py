@@ -1,0 +1,115 @@
+"""``habc_gym.control``: the action <-> settings mapping and the fixed policies."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from habc_gym.api import plan
+from habc_gym.budget import Budget
+from habc_gym.config import preset
+from habc_gym.control import (
+    PaperPolicy,
+    RandomPolicy,
+    StaticPolicy,
+    action_params,
+    action_to_settings,
+    declared_tunables,
+    paper_settings,
+    resolve_params,
+    settings_to_action,
+)
+from habc_gym.errors import ActionError, InputError
+from habc_gym.grid.gridmap import GridMap
+from habc_gym.planner import HABCGA
+from habc_gym.problem import Problem
+
+
+def gap_grid() -> GridMap:
+    occ = np.zeros((40, 40), dtype=bool)
+    occ[:, 20] = True
+    occ[24:31, 20] = False
+    return GridMap(occ, source="<gap>")
+
+
+def test_declared_tunables_are_the_planners() -> None:
+    planner = HABCGA(Problem(gap_grid(), (5, 20), (35, 20)))
+    assert declared_tunables() == planner.tunables
+    assert [p.name for p in action_params("basic")] == ["p_c", "p_m", "stag_max"]
+    assert [p.name for p in action_params("extended")] == ["p_c", "p_m", "stag_max", "elite_power", "onlooker_greedy"]
+    with pytest.raises(InputError, match="'both'"):
+        action_params("both")
+
+
+def test_round_trip_is_exact_on_round_settings() -> None:
+    params = action_params("extended")
+    for param in params:
+        values = (range(int(param.low), int(param.high) + 1) if param.integer
+                  else np.round(np.linspace(param.low, param.high, 41), 6).tolist())
+        for value in values:
+            action = settings_to_action(params, {param.name: value})
+            assert action.dtype == np.float32 and np.all(np.abs(action) <= 1)
+            assert action_to_settings(params, action)[param.name] == value, (param.name, value)
+    ends = action_to_settings(params, np.array([-1, 1, -1, 1, -1], np.float32))
+    assert ends == {"p_c": 0.0, "p_m": 1.0, "stag_max": 1, "elite_power": 4.0, "onlooker_greedy": 0.0}
+    assert all(type(v) is (int if p.integer else float) for p, v in zip(params, ends.values(), strict=True))
+
+
+def test_mapping_errors() -> None:
+    with pytest.raises(ActionError, match=r"action\[2\] \(stag_max\) = 1.25"):
+        action_to_settings("basic", [0, 0, 1.25])
+    with pytest.raises(InputError, match="'q'"):
+        settings_to_action("basic", {"q": 1})
+    with pytest.raises(InputError):
+        resolve_params(42)
+
+
+def test_resolve_params_from_envs() -> None:
+    kwargs = dict(instances=["B_MD"], generations=2, action_set="extended")
+    env = gym.make("HABCGA-v0", **kwargs)
+    assert resolve_params(env) == resolve_params(env.unwrapped) == action_params("extended")
+    venv = DummyVecEnv([lambda: gym.make("HABCGA-v0", **kwargs)])
+    assert resolve_params(venv) == action_params("extended")
+    vec = gym.make_vec("HABCGA-v0", num_envs=1, vectorization_mode="sync", **kwargs)
+    assert resolve_params(vec) == action_params("extended")
+    vec.close()
+
+
+def test_policies() -> None:
+    paper = PaperPolicy()
+    assert paper.settings() == {"p_c": 0.6, "p_m": 0.8, "stag_max": 15} == paper_settings()
+    batch, state = paper.predict(np.zeros((4, 25), np.float32), state="s")
+    assert batch.shape == (4, 3) and batch.dtype == np.float32 and state == "s"
+    assert PaperPolicy("extended").settings()["elite_power"] == 1.0
+    static = StaticPolicy(0.3, 0.9, 7, source="extended", elite_power=2.0)
+    assert static.settings() == {"p_c": 0.3, "p_m": 0.9, "stag_max": 7, "elite_power": 2.0, "onlooker_greedy": 1.0}
+    with pytest.raises(InputError, match="stag_max"):
+        StaticPolicy(stag_max=80)
+    with pytest.raises(InputError, match="elite_power"):
+        StaticPolicy(elite_power=2.0)  # not in the basic action
+    a, b = RandomPolicy(seed=3), RandomPolicy(seed=3)
+    actions = [a.predict(None)[0] for _ in range(20)]
+    assert all(np.array_equal(x, b.predict(None)[0]) for x in actions)
+    assert all(x.dtype == np.float32 and np.all(np.abs(x) <= 1) for x in actions)
+
+
+def test_paper_policy_drives_the_planner_like_plan() -> None:
+    problem = Problem(gap_grid(), (5, 20), (35, 20))
+    planner = HABCGA(problem, preset("paper"), Budget(generations=15), seed=9)
+    planner.initialise()
+    policy = PaperPolicy()
+    while planner.has_next():
+        planner.step(**policy.settings())
+    result = plan(gap_grid(), (5, 20), (35, 20), generations=15, seed=9)
+    assert np.array_equal(planner.result().path, result.path) and planner.result().objective == result.objective
+
+
+def test_sb3_evaluate_policy_accepts_policies() -> None:
+    venv = DummyVecEnv([lambda: Monitor(gym.make("HABCGA-v0", instances=["B_MD"], generations=3))])
+    venv.seed(0)
+    rewards, lengths = evaluate_policy(PaperPolicy(venv), venv, n_eval_episodes=2, return_episode_rewards=True)
+    assert lengths == [3, 3] and all(r >= 0 for r in rewards)
