@@ -25,7 +25,8 @@ class Budget:
     def __post_init__(self) -> None:
         given = [k for k in ("generations", "evaluations", "seconds") if getattr(self, k) is not None]
         if len(given) != 1:
-            raise InputError(f"budget: expected exactly one of generations, evaluations, seconds; got {given or 'none'}")
+            raise InputError(
+                f"budget: expected exactly one of generations, evaluations, seconds; got {given or 'none'}")
         for key in ("generations", "evaluations"):
             value = getattr(self, key)
             if value is not None and (not is_integer(value) or value < 1):

@@ -100,9 +100,10 @@ class PlannerConfig:
         if "weights" in values and not isinstance(values["weights"], Weights):
             weights = values["weights"]
             if isinstance(weights, (list, tuple)) and len(weights) == 3:
-                weights = dict(zip(("length", "safety", "smoothness"), weights))
+                weights = dict(zip(("length", "safety", "smoothness"), weights, strict=True))
             if not isinstance(weights, dict) or set(weights) - {"length", "safety", "smoothness"}:
-                raise InputError(f"{source}: weights={weights!r}: expected a mapping with keys length, safety, smoothness")
+                raise InputError(
+                    f"{source}: weights={weights!r}: expected a mapping with keys length, safety, smoothness")
             values["weights"] = Weights(**weights)
         try:
             return cls(**values)

@@ -30,7 +30,7 @@ def path_mindis(path: np.ndarray, occupied: np.ndarray) -> float:
     path = np.asarray(path, dtype=np.float64)
     if len(path) == 1:
         return segment_distance(path[0], path[0], pts)
-    return min(segment_distance(a, b, pts) for a, b in zip(path[:-1], path[1:]))
+    return min(segment_distance(a, b, pts) for a, b in zip(path[:-1], path[1:], strict=True))
 
 
 def length_and_turn(path: np.ndarray) -> tuple[float, float]:

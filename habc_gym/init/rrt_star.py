@@ -390,14 +390,14 @@ class RRTStar:
         area = float(grid.width * grid.height)
         gamma = self.rewire_factor * 2.0 * math.sqrt(1.5) * math.sqrt(area / math.pi)
         f = problem.field
+        step = self.step_for(problem)
         if self.sample_free:
             cell_y, cell_x = problem.sampling_cells
         else:
             cell_y = cell_x = np.empty(0, dtype=np.int32)
-        fixed = (gx, gy, -0.5, -0.5, float(grid.width), float(grid.height), cell_x, cell_y, self.step_for(problem), int(self.shrink),
+        fixed = (gx, gy, -0.5, -0.5, float(grid.width), float(grid.height), cell_x, cell_y, step, int(self.shrink),
                  float(self.goal_bias), gamma, problem.min_clearance, problem.min_segment,
                  SAMPLE_STEP, near_buf, key_buf, stack_buf)
-        step = self.step_for(problem)
         head = np.full((int(grid.height // step) + 1, int(grid.width // step) + 1), -1, dtype=np.int64)
         link = np.empty(capacity, dtype=np.int64)
         head[min(int((sy + 0.5) // step), head.shape[0] - 1), min(int((sx + 0.5) // step), head.shape[1] - 1)] = 0

@@ -40,7 +40,7 @@ class ObjectiveGuidedOnlooker(Phase):
         choice = norm.argmin(axis=1) if self.rule == "literal" else norm.argmax(axis=1)
         greedy = ctx.settings.get("onlooker_greedy", 1.0)
         out: list[Individual] = []
-        for ind, which in zip(pop, choice):
+        for ind, which in zip(pop, choice, strict=True):
             if greedy < 1.0 and ctx.rng.random() >= greedy:
                 which = ctx.rng.integers(3)
             op = self.operators[int(which)]
