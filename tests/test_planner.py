@@ -210,3 +210,37 @@ def test_problem_on_gridmap_source_is_recorded(gap40) -> None:  # noqa: ANN001
     prob = Problem(GridMap(gap40, source="gap.npy"), (5.0, 20.0), (35.0, 20.0))
     result = run(prob, 0, generations=1)
     assert result.result().map == "gap.npy"
+
+
+class _RecordingSelection:
+    """Wraps the elite selection to record the epsilon it is given."""
+
+    def __init__(self, inner) -> None:  # noqa: ANN001
+        self.inner, self.seen = inner, []
+
+    def __call__(self, merged, p_size, epsilon, rng):  # noqa: ANN001, ANN204
+        self.seen.append(epsilon)
+        return self.inner(merged, p_size, epsilon, rng)
+
+
+@pytest.mark.parametrize("kind", ["generations", "evaluations", "seconds"])
+def test_epsilon_follows_the_budget(kind, random_problem) -> None:  # noqa: ANN001
+    budget = {"generations": Budget(generations=5), "evaluations": Budget(evaluations=200),
+              "seconds": Budget(seconds=0.3)}[kind]
+    planner = HABCGA(random_problem, SMALL, budget, seed=4)
+    recorder = _RecordingSelection(planner.employed.selection)
+    planner.employed.selection = recorder
+    evals_before = []
+    planner.initialise()
+    while planner.has_next():
+        evals_before.append(planner.evaluations)
+        planner.step()
+    seen = recorder.seen
+    assert len(seen) == planner.generation >= 1
+    assert seen == sorted(seen) and all(0.0 <= e <= 1.0 for e in seen)
+    if kind == "generations":
+        assert seen == [(g + 1) / 5 for g in range(5)]
+    elif kind == "evaluations":
+        assert seen == [min(1.0, e / 200) for e in evals_before]
+    else:
+        assert planner.seconds >= 0.3 and seen[-1] <= 1.0
