@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""HABCGA-v0 throughput: env steps/s (random actions, paper policy; one process and a vector env
+of 2), the bare planner's generations/s on the same episodes, and PPO training steps/s.
+
+    python benchmarks/bench_env.py [--instances B_MD E_VA ...] [--episodes 3] [--generations 100]
+
+Prints a Markdown table of medians over episodes. The env's overhead is
+``1 - (env steps/s) / (bare generations/s)`` measured on identical runs (same seeds, the paper's
+settings), so it is the cost of observations, rewards and info alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+import gymnasium as gym  # noqa: E402
+import numpy as np  # noqa: E402
+
+import habc_gym  # noqa: E402,F401  (registers HABCGA-v0)
+from habc_gym.budget import Budget  # noqa: E402
+from habc_gym.instances import get_instance, instance_grid  # noqa: E402
+from habc_gym.planner import HABCGA  # noqa: E402
+from habc_gym.problem import Problem  # noqa: E402
+
+
+def env_rate(name: str, generations: int, episodes: int, paper: bool) -> float:
+    """Median env steps/s over episodes (reset excluded: it builds the RRT* population)."""
+    env = gym.make("HABCGA-v0", instances=[name], generations=generations, controller="paper" if paper else None)
+    rates = []
+    for ep in range(episodes):
+        env.reset(seed=ep)
+        env.action_space.seed(ep)
+        actions = [env.action_space.sample() for _ in range(generations)]
+        t = time.perf_counter()
+        for a in actions:
+            env.step(a)
+        rates.append(generations / (time.perf_counter() - t))
+    env.close()
+    return statistics.median(rates)
+
+
+def bare_rate(name: str, generations: int, episodes: int) -> float:
+    """Median generations/s of the bare planner on the same seeds (paper settings)."""
+    inst = get_instance(name)
+    problem = Problem(instance_grid(name), inst.start, inst.goal)
+    rates = []
+    for ep in range(episodes):
+        planner = HABCGA(problem, budget=Budget(generations=generations), rng=np.random.default_rng(ep))
+        planner.initialise()
+        t = time.perf_counter()
+        while planner.has_next():
+            planner.step()
+        rates.append(generations / (time.perf_counter() - t))
+    return statistics.median(rates)
+
+
+def vec_rate(name: str, generations: int, mode: str) -> float:
+    """Steps/s (summed over both envs) of a vector env of 2 with random actions, resets excluded."""
+    envs = gym.make_vec("HABCGA-v0", num_envs=2, vectorization_mode=mode, instances=[name], generations=generations)
+    envs.reset(seed=0)
+    envs.action_space.seed(0)
+    steps = generations - 1  # stay inside the first episode (no autoreset in the timing)
+    t = time.perf_counter()
+    for _ in range(steps):
+        envs.step(envs.action_space.sample())
+    rate = 2 * steps / (time.perf_counter() - t)
+    envs.close()
+    return rate
+
+
+def ppo_rate(name: str, generations: int, timesteps: int) -> float:
+    """PPO (MlpPolicy, one env) training steps/s, resets included."""
+    import torch
+    from stable_baselines3 import PPO
+
+    torch.set_num_threads(1)
+    env = gym.make("HABCGA-v0", instances=[name], generations=generations)
+    model = PPO("MlpPolicy", env, n_steps=256, batch_size=64, n_epochs=4, seed=0, device="cpu", verbose=0)
+    t = time.perf_counter()
+    model.learn(total_timesteps=timesteps)
+    return timesteps / (time.perf_counter() - t)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--instances", nargs="*", default=["A_MD", "B_MD", "C_SD", "E_VA"])
+    parser.add_argument("--generations", type=int, default=100)
+    parser.add_argument("--episodes", type=int, default=3)
+    parser.add_argument("--ppo-steps", type=int, default=1024)
+    args = parser.parse_args()
+    env_rate(args.instances[0], 3, 1, False)  # compile and warm up
+    print("| instance | bare gen/s | env paper steps/s | env random steps/s | overhead % | vec2 sync | vec2 async "
+          "| PPO steps/s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name in args.instances:
+        bare = bare_rate(name, args.generations, args.episodes)
+        paper = env_rate(name, args.generations, args.episodes, True)
+        rand = env_rate(name, args.generations, args.episodes, False)
+        sync = vec_rate(name, args.generations, "sync")
+        asyn = vec_rate(name, args.generations, "async")
+        ppo = ppo_rate(name, args.generations, args.ppo_steps)
+        print(f"| {name} | {bare:.0f} | {paper:.0f} | {rand:.0f} | {100 * (1 - paper / bare):.1f} | {sync:.0f} | "
+              f"{asyn:.0f} | {ppo:.0f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
