@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 
 from habc_gym.budget import Budget
-from habc_gym.config import PlannerConfig, preset as load_preset
+from habc_gym.config import PlannerConfig
+from habc_gym.config import preset as load_preset
 from habc_gym.errors import InputError
 from habc_gym.grid.gridmap import GridMap
 from habc_gym.objective import Weights
@@ -45,7 +46,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
          goal: Sequence[float] | None = None, *, instance: str | None = None, preset: str = "paper",
          config: PlannerConfig | None = None, generations: int | None = None, evaluations: int | None = None,
          seconds: float | None = None, seed: int | None = 0, weights: Weights | None = None,
-         unknown: str = "occupied", **settings: Any) -> PlanResult:
+         unknown: str = "occupied", policy: Any = "paper", **settings: Any) -> PlanResult:
     """Plan a path with HABC-GA.
 
     Args:
@@ -58,10 +59,21 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         seed: seed of the run (same seed and generation/evaluation budget: same result, bit for bit).
         weights: objective weights (Eq. 9), overriding the preset's.
         unknown: ``"occupied"`` (default) or ``"free"``: how unknown cells of ROS maps count.
+        policy: the controller that sets ``p_c``, ``p_m``, ``stag_max`` each generation:
+            ``"paper"`` (default: the preset's fixed settings, no environment involved),
+            ``"learned"`` (the shipped trained controller ``agents/policies/ppo_habcga.zip``), a path
+            to a ``.zip`` saved by ``agents/train.py`` (PPO, A2C or SAC, detected), or an object with
+            SB3's ``predict`` (an SB3 model, ``habc_gym.control.StaticPolicy``...). Any policy but
+            ``"paper"`` runs through ``HABCGA-v0`` on this one problem (the same observations it was
+            trained on, deterministic actions) and needs a generation budget; the result's
+            ``settings`` then hold ``policy`` (its label) and ``schedule`` (the settings applied at
+            each generation).
         **settings: any :class:`PlannerConfig` field, overriding the preset (e.g. ``pop_size=30``).
 
     Raises:
-        InputError, MapError: bad input (one-line message).
+        InputError, MapError: bad input (one-line message), a policy file that is missing or does
+            not match the env's spaces, or a seconds/evaluations budget with a policy other than
+            ``"paper"``.
         NoFeasiblePath: the goal is unreachable or no path was found.
     """
     from habc_gym.planner import HABCGA
@@ -86,9 +98,56 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         settings["weights"] = weights
     if settings:
         cfg = cfg.replace(**settings)
+    if not (isinstance(policy, str) and policy == "paper"):
+        return _plan_with_policy(policy, grid, start, goal, name, cfg, make_budget(generations, evaluations, seconds),
+                                 seed)
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
                       min_segment=cfg.min_segment)
     planner = HABCGA(problem, cfg, make_budget(generations, evaluations, seconds), seed=seed)
     result = planner.run()
     result.instance = name
     return result
+
+
+def _plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: Sequence[float], name: str | None,
+                      cfg: PlannerConfig, budget: Budget, seed: int | None) -> PlanResult:
+    """``plan`` under a controller: ``HABCGA-v0`` on this one problem, one ``predict`` per generation."""
+    from habc_gym.envs.habcga_env import HABCGAEnv
+    from habc_gym.rl import check_spaces, resolve_policy
+    from habc_gym.rl.evaluate import policy_action_set
+
+    if budget.generations is None:
+        given = "seconds" if budget.seconds is not None else "evaluations"
+        raise InputError(f"policy {_label(policy)}: only a generation budget is supported with a learned "
+                         f"controller (got {given}=...); give generations=N")
+    controller, label = resolve_policy(policy)
+    action_set = policy_action_set(controller)
+    target = {"map": grid, "start": tuple(start), "goal": tuple(goal)}
+    if name is not None:
+        target["name"] = name
+    env = HABCGAEnv(instances=[target], generations=budget.generations, action_set=action_set, config=cfg)
+    try:
+        if hasattr(controller, "observation_space"):
+            check_spaces(controller, env, label)
+        obs, _ = env.reset(seed=seed)
+        names = [p.name for p in env.action_params]
+        schedule = []
+        done = False
+        while not done:
+            action, _ = controller.predict(obs, deterministic=True)
+            obs, _, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            schedule.append({n: info["settings"][n] for n in names})
+        planner = env.planner
+        assert planner is not None
+        result = planner.result()
+    finally:
+        env.close()
+    result.instance = name
+    result.settings["policy"] = label
+    result.settings["schedule"] = schedule
+    return result
+
+
+def _label(policy: Any) -> str:
+    return repr(str(policy)) if isinstance(policy, (str, os.PathLike)) else type(policy).__name__

@@ -84,9 +84,21 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="write the result JSON here")
     p.add_argument("--figure", type=Path, help="write a picture of the path here (PNG)")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p.add_argument("--policy", default="paper", metavar="paper|learned|PATH.zip",
+                   help="controller of p_c, p_m, stag_max: paper (the paper's fixed settings, default), learned "
+                        "(the shipped trained controller) or a model .zip from agents/train.py (generation "
+                        "budgets only)")
 
     sub.add_parser("instances", help="list the built-in instances")
+    for name, text in _RL_COMMANDS.items():
+        sub.add_parser(name, help=text, add_help=False)
     return parser
+
+
+_RL_COMMANDS = {
+    "train": "train an SB3 controller on HABCGA-v0 (agents/train.py; see habc-gym train --help)",
+    "evaluate": "compare a trained controller with the paper's settings (agents/evaluate.py)",
+}
 
 
 def _plan(args: argparse.Namespace) -> int:
@@ -110,14 +122,16 @@ def _plan(args: argparse.Namespace) -> int:
     try:
         result = plan(grid, args.start, args.goal, instance=args.instance, config=config,
                       generations=args.generations, evaluations=args.evaluations, seconds=args.seconds,
-                      seed=args.seed, unknown=args.unknown)
+                      seed=args.seed, unknown=args.unknown, policy=args.policy)
     except NoFeasiblePath as exc:
         if args.out is not None:
             _write_json(args.out, {"feasible": False, "reason": str(exc), "map": args.map, "instance": args.instance,
-                                   "start": args.start, "goal": args.goal, "seed": args.seed, "path": None})
+                                   "start": args.start, "goal": args.goal, "seed": args.seed, "path": None,
+                                   "policy": args.policy})
         raise
+    label = result.settings.get("policy", "paper")
     if args.out is not None:
-        _write_json(args.out, result.to_dict())
+        _write_json(args.out, {**result.to_dict(), "policy": label})
     if args.figure is not None:
         from habc_gym.render import save_path_figure
 
@@ -127,7 +141,8 @@ def _plan(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"{result.instance or result.map}: f={result.objective:.4f} length={result.length:.2f} "
               f"mindis={result.mindis:.3f} smoothness={result.smoothness:.4f} vertices={result.vertices} "
-              f"generations={result.generations} evaluations={result.evaluations} seconds={result.seconds:.2f}")
+              f"generations={result.generations} evaluations={result.evaluations} seconds={result.seconds:.2f}"
+              + ("" if label == "paper" else f" policy={label}"))
     return EXIT_OK
 
 
@@ -160,6 +175,13 @@ def _instances(_: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``habc-gym`` console script."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if argv and argv[0] in _RL_COMMANDS:  # the rl-zoo style scripts parse their own arguments
+        if argv[0] == "train":
+            from habc_gym.rl.train import main as rl_main
+        else:
+            from habc_gym.rl.evaluate import main as rl_main
+        return rl_main(argv[1:])
     try:
         args = build_parser().parse_args(argv)
         return {"plan": _plan, "instances": _instances}[args.command](args)

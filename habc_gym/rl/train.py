@@ -1,0 +1,305 @@
+"""Train an SB3 agent on ``HABCGA-v0`` (rl-zoo's ``train.py``): ``python agents/train.py --algo ppo``.
+
+Hyperparameters come from ``configs/<algo>.yml`` (see :mod:`habc_gym.rl.hyperparams`), entry
+``--env`` or ``default``; ``-n``, ``--n-envs``, ``--env-kwargs`` and ``-params`` override them.
+Each run writes ``<log-folder>/<algo>/<env>_<n>/`` (``n`` the next free integer):
+
+- ``<env>.zip``: the final model; ``best_model.zip`` and ``evaluations.npz``: the periodic
+  evaluation (``--eval-freq``); ``rl_model_<steps>_steps.zip``: checkpoints (``--save-freq``);
+- ``config.yml``: the resolved hyperparameters, keyed by env id (usable again with ``-conf``);
+- ``args.yml``: every command-line argument, the seed included; ``command.txt``: the command;
+- TensorBoard events and ``progress.csv`` (``habcga/best_objective``,
+  ``habcga/relative_improvement``, the chosen settings, ``eval/*``); ``monitor/*.monitor.csv``.
+
+The evaluation env uses the training ``env_kwargs`` (the train split by default, never the test
+split unless you train on it) with seed ``seed + 100000``, reseeded before each evaluation so
+every evaluation plays the same episodes, and deterministic actions.
+
+Exit status 0; 2 with one line ``error: ...`` for a bad algorithm, env, config file or key, or env
+keyword argument.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import os
+import shlex
+import sys
+import time
+import warnings
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from habc_gym.errors import HabcError, InputError
+from habc_gym.rl import ArgParser, check_spaces, run_main
+from habc_gym.rl.hyperparams import ALGOS, algo_class, read_hyperparams, split_hyperparams
+
+__all__ = ["EVAL_SEED_OFFSET", "build_parser", "main", "make_env", "parse_kwargs_tokens", "train"]
+
+EVAL_SEED_OFFSET = 100_000
+"""The evaluation env's seed is the run's seed plus this."""
+DEFAULT_ENV = "HABCGA-v0"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (rl-zoo flag names)."""
+    p = ArgParser(prog="train", description="Train an SB3 agent on HABCGA-v0 (rl-zoo style).")
+    p.add_argument("--algo", default="ppo", choices=ALGOS, help="RL algorithm (default ppo)")
+    p.add_argument("--env", default=DEFAULT_ENV, help=f"environment id (default {DEFAULT_ENV})")
+    p.add_argument("-n", "--n-timesteps", type=_int_at_least(1), help="overrides n_timesteps of the config")
+    p.add_argument("--seed", type=_int_at_least(0), help="random seed (default: drawn and recorded in args.yml)")
+    p.add_argument("-f", "--log-folder", type=Path, default=Path("logs"), help="log folder (default logs)")
+    p.add_argument("--eval-freq", type=int, default=10_000,
+                   help="evaluate every this many timesteps (all envs together; <= 0 disables; default 10000)")
+    p.add_argument("--eval-episodes", type=_int_at_least(1), default=16,
+                   help="episodes per evaluation (default 16)")
+    p.add_argument("--save-freq", type=int, default=-1,
+                   help="checkpoint every this many timesteps (all envs together; <= 0 disables; default)")
+    p.add_argument("-conf", "--conf-file", type=Path, help="hyperparameter YAML (default configs/<algo>.yml)")
+    p.add_argument("--env-kwargs", nargs="+", metavar="YAML",
+                   help='env keyword arguments: a YAML mapping "{instances: [B_HA], generations: 10}" '
+                        "or key:value tokens (override the config's env_kwargs)")
+    p.add_argument("-params", "--hyperparams", nargs="+", metavar="KEY:VALUE",
+                   help="override hyperparameters, e.g. -params learning_rate:1e-3 n_steps:64")
+    p.add_argument("--n-envs", type=_int_at_least(1), help="number of envs (overrides n_envs of the config)")
+    p.add_argument("--vec-env", choices=("dummy", "subproc"), default="dummy", help="VecEnv class (default dummy)")
+    p.add_argument("-i", "--trained-agent", type=Path, help="continue training this .zip (keeps its timestep count)")
+    p.add_argument("--progress", action="store_true", help="show a progress bar (tqdm/rich)")
+    p.add_argument("--device", default="cpu", help="torch device (default cpu)")
+    p.add_argument("--tensorboard-log", type=Path, help="TensorBoard folder (default: the run folder)")
+    p.add_argument("--torch-threads", type=_int_at_least(1), default=1, help="torch CPU threads (default 1)")
+    p.add_argument("--verbose", type=int, choices=(0, 1, 2), default=1, help="verbosity (default 1)")
+    return p
+
+
+def _int_at_least(low: int) -> Any:
+    def parse(text: str) -> int:
+        try:
+            value = int(float(text)) if "e" in text.lower() and float(text).is_integer() else int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= {low}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= {low}")
+        return value
+
+    return parse
+
+
+def parse_kwargs_tokens(tokens: Sequence[str] | None, what: str) -> dict[str, Any]:
+    """Merge tokens that are YAML mappings (``"{a: 1, b: [x]}"``) or ``key:value`` pairs (value read as YAML).
+
+    Parsed with ``yaml.safe_load``, never evaluated.
+
+    Raises:
+        InputError: a token that is neither.
+    """
+    out: dict[str, Any] = {}
+    for token in tokens or ():
+        try:
+            value = yaml.safe_load(token)
+        except yaml.YAMLError as exc:
+            raise InputError(f"{what} {token!r}: not valid YAML ({' '.join(str(exc).split())[:120]})") from None
+        if isinstance(value, dict):
+            bad = [k for k in value if not isinstance(k, str)]
+            if bad:
+                raise InputError(f"{what} {token!r}: key {bad[0]!r} is not a name")
+            out.update(value)
+            continue
+        if isinstance(token, str) and ":" in token and not token.lstrip().startswith(("{", "[")):
+            key, text = token.split(":", 1)
+            if key.strip().isidentifier():
+                try:
+                    out[key.strip()] = yaml.safe_load(text) if text.strip() else None
+                except yaml.YAMLError:
+                    raise InputError(f"{what} {token!r}: the value is not valid YAML") from None
+                continue
+        raise InputError(f"{what} {token!r}: expected a YAML mapping such as \"{{generations: 10}}\" or key:value")
+    return out
+
+
+def make_env(env_id: str, **kwargs: Any) -> Any:
+    """``gym.make(env_id, **kwargs)`` after ``import habc_gym`` (so the id is registered in subprocesses too)."""
+    import gymnasium as gym
+
+    import habc_gym  # noqa: F401 - registers HABCGA-v0
+
+    return gym.make(env_id, **kwargs)
+
+
+def _check_env(env_id: str, env_kwargs: Mapping[str, Any]) -> Any:
+    """Make one env to check the id and kwargs; returns it (caller closes)."""
+    import gymnasium as gym
+
+    try:
+        return make_env(env_id, **env_kwargs)
+    except gym.error.Error as exc:
+        raise InputError(f"env {env_id!r}: {' '.join(str(exc).split())[:200]}") from None
+    except HabcError as exc:
+        raise InputError(f"env_kwargs {dict(env_kwargs)!r}: {exc}") from None
+    except TypeError as exc:
+        raise InputError(f"env_kwargs {dict(env_kwargs)!r}: {' '.join(str(exc).split())[:200]}") from None
+
+
+def _next_run_folder(root: Path, env_id: str) -> Path:
+    root.mkdir(parents=True, exist_ok=True)
+    prefix = f"{env_id}_"
+    taken = [int(p.name[len(prefix):]) for p in root.iterdir()
+             if p.is_dir() and p.name.startswith(prefix) and p.name[len(prefix):].isdigit()]
+    n = max(taken, default=0) + 1
+    while True:
+        folder = root / f"{prefix}{n}"
+        try:
+            folder.mkdir()
+            return folder
+        except FileExistsError:
+            n += 1
+
+
+def _dump_yaml(path: Path, data: Any, flow: bool | None = None) -> None:
+    path.write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=flow), encoding="utf-8")
+
+
+def _plain(value: Any) -> Any:
+    """YAML-safe copy of an args value (paths as strings)."""
+    if isinstance(value, os.PathLike):
+        return str(value)
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    return value
+
+
+def train(argv: list[str]) -> Path:
+    """Parse ``argv``, train, save; returns the run folder.
+
+    Raises:
+        InputError: bad arguments, config or env kwargs.
+    """
+    args = build_parser().parse_args(argv)
+    cls = algo_class(args.algo)
+    conf_file = args.conf_file
+    if conf_file is None:
+        from habc_gym import _paths
+
+        conf_file = _paths.configs_dir() / f"{args.algo}.yml"
+    raw, conf_key = read_hyperparams(conf_file, args.env)
+    raw.update(parse_kwargs_tokens(args.hyperparams, "-params"))
+    if args.n_timesteps is not None:
+        raw["n_timesteps"] = args.n_timesteps
+    if args.n_envs is not None:
+        raw["n_envs"] = args.n_envs
+    cli_env_kwargs = parse_kwargs_tokens(args.env_kwargs, "--env-kwargs")
+    if cli_env_kwargs:
+        base = raw.get("env_kwargs") or {}
+        if not isinstance(base, Mapping):
+            raise InputError(f"{conf_file}: env_kwargs {base!r}, expected a mapping")
+        raw["env_kwargs"] = {**base, **cli_env_kwargs}
+    meta, algo_kwargs = split_hyperparams(args.algo, raw, where=f"{conf_file} [{conf_key}]")
+    env_kwargs = meta["env_kwargs"]
+    if args.trained_agent is not None:
+        if not args.trained_agent.is_file() or args.trained_agent.suffix != ".zip":
+            raise InputError(f"--trained-agent {args.trained_agent}: expected an existing .zip file")
+
+    probe = _check_env(args.env, env_kwargs)
+    params = tuple(p.name for p in getattr(probe.unwrapped, "action_params", ()))
+    probe.close()
+
+    seed = args.seed
+    if seed is None:
+        import numpy as np
+
+        seed = int(np.random.SeedSequence().entropy % (2**31))
+
+    import torch
+
+    torch.set_num_threads(args.torch_threads)
+    from stable_baselines3.common.callbacks import CheckpointCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from habc_gym.rl.callbacks import PlannerLogCallback, SeededEvalCallback
+
+    run = _next_run_folder(args.log_folder / args.algo, args.env)
+    resolved = {**raw, "n_timesteps": meta["n_timesteps"], "n_envs": meta["n_envs"], "policy": meta["policy"],
+                "env_kwargs": env_kwargs}
+    _dump_yaml(run / "config.yml", {args.env: _plain(resolved)})
+    record = {k: _plain(v) for k, v in vars(args).items()}
+    record.update(seed=seed, conf_file=str(conf_file), conf_key=conf_key, run_folder=str(run))
+    _dump_yaml(run / "args.yml", record, flow=False)
+    command = ("python " + shlex.join(sys.argv)) if argv == sys.argv[1:] else \
+        ("python -m habc_gym.rl.train " + shlex.join(argv))
+    (run / "command.txt").write_text(f"{command}\n# cwd: {os.getcwd()}\n", encoding="utf-8")
+
+    n_envs = meta["n_envs"]
+    vec_cls = SubprocVecEnv if args.vec_env == "subproc" else DummyVecEnv
+    make = functools.partial(make_env, args.env)
+    info_keywords = ("instance", "best_objective") if params else ()
+    env = make_vec_env(make, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=vec_cls,
+                       monitor_dir=str(run / "monitor"), monitor_kwargs={"info_keywords": info_keywords})
+    eval_env = None
+    callbacks: list[Any] = [PlannerLogCallback(params=params)]
+    if args.eval_freq > 0:
+        eval_env = make_vec_env(make, n_envs=1, seed=seed + EVAL_SEED_OFFSET, env_kwargs=env_kwargs,
+                                vec_env_cls=DummyVecEnv)
+        callbacks.append(SeededEvalCallback(eval_env, eval_seed=seed + EVAL_SEED_OFFSET,
+                                            n_eval_episodes=args.eval_episodes,
+                                            eval_freq=max(args.eval_freq // n_envs, 1), log_path=str(run),
+                                            best_model_save_path=str(run), deterministic=True,
+                                            verbose=args.verbose))
+    if args.save_freq > 0:
+        callbacks.append(CheckpointCallback(save_freq=max(args.save_freq // n_envs, 1), save_path=str(run),
+                                            name_prefix="rl_model", verbose=args.verbose))
+
+    try:
+        if args.trained_agent is not None:
+            kwargs = {k: v for k, v in algo_kwargs.items() if k != "policy_kwargs"}
+            try:
+                model = cls.load(args.trained_agent, env=env, device=args.device, verbose=args.verbose, **kwargs)
+            except (ValueError, KeyError, TypeError) as exc:
+                raise InputError(f"--trained-agent {args.trained_agent}: {' '.join(str(exc).split())[:200]}") from None
+            check_spaces(model, env, args.trained_agent)
+            model.set_random_seed(seed)
+        else:
+            try:
+                model = cls(meta["policy"], env, seed=seed, device=args.device, verbose=args.verbose,
+                            **algo_kwargs)
+            except (TypeError, ValueError, AssertionError) as exc:
+                raise InputError(f"{conf_file} [{conf_key}]: {cls.__name__} rejects the hyperparameters "
+                                 f"({' '.join(str(exc).split())[:200]})") from None
+        formats = (["stdout"] if args.verbose else []) + ["csv", "tensorboard"]
+        tb_folder = run if args.tensorboard_log is None else args.tensorboard_log / run.name
+        model.set_logger(configure(str(tb_folder), formats))
+        started = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Training and eval env are not of the same type")
+            try:
+                model.learn(total_timesteps=meta["n_timesteps"], callback=callbacks, progress_bar=args.progress,
+                            reset_num_timesteps=args.trained_agent is None)
+            except KeyboardInterrupt:
+                print("interrupted: saving the model", file=sys.stderr)
+        seconds = time.perf_counter() - started
+        model.save(run / f"{args.env}.zip")
+        if args.verbose:
+            print(f"saved {run / (args.env + '.zip')} ({model.num_timesteps} timesteps, {seconds:.0f} s)")
+        record.update(num_timesteps=int(model.num_timesteps), train_seconds=round(seconds, 1))
+        _dump_yaml(run / "args.yml", record, flow=False)
+    finally:
+        env.close()
+        if eval_env is not None:
+            eval_env.close()
+    return run
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point (``agents/train.py``, ``habc-gym train``); returns the exit status."""
+    return run_main(lambda a: (train(a), 0)[1], argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

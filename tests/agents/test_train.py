@@ -1,0 +1,112 @@
+"""``agents/train.py`` as a user runs it: the run folder, resuming, one-line errors (rl-zoo style tests)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+from rl_helpers import ENV_ID, one_line_error, run_script, trained_run_folder
+
+from habc_gym.cli import main as cli_main
+from habc_gym.rl.train import main as train_main
+
+
+@pytest.fixture(scope="session")
+def trained_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The shared tiny training run (see rl_helpers)."""
+    return trained_run_folder(tmp_path_factory)
+
+
+def test_run_folder_holds_model_config_args_command(trained_run: Path) -> None:
+    for name in (f"{ENV_ID}.zip", "best_model.zip", "evaluations.npz", "config.yml", "args.yml", "command.txt",
+                 "progress.csv", "rl_model_128_steps.zip", "rl_model_256_steps.zip"):
+        assert (trained_run / name).is_file(), name
+    assert list(trained_run.glob("events.out.tfevents.*")), "no TensorBoard events"
+    assert list((trained_run / "monitor").glob("*.monitor.csv"))
+    config = yaml.safe_load((trained_run / "config.yml").read_text())
+    resolved = config[ENV_ID]
+    assert resolved["n_timesteps"] == 256 and resolved["n_envs"] == 1 and resolved["n_steps"] == 128
+    assert resolved["env_kwargs"]["instances"] == ["B_HA"] and resolved["env_kwargs"]["generations"] == 8
+    assert str(resolved["learning_rate"]).startswith("lin_")  # schedules stay in their rl-zoo spelling
+    args = yaml.safe_load((trained_run / "args.yml").read_text())
+    assert args["seed"] == 1 and args["algo"] == "ppo" and args["num_timesteps"] == 256
+    assert "train.py" in (trained_run / "command.txt").read_text()
+    progress = (trained_run / "progress.csv").read_text().splitlines()[0].split(",")
+    for key in ("habcga/best_objective", "habcga/relative_improvement", "habcga/p_c", "eval/mean_reward",
+                "eval/best_objective"):
+        assert key in progress, key
+
+
+def test_resume_keeps_the_timestep_counter(trained_run: Path) -> None:
+    """``-i`` continues the saved model in a new run folder; ``-conf`` accepts a run's config.yml."""
+    logs = trained_run.parent.parent
+    proc = run_script("train.py", "--algo", "ppo", "-n", "128", "-f", str(logs),
+                      "-i", str(trained_run / f"{ENV_ID}.zip"), "-conf", str(trained_run / "config.yml"),
+                      "--eval-freq", "-1", "--seed", "2", "--verbose", "0")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    resumed = trained_run.parent / f"{ENV_ID}_2"
+    assert (resumed / f"{ENV_ID}.zip").is_file() and not (resumed / "best_model.zip").exists()
+    args = yaml.safe_load((resumed / "args.yml").read_text())
+    assert args["num_timesteps"] == 256 + 128
+
+
+def test_bad_algo_is_a_one_line_error(tmp_path: Path) -> None:
+    line = one_line_error(run_script("train.py", "--algo", "dqn", "-f", str(tmp_path)))
+    assert "dqn" in line and "ppo" in line
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize(("env_kwargs", "fragment"), [
+    ("{generations: 0}", "generations=0"),
+    ("{bogus: 1}", "bogus"),
+    ("{instances: [NOPE]}", "NOPE"),
+    ("[1, 2", "not valid YAML"),
+    ("42", "expected a YAML mapping"),
+])
+def test_bad_env_kwargs(tmp_path: Path, capsys: pytest.CaptureFixture, env_kwargs: str, fragment: str) -> None:
+    assert train_main(["-n", "64", "-f", str(tmp_path), "--env-kwargs", env_kwargs, "--verbose", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and fragment in err[0], err
+    assert not (tmp_path / "ppo").exists()
+
+
+def test_bad_env_kwargs_through_the_script(tmp_path: Path) -> None:
+    one_line_error(run_script("train.py", "-n", "64", "-f", str(tmp_path), "--env-kwargs", "{reward: nope}"))
+
+
+@pytest.mark.parametrize(("body", "fragment"), [
+    ("HABCGA-v0: {n_stepz: 64}\n", "unknown key 'n_stepz'"),
+    ("HABCGA-v0: {seed: 3}\n", "command line"),
+    ("HABCGA-v0: {n_timesteps: 1e4}\n", "!!float"),  # YAML 1.1: a bare 1e4 is a string
+    ("HABCGA-v0: {ent_coef: lin_0.1}\n", "schedule"),
+    ("HABCGA-v0: {policy_kwargs: \"dict(net_arch=__import__('os'))\"}\n", "unsupported expression"),
+    ("HABCGA-v0: {policy_kwargs: \"dict(activation_fn=os.system)\"}\n", "not allowed"),
+    ("HABCGA-v0: {policy_kwargs: {net_archh: [8]}}\n", "net_archh"),
+    ("other-v0: {n_steps: 8}\n", "no entry for 'HABCGA-v0'"),
+    ("HABCGA-v0: [1, 2]\n", "not a mapping"),
+])
+def test_bad_config(tmp_path: Path, capsys: pytest.CaptureFixture, body: str, fragment: str) -> None:
+    conf = tmp_path / "conf.yml"
+    conf.write_text(body)
+    assert train_main(["-conf", str(conf), "-f", str(tmp_path / "logs"), "--verbose", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error: ") and fragment in err[0], err
+
+
+def test_missing_conf_file_and_bad_params(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert train_main(["-conf", str(tmp_path / "none.yml"), "-f", str(tmp_path)]) == 2
+    assert "not found" in capsys.readouterr().err
+    assert train_main(["-params", "n_stepz:4", "-f", str(tmp_path)]) == 2
+    assert "unknown key 'n_stepz'" in capsys.readouterr().err
+    assert train_main(["--env", "NoSuchEnv-v0", "-f", str(tmp_path)]) == 2
+    assert "NoSuchEnv-v0" in capsys.readouterr().err
+    assert train_main(["-i", str(tmp_path / "missing.zip"), "-f", str(tmp_path)]) == 2
+    assert "missing.zip" in capsys.readouterr().err
+
+
+def test_cli_dispatches_train_and_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert cli_main(["train", "--algo", "nope", "-f", str(tmp_path)]) == 2
+    assert "nope" in capsys.readouterr().err
+    assert cli_main(["evaluate", "--seeds", "0"]) == 2
+    assert "--seeds" in capsys.readouterr().err
