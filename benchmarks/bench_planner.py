@@ -7,7 +7,9 @@
 
 Prints Markdown tables (medians over seeds) and writes the raw numbers as JSON with ``--json``.
 Columns: ``init s``: seconds to build the initial population (20 RRT* paths); ``gen/s``:
-generations per second at pop 20 over ``--gens`` generations after initialisation; ``f@1s``,
+generations per second at pop 20 over ``--gens`` generations after initialisation, and the
+milliseconds per generation spent in each phase (``employed_ms``, ``onlooker_ms``, ``scout_ms``:
+the scout's restarts run RRT* five times per restarted path); ``f@1s``,
 ``f@5s``, ``f@50s``: best objective reached within that wall time (initialisation included) in a
 run with a seconds budget; ``5s/50s``: ``f@5s / f@50s - 1`` in percent. One process per worker;
 the machine is shared, so read medians and ratios, not single numbers.
@@ -47,18 +49,35 @@ def best_at(history: list[dict], t: float) -> float:
     return min(values) if values else float("nan")
 
 
+class _Timed:
+    """A phase wrapper adding its wall time to ``spent[key]``."""
+
+    def __init__(self, phase, spent: dict, key: str) -> None:  # noqa: ANN001
+        self.phase, self.spent, self.key, self.params = phase, spent, key, phase.params
+
+    def __call__(self, pop, ctx):  # noqa: ANN001, ANN204
+        t = time.perf_counter()
+        out = self.phase(pop, ctx)
+        self.spent[self.key] += time.perf_counter() - t
+        return out
+
+
 def run_instance(args: tuple[str, int, int, float]) -> dict:
     """One seed on one instance: initialisation time, generations/s, quality over time."""
     name, seed, gens, seconds = args
     problem = _problem(name)
     planner = HABCGA(problem, PlannerConfig(), Budget(generations=gens), seed=seed)
     planner.initialise()
+    spent = {"employed": 0.0, "onlooker": 0.0, "scout": 0.0}
+    for key in spent:
+        setattr(planner, key, _Timed(getattr(planner, key), spent, key))
     t0 = time.perf_counter()
     while planner.has_next():
         planner.step()
     rate = gens / (time.perf_counter() - t0)
     row = {"instance": name, "seed": seed, "init_s": planner.init_seconds, "gen_per_s": rate,
-           "restarts_per_gen": planner.counters["restart.attempts"] / gens}
+           "restarts_per_gen": planner.counters["restart.attempts"] / gens,
+           **{f"{k}_ms": 1000 * v / gens for k, v in spent.items()}}
     if seconds > 0:
         timed = HABCGA(problem, PlannerConfig(), Budget(seconds=seconds), seed=seed)
         result = timed.run()
@@ -121,7 +140,8 @@ def main() -> int:
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
             rows = list(pool.map(run_instance, jobs))
         out["instances"] = rows
-        cols = ["init_s", "gen_per_s", "restarts_per_gen"] + [k for k in ("f@1s", "f@5s", "f@50s") if k in rows[0]]
+        cols = ["init_s", "gen_per_s", "employed_ms", "onlooker_ms", "scout_ms", "restarts_per_gen"]
+        cols += [k for k in ("f@1s", "f@5s", "f@50s") if k in rows[0]]
         print(f"| instance | {' | '.join(cols)} | 5s/50s % |")
         print("|" + "---|" * (len(cols) + 2))
         summary = {c: [] for c in cols}
@@ -130,7 +150,7 @@ def main() -> int:
             vals = {c: median(mine, c) for c in cols}
             for c in cols:
                 summary[c].append(vals[c])
-            gap = 100 * (vals["f@5s"] / vals["f@50s"] - 1) if "f@50s" in vals else float("nan")
+            gap = 100 * (vals["f@5s"] / vals["f@50s"] - 1) if "f@50s" in vals and "f@5s" in vals else float("nan")
             print(f"| {name} | " + " | ".join(f"{vals[c]:.4g}" for c in cols) + f" | {gap:.2f} |")
         print("| **median** | " + " | ".join(f"{statistics.median(summary[c]):.4g}" for c in cols) + " | |")
     srows = scaling(0, min(args.gens, 200))

@@ -244,3 +244,14 @@ def test_epsilon_follows_the_budget(kind, random_problem) -> None:  # noqa: ANN0
         assert seen == [min(1.0, e / 200) for e in evals_before]
     else:
         assert planner.seconds >= 0.3 and seen[-1] <= 1.0
+
+
+def test_best_metrics_are_the_exact_reported_ones(random_problem) -> None:  # noqa: ANN001
+    """The search caches exact clearances, so the best individual's scores are the reported ones."""
+    planner = HABCGA(random_problem, SMALL, Budget(generations=8), seed=5)
+    planner.initialise()
+    while planner.has_next():
+        planner.step()
+        best, result = planner.best, planner.result()
+        assert (best.objective, best.length, best.mindis, best.smoothness) == (
+            result.objective, result.length, result.mindis, result.smoothness)

@@ -286,7 +286,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ``reset`` and ``step``: ``instance``, ``generation``, ``evaluations``, ``best_objective`` (exact
     ``f`` of the best path, as ``habc_gym.plan`` reports it), ``search_objective`` (the search's
-    ``f``, used by the reward), ``best_path`` (the best path as a tuple of ``(x, y)`` float pairs:
+    ``f``, used by the reward; the same value, since the search scores exactly), ``best_path`` (the best path as a tuple of ``(x, y)`` float pairs:
     ``np.asarray(info["best_path"])`` is the ``(n, 2)`` array, bit for bit; not an array because
     Gymnasium's vector envs stack array infos into one array and paths differ in length), its
     ``length``, ``mindis`` (exact), ``smoothness`` and ``vertices``, and ``settings`` (the planner settings used by this
@@ -429,8 +429,6 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_action = np.zeros(len(self.action_params), dtype=np.float64)
         self._settings: dict[str, float] = {}
         self._done = False
-        self._exact_of: Any = None
-        self._exact: tuple[float, float, float, float] = (math.nan,) * 4
 
     def _start(self, target: _Target, seed: int | None) -> HABCGA:
         prepared = self._prepare(target)
@@ -586,22 +584,18 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         planner = self._planner
         assert planner is not None and planner.best is not None
         best = planner.best
-        if best is not self._exact_of:
-            exact = planner.problem.evaluate(best.points, exact=True)
-            self._exact = ((exact.objective, exact.length, exact.mindis, exact.smoothness) if exact is not None
-                           else (best.objective, best.length, best.mindis, best.smoothness))
-            self._exact_of = best
-        objective, length, mindis, smoothness = self._exact
+        # the search scores paths exactly (exact clearances are cached per segment), so the best
+        # individual's metrics are the ones ``planner.result()`` and ``habc_gym.plan`` report
         return {
             "instance": self._name,
             "generation": planner.generation,
             "evaluations": planner.evaluations,
-            "best_objective": objective,
+            "best_objective": best.objective,
             "search_objective": best.objective,
             "best_path": tuple(map(tuple, best.points.tolist())),
-            "length": length,
-            "mindis": mindis,
-            "smoothness": smoothness,
+            "length": best.length,
+            "mindis": best.mindis,
+            "smoothness": best.smoothness,
             "vertices": int(best.points.shape[0]),
             "settings": dict(self._settings),
         }
@@ -634,7 +628,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     def __getstate__(self) -> dict[str, Any]:
         """Pickle the arguments and the generator state, not the episode (reset after unpickling)."""
         state = self.__dict__.copy()
-        state.update(_planner=None, _prepared=None, _local={}, _exact_of=None)
+        state.update(_planner=None, _prepared=None, _local={})
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
