@@ -286,10 +286,11 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ``reset`` and ``step``: ``instance``, ``generation``, ``evaluations``, ``best_objective`` (exact
     ``f`` of the best path, as ``habc_gym.plan`` reports it), ``search_objective`` (the search's
-    ``f``, used by the reward; the same value, since the search scores exactly), ``best_path`` (the best path as a tuple of ``(x, y)`` float pairs:
-    ``np.asarray(info["best_path"])`` is the ``(n, 2)`` array, bit for bit; not an array because
-    Gymnasium's vector envs stack array infos into one array and paths differ in length), its
-    ``length``, ``mindis`` (exact), ``smoothness`` and ``vertices``, and ``settings`` (the planner settings used by this
+    ``f``, used by the reward; the same value, since the search scores exactly), ``best_path``
+    (the best path as a tuple of ``(x, y)`` float pairs: ``np.asarray(info["best_path"])`` is the
+    ``(n, 2)`` array, bit for bit; not an array because Gymnasium's vector envs stack array infos
+    into one array and paths differ in length), its ``length``, ``mindis`` (exact), ``smoothness``
+    and ``vertices``, and ``settings`` (the planner settings used by this
     step; after ``reset`` the initial ones). ``reset`` adds ``skipped`` and ``init_seconds``. The last
     step adds ``seconds`` (planner wall time of the episode); wall time is kept out of the other
     steps so that their info is deterministic.
