@@ -117,9 +117,9 @@ def _plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: 
     from habc_gym.rl.evaluate import policy_action_set
 
     if budget.generations is None:
-        given = "seconds" if budget.seconds is not None else "evaluations"
+        given = f"seconds={budget.seconds:g}" if budget.seconds is not None else f"evaluations={budget.evaluations}"
         raise InputError(f"policy {_label(policy)}: only a generation budget is supported with a learned "
-                         f"controller (got {given}=...); give generations=N")
+                         f"controller (got {given}); give generations=N")
     controller, label = resolve_policy(policy)
     action_set = policy_action_set(controller)
     target = {"map": grid, "start": tuple(start), "goal": tuple(goal)}
