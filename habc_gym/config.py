@@ -8,9 +8,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from habc_gym._checks import is_integer, is_number
+from habc_gym._yaml import read_yaml
 from habc_gym.errors import InputError
 from habc_gym.objective import Weights
 
@@ -114,13 +113,7 @@ class PlannerConfig:
     def from_yaml(cls, path: str | Path) -> PlannerConfig:
         """Load a preset file (``yaml.safe_load``; a mapping of settings)."""
         path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except OSError as exc:
-            raise InputError(f"{path}: cannot read planner config ({exc.strerror or exc})") from None
-        except yaml.YAMLError as exc:
-            raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]})") from None
-        return cls.from_dict(data or {}, source=str(path))
+        return cls.from_dict(read_yaml(path, "planner config") or {}, source=str(path))
 
     def replace(self, **changes: Any) -> PlannerConfig:
         """A copy with some settings changed (validated, unknown keys rejected)."""

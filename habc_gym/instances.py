@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from habc_gym import _paths
+from habc_gym._yaml import read_yaml
 from habc_gym.errors import InputError
 from habc_gym.grid.gridmap import GridMap
 from habc_gym.grid.io import load_map
@@ -146,14 +147,7 @@ def _load_cached(config: str, folder: str) -> dict[str, Instance]:
 
 
 def _load(path: Path, maps_dir: Path) -> dict[str, Instance]:
-    import yaml
-
-    if not path.is_file():
-        raise InputError(f"{path}: instances file not found, expected a YAML file")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise InputError(f"{path}: cannot be read as YAML ({' '.join(str(exc).split())[:200]})") from exc
+    data = read_yaml(path, "instances file")
     if not isinstance(data, dict) or not isinstance(data.get("instances"), dict) or not data["instances"]:
         raise InputError(f"{path}: expected a top-level 'instances:' mapping of name -> entry")
     result = {}

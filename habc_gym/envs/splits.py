@@ -11,6 +11,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from habc_gym import _paths
+from habc_gym._yaml import read_yaml
 from habc_gym.errors import InputError
 from habc_gym.instances import INSTANCE_NAMES
 
@@ -41,15 +42,8 @@ def load_splits(path: str | Path | None = None) -> dict[str, tuple[str, ...]]:
 
 @lru_cache(maxsize=4)
 def _load_cached(file: str) -> dict[str, tuple[str, ...]]:
-    import yaml
-
     path = Path(file)
-    if not path.is_file():
-        raise InputError(f"{path}: splits file not found, expected a YAML file")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise InputError(f"{path}: cannot be read as YAML ({' '.join(str(exc).split())[:200]})") from exc
+    data = read_yaml(path, "splits file")
     if not isinstance(data, dict) or not isinstance(data.get("splits"), dict) or not data["splits"]:
         raise InputError(f"{path}: expected a top-level 'splits:' mapping of split name -> list of instances")
     known = set(INSTANCE_NAMES)

@@ -27,8 +27,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from habc_gym._yaml import read_yaml
 from habc_gym.errors import InputError
 
 __all__ = [
@@ -89,12 +88,7 @@ def read_hyperparams(path: str | Path, env_id: str) -> tuple[dict[str, Any], str
         InputError: missing or unreadable file, not a mapping, or neither key present.
     """
     file = Path(path)
-    if not file.is_file():
-        raise InputError(f"config file {file} not found")
-    try:
-        data = yaml.safe_load(file.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise InputError(f"config file {file}: cannot be read as YAML ({' '.join(str(exc).split())[:200]})") from None
+    data = read_yaml(file, "config file")
     if not isinstance(data, dict):
         raise InputError(f"config file {file}: expected a mapping of env id -> settings")
     for key in (env_id, DEFAULT_KEY):
