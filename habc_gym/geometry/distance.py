@@ -39,8 +39,3 @@ class ClearanceField:
     def map_clearance(self) -> np.ndarray:
         """Clearance of every map pixel centre, ``(H, W)`` (a view, read-only)."""
         return self.dist[1:-1, 1:-1]
-
-    def gradient(self) -> tuple[np.ndarray, np.ndarray]:
-        """Central-difference gradient ``(d/dy, d/dx)`` of the padded field (the safety operator's push)."""
-        gy, gx = np.gradient(self.dist)
-        return gy, gx

@@ -52,7 +52,7 @@ class ObjectiveGuidedOnlooker(Phase):
             better = new is not ind and new.objective < ind.objective
             ctx.record("onlooker", better)
             ctx.record(f"onlooker.{op.name}", better)
-            if not better and getattr(op, "deterministic", False):
+            if not better and op.deterministic:
                 ind.exhausted = ind.exhausted | {op.name}
             out.append(new if better else ind)
         return out
