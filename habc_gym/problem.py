@@ -107,6 +107,13 @@ class Problem:
         return kernels.path_check(*self._args, np.ascontiguousarray(path, dtype=np.float64),
                                   self.min_clearance, self.min_segment, SAMPLE_STEP)
 
+    def path_mindis(self, path: np.ndarray, stop: float = 0.0) -> float:
+        """Exact ``mindis`` of a polyline (the minimum of :meth:`path_clearances`), -1.0 when it is
+        infeasible; with ``stop > 0`` it may return early with a value below ``stop`` once the path
+        is known to clear less than that."""
+        return float(kernels.path_min_clearance(*self._args, np.ascontiguousarray(path, dtype=np.float64),
+                                                self.min_clearance, self.min_segment, SAMPLE_STEP, stop))
+
     def path_feasible(self, path: np.ndarray) -> bool:
         """True when the polyline joins start to goal and every segment is feasible."""
         path = np.asarray(path, dtype=np.float64)

@@ -25,6 +25,8 @@ import numpy as np
 from numba import njit
 
 _HALF_DIAG = 0.7071067811865476
+#: Safety margin (px) on the free-ball skips of :func:`_closer_than` against rounding.
+_EPS = 1e-9
 
 
 @njit(cache=True, inline="always")
@@ -106,11 +108,18 @@ def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: AN
 
 
 @njit(cache=True)
-def _closer_than(occ, dist, ax, ay, bx, by, radius, h):  # noqa: ANN001, ANN202
+def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, ANN202
     """Exact: smallest obstacle distance below ``radius`` from the segment, or ``radius`` if none.
 
-    With ``shrink`` semantics: the radius tightens as closer obstacles are found, so the result is
-    the exact minimum whenever it is below the starting radius.
+    The radius tightens as closer obstacles are found, so the result is the exact minimum whenever
+    it is below the starting radius. Returns early, with some value below ``stop``, as soon as an
+    obstacle closer than ``stop`` is found (``stop = 0`` measures the whole segment).
+
+    The walk along the segment skips ahead by the free ball at each point: at a point ``s`` whose
+    clearance is at least ``lb`` (the nearest cell's exact distance minus the offset to it), no
+    point within ``lb - best`` of ``s`` can be closer than ``best`` to an obstacle. Where that
+    ball is smaller than ``h/2`` the cells within ``best + h/2`` of ``s`` are scanned exactly,
+    which settles every point within ``h/2`` of ``s``. Open space costs a few lookups per segment.
     """
     rows, cols = dist.shape
     ax += 1.0
@@ -122,23 +131,26 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h):  # noqa: ANN001, ANN202
     dx = bx - ax
     dy = by - ay
     len2 = dx * dx + dy * dy
-    n = _n_samples(math.sqrt(len2), h)
+    length = math.sqrt(len2)
+    ux = 0.0 if length == 0.0 else dx / length
+    uy = 0.0 if length == 0.0 else dy / length
     best = radius
     best2 = radius * radius
-    half = 0.5 * h if n == 1 else 0.5 * math.sqrt(len2) / (n - 1)
-    for i in range(n):
-        t = 0.0 if n == 1 else i / (n - 1)
-        sx = ax + t * dx
-        sy = ay + t * dy
-        if sx < 0.0 or sy < 0.0 or sx > cols - 1.0 or sy > rows - 1.0:
-            return 0.0
-        ci = int(sy + 0.5)
-        cj = int(sx + 0.5)
+    half = 0.5 * h
+    done = -half  # every point of the segment up to this arc length is settled
+    while done < length:
+        t = min(done + half, length)
+        sx = ax + t * ux
+        sy = ay + t * uy
+        ci = min(max(int(sy + 0.5), 0), rows - 1)
+        cj = min(max(int(sx + 0.5), 0), cols - 1)
         ex = sx - cj
         ey = sy - ci
-        reach = best + half
-        if dist[ci, cj] - math.sqrt(ex * ex + ey * ey) >= reach:
+        free = dist[ci, cj] - math.sqrt(ex * ex + ey * ey) - best - _EPS
+        if free >= half:
+            done = t + free
             continue
+        reach = best + half
         r0 = max(0, int(math.floor(sy - reach)))
         r1 = min(rows - 1, int(math.ceil(sy + reach)))
         c0 = max(0, int(math.floor(sx - reach)))
@@ -150,6 +162,9 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h):  # noqa: ANN001, ANN202
                     if d2 < best2:
                         best2 = d2
                         best = math.sqrt(d2)
+        if best < stop:
+            return best
+        done = t + half
     return best
 
 
@@ -167,15 +182,13 @@ def segment_check(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h, need
     if 0.0 < length < min_len:
         return -1.0
     need = max(r, need)
-    if length > 8.0 * h:
-        # coarse rejection first: a feature closer than ``need`` to the segment proves it bad,
-        # whatever the sampling density (most segments tried by the search are bad)
-        if _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, need) < need:
-            return -1.0
-    upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, need)
+    # an upper bound first, from the nearest-obstacle features seen every 4 h along the segment
+    # (every h on short ones): a feature closer than ``need`` proves the segment bad (most
+    # segments the search tries are), otherwise it is the starting radius of the exact walk
+    upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h if length > 8.0 * h else h, need)
     if upper < need:
         return -1.0
-    exact = _closer_than(occ, dist, ax, ay, bx, by, upper, h)
+    exact = _closer_than(occ, dist, ax, ay, bx, by, upper, h, need)
     if exact < need:
         return -1.0
     return exact
@@ -193,14 +206,14 @@ def segment_feasible(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h): 
         return False
     if length > 8.0 * h and _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, r) < r:
         return False
-    return _closer_than(occ, dist, ax, ay, bx, by, r, h) >= r
+    return _closer_than(occ, dist, ax, ay, bx, by, r, h, r) >= r
 
 
 @njit(cache=True)
 def segment_mindis_exact(occ, dist, near_y, near_x, ax, ay, bx, by, h):  # noqa: ANN001, ANN201
     """Exact minimum distance from segment a-b to the obstacle centres."""
     upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, 0.0)
-    return _closer_than(occ, dist, ax, ay, bx, by, upper, h)
+    return _closer_than(occ, dist, ax, ay, bx, by, upper, h, 0.0)
 
 
 @njit(cache=True)
@@ -227,6 +240,46 @@ def path_mindis_exact(occ, dist, near_y, near_x, path, h):  # noqa: ANN001, ANN2
                                  path[i + 1, 0], path[i + 1, 1], h)
         if d < best:
             best = d
+    return best
+
+
+@njit(cache=True)
+def path_min_clearance(occ, dist, near_y, near_x, path, r, min_len, h, stop):  # noqa: ANN001, ANN201
+    """Exact ``mindis`` of a feasible polyline, -1.0 when it is infeasible, or (early) some value
+    below ``stop`` once the path is known to clear less than ``stop``.
+
+    The same number as the minimum of :func:`path_check`'s clearances, found with one running
+    radius: a segment clearing more than the best so far costs a few lookups (the scout phase
+    ranks raw RRT* paths of dozens of segments by ``f`` with it).
+    """
+    n = path.shape[0]
+    if n < 2:
+        return -1.0
+    lim = max(r, stop)
+    best = np.inf
+    for i in range(n - 1):
+        ax = path[i, 0]
+        ay = path[i, 1]
+        bx = path[i + 1, 0]
+        by = path[i + 1, 1]
+        dx = bx - ax
+        dy = by - ay
+        length = math.sqrt(dx * dx + dy * dy)
+        if 0.0 < length < min_len:
+            return -1.0
+        upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h if length > 8.0 * h else h, lim)
+        if upper < r:
+            return -1.0
+        if upper < best:
+            best = upper
+        if best < stop:
+            return best
+    for i in range(n - 1):
+        best = _closer_than(occ, dist, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1], best, h, lim)
+        if best < r:
+            return -1.0
+        if best < stop:
+            return best
     return best
 
 

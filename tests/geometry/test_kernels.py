@@ -100,6 +100,40 @@ def test_path_mindis_exact_matches_reference_and_checker(name, maps_under_test, 
             assert checker.exact_mindis(path, pts) == pytest.approx(ref, abs=TOL)
 
 
+@pytest.mark.parametrize(("name", "r"), [("random60", 0.5), ("random60", 1.0), ("random60", 2.0), ("maze21", 0.5),
+                                         ("dense30", 0.5), ("dense30", 1.0), ("empty40", 2.0)])
+def test_path_min_clearance_is_the_minimum_of_path_check(name, r, maps_under_test) -> None:  # noqa: ANN001
+    """One running radius over the whole path gives exactly (bit for bit) the smallest per-segment
+    clearance, -1 exactly when some segment is infeasible, and with ``stop`` a value below
+    ``stop`` exactly when the path clears less than ``stop``, else the exact value."""
+    occ = maps_under_test[name]
+    args = field_args(occ)
+    h, w = occ.shape
+    rng = np.random.default_rng(zlib.crc32(name.encode()) + int(4 * r))
+    feasible = 0
+    for i in range(150):
+        n = int(rng.integers(2, 9))
+        free = np.argwhere(~occ)
+        start = free[rng.integers(len(free))][::-1].astype(float)
+        steps = rng.normal(0, (0.5, 2.0, 6.0)[i % 3], size=(n - 1, 2))
+        path = np.clip(np.vstack([start, start + np.cumsum(steps, axis=0)]), -0.5, [w - 0.5, h - 0.5])
+        clear = kernels.path_check(*args, path, r, 0.0, H)
+        got = float(kernels.path_min_clearance(*args, path, r, 0.0, H, 0.0))
+        if (clear < 0).any():
+            assert got == -1.0
+            continue
+        feasible += 1
+        truth = float(clear.min())
+        assert got == truth
+        for stop in (truth * 0.5, truth, truth * 1.5, truth + 3.0):
+            early = float(kernels.path_min_clearance(*args, path, r, 0.0, H, stop))
+            if truth < stop:
+                assert r <= early < stop
+            else:
+                assert early == truth
+    assert feasible >= 5
+
+
 quarter = st.integers(-2, 4 * 59 + 2).map(lambda v: v / 4.0)
 anywhere = st.floats(-0.5, 59.5, allow_nan=False)
 coord = st.one_of(quarter, anywhere)
