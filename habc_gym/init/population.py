@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from habc_gym.errors import InputError, NoFeasiblePath
+from habc_gym.geometry.kernels import length_and_turn
 from habc_gym.init.rrt_star import RRTStar
 from habc_gym.problem import Problem
 
@@ -76,6 +77,10 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
 def best_of(problem: Problem, rrt: RRTStar, k: int, rng: np.random.Generator) -> np.ndarray | None:
     """The best of ``k`` RRT* runs by objective (the scout phase's "best of 5 new RRT* paths").
 
+    A candidate is measured only as far as needed: once its ``mindis`` is known to be too small
+    for its length and turn to beat the best so far, it is dropped (the winner is the same as with
+    full evaluation; only clear losers are cut short).
+
     Args:
         problem: the planning problem.
         rrt: the RRT* configuration.
@@ -83,18 +88,29 @@ def best_of(problem: Problem, rrt: RRTStar, k: int, rng: np.random.Generator) ->
         rng: the source of every random number.
 
     Returns:
-        The feasible path with the lowest ``problem.evaluate(path, exact=False).objective``
-        (the first one on ties), or None when all ``k`` runs fail.
+        The feasible path with the lowest objective (the first one on ties), or None when all
+        ``k`` runs fail.
     """
+    weights = problem.weights
     best: np.ndarray | None = None
     best_f = math.inf
     for _ in range(k):
         path = rrt(problem, rng)
         if path is None:
             continue
-        metrics = problem.evaluate(path, exact=False)
-        if metrics is None:  # cannot happen for a kernel path; guard anyway
+        stop = 0.0
+        if best is not None and weights.safety > 0:
+            length, turn = length_and_turn(path)
+            room = best_f - (weights.length * length + weights.smoothness * turn)
+            margin = 1e-9 * abs(best_f)
+            if room < -margin:
+                continue  # loses whatever its clearance
+            if room > margin:
+                stop = weights.safety / room * (1.0 - 1e-9)
+        mindis = problem.path_mindis(path, stop)
+        if mindis < 0.0 or mindis < stop:  # infeasible (cannot happen for a kernel path), or loses
             continue
+        metrics = problem.metrics(path, mindis)
         if best is None or metrics.objective < best_f:
             best = path
             best_f = metrics.objective

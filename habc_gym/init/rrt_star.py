@@ -50,8 +50,9 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
     """Grow the tree for iterations ``i0 .. i1 - 1``; return the goal leaf, -1 or -2.
 
     The tree lives in preallocated arrays (``state[0]`` is the node count, ``state[1]`` the
-    iterations consumed); a call continues where the previous one stopped, so a run may be split
-    into chunks without changing it.
+    iterations consumed, ``state[2:6]`` the bucket rows and columns the nodes span); a call
+    continues where the previous one stopped, so a run may be split into chunks without changing
+    it.
 
     Returns:
         The index of the node whose segment to the goal is feasible (it may be a node placed
@@ -63,6 +64,10 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
     n_by, n_bx = head.shape
     bucket = step
     n = state[0]
+    lo_i = state[2]
+    hi_i = state[3]
+    lo_j = state[4]
+    hi_j = state[5]
     step2 = step * step
     for it in range(i0, i1):
         if n >= capacity:
@@ -82,23 +87,21 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
         else:
             qx = x0 + u[it, 0] * span_x
             qy = y0 + u[it, 1] * span_y
-        # -- nearest node: search the bucket grid ring by ring (ties to the lowest index, as a
-        # linear scan would); stop once no farther ring can hold a closer node
+        # -- nearest node: search the bucket grid ring by ring, only where the tree has buckets
+        # (``lo_i..hi_i`` x ``lo_j..hi_j``); ties go to the lowest index, as a linear scan's would.
+        # Stop once no farther ring can hold a closer node.
         bi = min(max(int((qy + 0.5) / bucket), 0), n_by - 1)
         bj = min(max(int((qx + 0.5) / bucket), 0), n_bx - 1)
         best = 0
         best_d2 = np.inf
-        ring = 0
+        ring = max(lo_i - bi, bi - hi_i, lo_j - bj, bj - hi_j, 0)
+        last = max(hi_i - bi, bi - lo_i, hi_j - bj, bj - lo_j)
         while True:
-            for di in range(-ring, ring + 1):
-                ri = bi + di
-                if ri < 0 or ri >= n_by:
-                    continue
-                edge = di == -ring or di == ring
-                dj = -ring
-                while dj <= ring:
-                    rj = bj + dj
-                    if 0 <= rj < n_bx:
+            for ri in range(max(bi - ring, lo_i), min(bi + ring, hi_i) + 1):
+                edge = ri == bi - ring or ri == bi + ring
+                rj = bj - ring
+                while rj <= bj + ring:
+                    if lo_j <= rj <= hi_j:
                         j = head[ri, rj]
                         while j >= 0:
                             ex = xs[j] - qx
@@ -108,9 +111,9 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
                                 best_d2 = d2
                                 best = j
                             j = link[j]
-                    dj = dj + 1 if edge or dj == ring else ring
+                    rj = rj + 1 if edge or rj == bj + ring else bj + ring
             reach = ring * bucket
-            if best_d2 < reach * reach or (ring >= n_by and ring >= n_bx):
+            if best_d2 < reach * reach or ring >= last:
                 break
             ring += 1
         if best_d2 == 0.0:
@@ -160,27 +163,27 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
                         key_buf[m] = cost[j] + math.sqrt(d2)
                         m += 1
                     j = link[j]
-        # -- choose parent: cheapest feasible near node, the nearest one as the fallback
-        # insertion sort of the candidates by cost-to-come through them (ties keep index order)
-        for a in range(1, m):
-            kj = near_buf[a]
-            kk = key_buf[a]
-            b = a - 1
-            while b >= 0 and (key_buf[b] > kk or (key_buf[b] == kk and near_buf[b] > kj)):
-                near_buf[b + 1] = near_buf[b]
-                key_buf[b + 1] = key_buf[b]
-                b -= 1
-            near_buf[b + 1] = kj
-            key_buf[b + 1] = kk
+        # -- choose parent: the cheapest feasible near node (cost-to-come through it, ties to the
+        # lower index), the nearest node as the fallback. Candidates are picked lazily in cost
+        # order, since the first or second is usually feasible; a tried one gets key +inf.
         par = best
         c_new = cost[best] + d_best
-        for a in range(m):
-            if key_buf[a] >= c_new:
+        while True:
+            pick = -1
+            pk = c_new
+            pj = -1
+            for a in range(m):
+                kk = key_buf[a]
+                if kk < pk or (kk == pk and pick >= 0 and near_buf[a] < pj):
+                    pick = a
+                    pk = kk
+                    pj = near_buf[a]
+            if pick < 0:
                 break
-            j = near_buf[a]
-            if segment_feasible(occ, dist, near_y, near_x, xs[j], ys[j], nx, ny, r, min_len, h):
-                par = j
-                c_new = key_buf[a]
+            key_buf[pick] = np.inf
+            if segment_feasible(occ, dist, near_y, near_x, xs[pj], ys[pj], nx, ny, r, min_len, h):
+                par = pj
+                c_new = pk
                 break
         # -- add the node
         k = n
@@ -195,6 +198,14 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
         kj = min(max(int((nx + 0.5) / bucket), 0), n_bx - 1)
         link[k] = head[ki, kj]
         head[ki, kj] = k
+        lo_i = min(lo_i, ki)
+        hi_i = max(hi_i, ki)
+        lo_j = min(lo_j, kj)
+        hi_j = max(hi_j, kj)
+        state[2] = lo_i
+        state[3] = hi_i
+        state[4] = lo_j
+        state[5] = hi_j
         n += 1
         # -- goal connection ends the run (rewiring cannot change the path root..k)
         if at_goal:
@@ -386,7 +397,6 @@ class RRTStar:
         sx, sy = float(problem.start[0]), float(problem.start[1])
         gx, gy = float(problem.goal[0]), float(problem.goal[1])
         xs[0], ys[0], parent[0], cost[0], first_child[0], next_sib[0] = sx, sy, -1, 0.0, -1, -1
-        state = np.array([1, 0], dtype=np.int64)
         area = float(grid.width * grid.height)
         gamma = self.rewire_factor * 2.0 * math.sqrt(1.5) * math.sqrt(area / math.pi)
         f = problem.field
@@ -400,7 +410,10 @@ class RRTStar:
                  SAMPLE_STEP, near_buf, key_buf, stack_buf)
         head = np.full((int(grid.height // step) + 1, int(grid.width // step) + 1), -1, dtype=np.int64)
         link = np.empty(capacity, dtype=np.int64)
-        head[min(int((sy + 0.5) // step), head.shape[0] - 1), min(int((sx + 0.5) // step), head.shape[1] - 1)] = 0
+        b0 = min(int((sy + 0.5) // step), head.shape[0] - 1)
+        c0 = min(int((sx + 0.5) // step), head.shape[1] - 1)
+        head[b0, c0] = 0
+        state = np.array([1, 0, b0, b0, c0, c0], dtype=np.int64)  # nodes, iterations, bucket box of the nodes
         link[0] = -1
         tree = (f.occ, f.dist, f.near_y, f.near_x, xs, ys, parent, cost, first_child, next_sib, head, link, state)
         if self.time_cap is None:

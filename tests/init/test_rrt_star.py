@@ -295,12 +295,15 @@ def test_hard_goal_is_found_with_a_real_budget() -> None:
             for (ax, ay), (bx, by) in zip(path[:-1], path[1:], strict=True) if (ay - 30) * (by - 30) < 0])
 
 
-def test_best_of_picks_the_lowest_objective() -> None:
-    p = gap_problem()
-    rrt = RRTStar()
-    best = best_of(p, rrt, 5, np.random.default_rng(5))
-    rng = np.random.default_rng(5)
-    runs = [rrt(p, rng) for _ in range(5)]
+@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("problem", [gap_problem, hard_problem])
+def test_best_of_picks_the_lowest_objective(problem, seed) -> None:  # noqa: ANN001
+    """best_of cuts losers short; its pick must still be the full evaluation's argmin (first on ties)."""
+    p = problem()
+    rrt = RRTStar(iterations=6000)
+    best = best_of(p, rrt, 5, np.random.default_rng(seed))
+    rng = np.random.default_rng(seed)
+    runs = [q for q in (rrt(p, rng) for _ in range(5)) if q is not None]
     scores = [p.evaluate(q, exact=False).objective for q in runs]  # type: ignore[union-attr]
     assert best is not None and np.array_equal(best, runs[int(np.argmin(scores))])
     assert math.isfinite(min(scores))
