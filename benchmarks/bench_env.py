@@ -2,7 +2,7 @@
 """HABCGA-v0 throughput: env steps/s (random actions, paper policy; one process and a vector env
 of 2), the bare planner's generations/s on the same episodes, and PPO training steps/s.
 
-    python benchmarks/bench_env.py [--instances B_MD E_VA ...] [--episodes 3] [--generations 100]
+    python benchmarks/bench_env.py [--instances B_MD E_VA ...] [--episodes 3] [--generations 100] [--preset fast]
 
 Prints a Markdown table of medians over episodes. The env's overhead is
 ``1 - (env steps/s) / (bare generations/s)`` measured on identical runs (same seeds, the paper's
@@ -25,14 +25,16 @@ import numpy as np  # noqa: E402
 
 import habc_gym  # noqa: E402,F401  (registers HABCGA-v0)
 from habc_gym.budget import Budget  # noqa: E402
+from habc_gym.config import preset as load_preset  # noqa: E402
 from habc_gym.instances import get_instance, instance_grid  # noqa: E402
 from habc_gym.planner import HABCGA  # noqa: E402
 from habc_gym.problem import Problem  # noqa: E402
 
 
-def env_rate(name: str, generations: int, episodes: int, paper: bool) -> float:
+def env_rate(name: str, generations: int, episodes: int, paper: bool, preset: str = "paper") -> float:
     """Median env steps/s over episodes (reset excluded: it builds the RRT* population)."""
-    env = gym.make("HABCGA-v0", instances=[name], generations=generations, controller="paper" if paper else None)
+    env = gym.make("HABCGA-v0", instances=[name], generations=generations, controller="paper" if paper else None,
+                   preset=preset)
     rates = []
     for ep in range(episodes):
         env.reset(seed=ep)
@@ -46,13 +48,13 @@ def env_rate(name: str, generations: int, episodes: int, paper: bool) -> float:
     return statistics.median(rates)
 
 
-def bare_rate(name: str, generations: int, episodes: int) -> float:
-    """Median generations/s of the bare planner on the same seeds (paper settings)."""
+def bare_rate(name: str, generations: int, episodes: int, preset: str = "paper") -> float:
+    """Median generations/s of the bare planner on the same seeds and settings."""
     inst = get_instance(name)
     problem = Problem(instance_grid(name), inst.start, inst.goal)
     rates = []
     for ep in range(episodes):
-        planner = HABCGA(problem, budget=Budget(generations=generations), rng=np.random.default_rng(ep))
+        planner = HABCGA(problem, load_preset(preset), Budget(generations=generations), rng=np.random.default_rng(ep))
         planner.initialise()
         t = time.perf_counter()
         while planner.has_next():
@@ -61,9 +63,10 @@ def bare_rate(name: str, generations: int, episodes: int) -> float:
     return statistics.median(rates)
 
 
-def vec_rate(name: str, generations: int, mode: str) -> float:
+def vec_rate(name: str, generations: int, mode: str, preset: str = "paper") -> float:
     """Steps/s (summed over both envs) of a vector env of 2 with random actions, resets excluded."""
-    envs = gym.make_vec("HABCGA-v0", num_envs=2, vectorization_mode=mode, instances=[name], generations=generations)
+    envs = gym.make_vec("HABCGA-v0", num_envs=2, vectorization_mode=mode, instances=[name], generations=generations,
+                        preset=preset)
     envs.reset(seed=0)
     envs.action_space.seed(0)
     steps = generations - 1  # stay inside the first episode (no autoreset in the timing)
@@ -75,13 +78,13 @@ def vec_rate(name: str, generations: int, mode: str) -> float:
     return rate
 
 
-def ppo_rate(name: str, generations: int, timesteps: int) -> float:
+def ppo_rate(name: str, generations: int, timesteps: int, preset: str = "paper") -> float:
     """PPO (MlpPolicy, one env) training steps/s, resets included."""
     import torch
     from stable_baselines3 import PPO
 
     torch.set_num_threads(1)
-    env = gym.make("HABCGA-v0", instances=[name], generations=generations)
+    env = gym.make("HABCGA-v0", instances=[name], generations=generations, preset=preset)
     model = PPO("MlpPolicy", env, n_steps=256, batch_size=64, n_epochs=4, seed=0, device="cpu", verbose=0)
     t = time.perf_counter()
     model.learn(total_timesteps=timesteps)
@@ -94,18 +97,19 @@ def main() -> int:
     parser.add_argument("--generations", type=int, default=100)
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--ppo-steps", type=int, default=1024)
+    parser.add_argument("--preset", default="paper", help="planner preset of every run (configs/planner)")
     args = parser.parse_args()
     env_rate(args.instances[0], 3, 1, False)  # compile and warm up
     print("| instance | bare gen/s | env paper steps/s | env random steps/s | overhead % | vec2 sync | vec2 async "
           "| PPO steps/s |")
     print("|---|---|---|---|---|---|---|---|")
     for name in args.instances:
-        bare = bare_rate(name, args.generations, args.episodes)
-        paper = env_rate(name, args.generations, args.episodes, True)
-        rand = env_rate(name, args.generations, args.episodes, False)
-        sync = vec_rate(name, args.generations, "sync")
-        asyn = vec_rate(name, args.generations, "async")
-        ppo = ppo_rate(name, args.generations, args.ppo_steps)
+        bare = bare_rate(name, args.generations, args.episodes, args.preset)
+        paper = env_rate(name, args.generations, args.episodes, True, args.preset)
+        rand = env_rate(name, args.generations, args.episodes, False, args.preset)
+        sync = vec_rate(name, args.generations, "sync", args.preset)
+        asyn = vec_rate(name, args.generations, "async", args.preset)
+        ppo = ppo_rate(name, args.generations, args.ppo_steps, args.preset)
         print(f"| {name} | {bare:.0f} | {paper:.0f} | {rand:.0f} | {100 * (1 - paper / bare):.1f} | {sync:.0f} | "
               f"{asyn:.0f} | {ppo:.0f} |")
     return 0

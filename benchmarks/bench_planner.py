@@ -4,6 +4,7 @@
     python benchmarks/bench_planner.py                    # the full table (long: ~24 x seeds x seconds)
     python benchmarks/bench_planner.py --seconds 5 --seeds 2 --instances B_MD C_SD   # a quick look
     python benchmarks/bench_planner.py --scaling-only
+    python benchmarks/bench_planner.py --preset fast --seconds 0   # speed only, another preset
 
 Prints Markdown tables (medians over seeds) and writes the raw numbers as JSON with ``--json``.
 Columns: ``init s``: seconds to build the initial population (20 RRT* paths); ``gen/s``:
@@ -31,7 +32,7 @@ sys.path.insert(0, str(REPO))
 import numpy as np  # noqa: E402
 
 from habc_gym.budget import Budget  # noqa: E402
-from habc_gym.config import PlannerConfig  # noqa: E402
+from habc_gym.config import PlannerConfig, preset  # noqa: E402
 from habc_gym.grid.gridmap import GridMap  # noqa: E402
 from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid  # noqa: E402
 from habc_gym.planner import HABCGA  # noqa: E402
@@ -62,11 +63,12 @@ class _Timed:
         return out
 
 
-def run_instance(args: tuple[str, int, int, float]) -> dict:
+def run_instance(args: tuple[str, int, int, float, str]) -> dict:
     """One seed on one instance: initialisation time, generations/s, quality over time."""
-    name, seed, gens, seconds = args
+    name, seed, gens, seconds, preset_name = args
     problem = _problem(name)
-    planner = HABCGA(problem, PlannerConfig(), Budget(generations=gens), seed=seed)
+    config = preset(preset_name)
+    planner = HABCGA(problem, config, Budget(generations=gens), seed=seed)
     planner.initialise()
     spent = {"employed": 0.0, "onlooker": 0.0, "scout": 0.0}
     for key in spent:
@@ -79,7 +81,7 @@ def run_instance(args: tuple[str, int, int, float]) -> dict:
            "restarts_per_gen": planner.counters["restart.attempts"] / gens,
            **{f"{k}_ms": 1000 * v / gens for k, v in spent.items()}}
     if seconds > 0:
-        timed = HABCGA(problem, PlannerConfig(), Budget(seconds=seconds), seed=seed)
+        timed = HABCGA(problem, config, Budget(seconds=seconds), seed=seed)
         result = timed.run()
         for t in (1.0, 5.0, 50.0):
             if t <= seconds:
@@ -89,7 +91,7 @@ def run_instance(args: tuple[str, int, int, float]) -> dict:
     return row
 
 
-def scaling(seed: int, gens: int) -> list[dict]:
+def scaling(seed: int, gens: int, config: PlannerConfig) -> list[dict]:
     """Time per generation against map size (B_MD enlarged 1x, 2x, 4x) and population size."""
     rows = []
     inst = get_instance("B_MD")
@@ -98,7 +100,7 @@ def scaling(seed: int, gens: int) -> list[dict]:
         grid = GridMap(np.kron(base.occupied, np.ones((k, k), dtype=bool)), source=f"B_street x{k}")
         problem = Problem(grid, (inst.start[0] * k, inst.start[1] * k), (inst.goal[0] * k, inst.goal[1] * k))
         t = time.perf_counter()
-        planner = HABCGA(problem, PlannerConfig(), Budget(generations=gens), seed=seed)
+        planner = HABCGA(problem, config, Budget(generations=gens), seed=seed)
         planner.initialise()
         setup = time.perf_counter() - t
         t = time.perf_counter()
@@ -107,7 +109,7 @@ def scaling(seed: int, gens: int) -> list[dict]:
                      "init_s": planner.init_seconds, "setup_s": setup, "vertices": planner.best.vertices})
     problem = _problem("B_MD")
     for pop in (10, 20, 50, 100):
-        planner = HABCGA(problem, PlannerConfig(pop_size=pop), Budget(generations=gens), seed=seed)
+        planner = HABCGA(problem, config.replace(pop_size=pop), Budget(generations=gens), seed=seed)
         planner.initialise()
         t = time.perf_counter()
         planner.run()
@@ -130,13 +132,14 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--scaling-only", action="store_true")
     parser.add_argument("--json", type=Path)
+    parser.add_argument("--preset", default="paper", help="planner preset of the instance runs (configs/planner)")
     args = parser.parse_args()
 
     # compile the kernels once before timing anything
     HABCGA(_problem("B_MD"), budget=Budget(generations=2), seed=0).run()
     out: dict = {}
     if not args.scaling_only:
-        jobs = [(n, s, args.gens, args.seconds) for n in args.instances for s in range(args.seeds)]
+        jobs = [(n, s, args.gens, args.seconds, args.preset) for n in args.instances for s in range(args.seeds)]
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
             rows = list(pool.map(run_instance, jobs))
         out["instances"] = rows
@@ -153,7 +156,7 @@ def main() -> int:
             gap = 100 * (vals["f@5s"] / vals["f@50s"] - 1) if "f@50s" in vals and "f@5s" in vals else float("nan")
             print(f"| {name} | " + " | ".join(f"{vals[c]:.4g}" for c in cols) + f" | {gap:.2f} |")
         print("| **median** | " + " | ".join(f"{statistics.median(summary[c]):.4g}" for c in cols) + " | |")
-    srows = scaling(0, min(args.gens, 200))
+    srows = scaling(0, min(args.gens, 200), preset(args.preset))
     out["scaling"] = srows
     print("\n| scaling | value | ms/gen | init s | vertices of best |")
     print("|---|---|---|---|---|")
