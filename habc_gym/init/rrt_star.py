@@ -44,15 +44,218 @@ _TREE_FULL = -2
 
 
 @njit(cache=True)
-def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, state,  # noqa: ANN001, ANN201, PLR0912, PLR0913, PLR0915, C901
+def _nearest(xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
+    """``(node, squared distance)`` of the tree node nearest to q: the bucket grid is searched ring
+    by ring, only where the tree has buckets (``box[0]..box[1]`` x ``box[2]..box[3]``), until no
+    farther ring can hold a closer node. Ties go to the lowest index, as a linear scan's would."""
+    n_by, n_bx = head.shape
+    lo_i = box[0]
+    hi_i = box[1]
+    lo_j = box[2]
+    hi_j = box[3]
+    bi = min(max(int((qy + 0.5) / bucket), 0), n_by - 1)
+    bj = min(max(int((qx + 0.5) / bucket), 0), n_bx - 1)
+    best = -1
+    best_d2 = np.inf
+    ring = max(lo_i - bi, bi - hi_i, lo_j - bj, bj - hi_j, 0)
+    last = max(hi_i - bi, bi - lo_i, hi_j - bj, bj - lo_j)
+    while True:
+        for ri in range(max(bi - ring, lo_i), min(bi + ring, hi_i) + 1):
+            edge = ri == bi - ring or ri == bi + ring
+            rj = bj - ring
+            while rj <= bj + ring:
+                if lo_j <= rj <= hi_j:
+                    j = head[ri, rj]
+                    while j >= 0:
+                        ex = xs[j] - qx
+                        ey = ys[j] - qy
+                        d2 = ex * ex + ey * ey
+                        if d2 < best_d2 or (d2 == best_d2 and j < best):
+                            best_d2 = d2
+                            best = j
+                        j = link[j]
+                rj = rj + 1 if edge or rj == bj + ring else bj + ring
+        reach = ring * bucket
+        if best_d2 < reach * reach or ring >= last:
+            return best, best_d2
+        ring += 1
+
+
+@njit(cache=True)
+def _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, box, k,  # noqa: ANN001, ANN202, PLR0913
+            qx, qy, step, shrink, gamma, r, min_len, h, near_buf, key_buf):
+    """One RRT* extension of the tree toward q: steer from its nearest node, choose the parent
+    among the near nodes and add the new node as index ``k``. ``box[4]`` counts the tree's nodes.
+
+    Returns:
+        The number of near nodes left in ``near_buf`` for :func:`_rewire`, or -1 when no node
+        was added (q is a node already, or every shortened edge collides).
+    """
+    bucket = step
+    n_by, n_bx = head.shape
+    best, best_d2 = _nearest(xs, ys, head, link, box, qx, qy, bucket)
+    if best_d2 == 0.0:
+        return -1
+    # -- steer
+    if best_d2 > step * step:
+        d = math.sqrt(best_d2)
+        nx = xs[best] + (qx - xs[best]) * (step / d)
+        ny = ys[best] + (qy - ys[best]) * (step / d)
+        d_best = step
+    else:
+        nx = qx
+        ny = qy
+        d_best = math.sqrt(best_d2)
+    # -- the steered edge first; when it collides, retry at half the length (``shrink`` times,
+    # never below 2 r): narrow passages stay reachable. Still infeasible: discard the sample.
+    ok = segment_feasible(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h)
+    tries = 0
+    while not ok and tries < shrink and d_best * 0.5 >= 2.0 * r:
+        tries += 1
+        nx = xs[best] + (nx - xs[best]) * 0.5
+        ny = ys[best] + (ny - ys[best]) * 0.5
+        d_best *= 0.5
+        ok = segment_feasible(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h)
+    if not ok:
+        return -1
+    # -- near nodes, with the cost of reaching the new node through each
+    count = box[4]
+    radius = step
+    if count > 1:
+        rg = gamma * math.sqrt(math.log(count) / count)
+        if rg < radius:
+            radius = rg
+    radius2 = radius * radius
+    m = 0
+    ci = min(max(int((ny + 0.5) / bucket), 0), n_by - 1)
+    cj = min(max(int((nx + 0.5) / bucket), 0), n_bx - 1)
+    for ri in range(max(ci - 1, 0), min(ci + 2, n_by)):
+        for rj in range(max(cj - 1, 0), min(cj + 2, n_bx)):
+            j = head[ri, rj]
+            while j >= 0:
+                ex = xs[j] - nx
+                ey = ys[j] - ny
+                d2 = ex * ex + ey * ey
+                if d2 <= radius2 and j != best and d2 > 0.0:
+                    near_buf[m] = j
+                    key_buf[m] = cost[j] + math.sqrt(d2)
+                    m += 1
+                j = link[j]
+    # -- choose parent: the cheapest feasible near node (cost-to-come through it, ties to the
+    # lower index), the nearest node as the fallback. Candidates are picked lazily in cost
+    # order, since the first or second is usually feasible; a tried one gets key +inf.
+    par = best
+    c_new = cost[best] + d_best
+    while True:
+        pick = -1
+        pk = c_new
+        pj = -1
+        for a in range(m):
+            kk = key_buf[a]
+            if kk < pk or (kk == pk and pick >= 0 and near_buf[a] < pj):
+                pick = a
+                pk = kk
+                pj = near_buf[a]
+        if pick < 0:
+            break
+        key_buf[pick] = np.inf
+        if segment_feasible(occ, dist, near_y, near_x, xs[pj], ys[pj], nx, ny, r, min_len, h):
+            par = pj
+            c_new = pk
+            break
+    # -- add the node
+    xs[k] = nx
+    ys[k] = ny
+    parent[k] = par
+    cost[k] = c_new
+    first_child[k] = -1
+    next_sib[k] = first_child[par]
+    first_child[par] = k
+    link[k] = head[ci, cj]
+    head[ci, cj] = k
+    box[0] = min(box[0], ci)
+    box[1] = max(box[1], ci)
+    box[2] = min(box[2], cj)
+    box[3] = max(box[3], cj)
+    box[4] = count + 1
+    return m
+
+
+@njit(cache=True)
+def _rewire(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, k, m,  # noqa: ANN001, ANN202
+            r, min_len, h, near_buf, stack_buf):
+    """Rewire the near nodes ``near_buf[:m]`` through the new node ``k`` where that is cheaper,
+    propagating the cost change to their subtrees."""
+    nx = xs[k]
+    ny = ys[k]
+    c_new = cost[k]
+    par = parent[k]
+    for a in range(m):
+        j = near_buf[a]
+        if j == par:
+            continue
+        ex = xs[j] - nx
+        ey = ys[j] - ny
+        c_via = c_new + math.sqrt(ex * ex + ey * ey)
+        if c_via >= cost[j]:
+            continue
+        if not segment_feasible(occ, dist, near_y, near_x, nx, ny, xs[j], ys[j], r, min_len, h):
+            continue
+        # unlink j from its old parent's child list
+        old = parent[j]
+        prev = -1
+        c = first_child[old]
+        while c != j:
+            prev = c
+            c = next_sib[c]
+        if prev < 0:
+            first_child[old] = next_sib[j]
+        else:
+            next_sib[prev] = next_sib[j]
+        parent[j] = k
+        next_sib[j] = first_child[k]
+        first_child[k] = j
+        # propagate the cost change to j's subtree
+        delta = c_via - cost[j]
+        cost[j] = c_via
+        top = 0
+        c = first_child[j]
+        while c >= 0:
+            stack_buf[top] = c
+            top += 1
+            c = next_sib[c]
+        while top > 0:
+            top -= 1
+            c = stack_buf[top]
+            cost[c] += delta
+            g = first_child[c]
+            while g >= 0:
+                stack_buf[top] = g
+                top += 1
+                g = next_sib[g]
+
+
+@njit(cache=True)
+def _sample(u, it, n_cells, cell_x, cell_y, x0, y0, span_x, span_y):  # noqa: ANN001, ANN202
+    """A uniform sample over the free cells (a uniform cell index plus a uniform offset inside the
+    cell, both from one uniform), or over the whole map when no cells are given."""
+    if n_cells > 0:
+        pick = u[it, 0] * n_cells
+        c = min(int(pick), n_cells - 1)
+        return cell_x[c] - 0.5 + (pick - c), cell_y[c] - 0.5 + u[it, 1]
+    return x0 + u[it, 0] * span_x, y0 + u[it, 1] * span_y
+
+
+@njit(cache=True)
+def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, state,  # noqa: ANN001, ANN201, PLR0913
           u, i0, i1, gx, gy, x0, y0, span_x, span_y, cell_x, cell_y, step, shrink, goal_bias, gamma, r, min_len, h,
           near_buf, key_buf, stack_buf):
     """Grow the tree for iterations ``i0 .. i1 - 1``; return the goal leaf, -1 or -2.
 
     The tree lives in preallocated arrays (``state[0]`` is the node count, ``state[1]`` the
-    iterations consumed, ``state[2:6]`` the bucket rows and columns the nodes span); a call
-    continues where the previous one stopped, so a run may be split into chunks without changing
-    it.
+    iterations consumed, ``state[2:7]`` the tree's bucket box and node count, see
+    :func:`_extend`); a call continues where the previous one stopped, so a run may be split into
+    chunks without changing it.
 
     Returns:
         The index of the node whose segment to the goal is feasible (it may be a node placed
@@ -61,208 +264,35 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
     """
     capacity = xs.shape[0]
     n_cells = cell_x.shape[0]
-    n_by, n_bx = head.shape
-    bucket = step
+    box = state[2:7]
     n = state[0]
-    lo_i = state[2]
-    hi_i = state[3]
-    lo_j = state[4]
-    hi_j = state[5]
     step2 = step * step
     for it in range(i0, i1):
         if n >= capacity:
             state[0] = n
             state[1] = it
             return -2
-        # -- sample (goal-biased): uniformly over the free cells (a uniform cell index plus a
-        # uniform offset inside the cell, both from one uniform), or over the whole map
-        if u[it, 2] < goal_bias:
+        if u[it, 2] < goal_bias:  # goal-biased sampling
             qx = gx
             qy = gy
-        elif n_cells > 0:
-            pick = u[it, 0] * n_cells
-            c = min(int(pick), n_cells - 1)
-            qx = cell_x[c] - 0.5 + (pick - c)
-            qy = cell_y[c] - 0.5 + u[it, 1]
         else:
-            qx = x0 + u[it, 0] * span_x
-            qy = y0 + u[it, 1] * span_y
-        # -- nearest node: search the bucket grid ring by ring, only where the tree has buckets
-        # (``lo_i..hi_i`` x ``lo_j..hi_j``); ties go to the lowest index, as a linear scan's would.
-        # Stop once no farther ring can hold a closer node.
-        bi = min(max(int((qy + 0.5) / bucket), 0), n_by - 1)
-        bj = min(max(int((qx + 0.5) / bucket), 0), n_bx - 1)
-        best = 0
-        best_d2 = np.inf
-        ring = max(lo_i - bi, bi - hi_i, lo_j - bj, bj - hi_j, 0)
-        last = max(hi_i - bi, bi - lo_i, hi_j - bj, bj - lo_j)
-        while True:
-            for ri in range(max(bi - ring, lo_i), min(bi + ring, hi_i) + 1):
-                edge = ri == bi - ring or ri == bi + ring
-                rj = bj - ring
-                while rj <= bj + ring:
-                    if lo_j <= rj <= hi_j:
-                        j = head[ri, rj]
-                        while j >= 0:
-                            ex = xs[j] - qx
-                            ey = ys[j] - qy
-                            d2 = ex * ex + ey * ey
-                            if d2 < best_d2 or (d2 == best_d2 and j < best):
-                                best_d2 = d2
-                                best = j
-                            j = link[j]
-                    rj = rj + 1 if edge or rj == bj + ring else bj + ring
-            reach = ring * bucket
-            if best_d2 < reach * reach or ring >= last:
-                break
-            ring += 1
-        if best_d2 == 0.0:
-            continue
-        # -- steer
-        if best_d2 > step2:
-            d = math.sqrt(best_d2)
-            nx = xs[best] + (qx - xs[best]) * (step / d)
-            ny = ys[best] + (qy - ys[best]) * (step / d)
-            d_best = step
-        else:
-            nx = qx
-            ny = qy
-            d_best = math.sqrt(best_d2)
-        # -- the steered edge first; when it collides, retry at half the length (``shrink`` times,
-        # never below 2 r): narrow passages stay reachable. Still infeasible: discard the sample.
-        ok = segment_feasible(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h)
-        tries = 0
-        while not ok and tries < shrink and d_best * 0.5 >= 2.0 * r:
-            tries += 1
-            nx = xs[best] + (nx - xs[best]) * 0.5
-            ny = ys[best] + (ny - ys[best]) * 0.5
-            d_best *= 0.5
-            ok = segment_feasible(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h)
-        if not ok:
-            continue
-        at_goal = nx == gx and ny == gy
-        # -- near nodes, with the cost of reaching the new node through each
-        radius = step
-        if n > 1:
-            rg = gamma * math.sqrt(math.log(n) / n)
-            if rg < radius:
-                radius = rg
-        radius2 = radius * radius
-        m = 0
-        ci = min(max(int((ny + 0.5) / bucket), 0), n_by - 1)
-        cj = min(max(int((nx + 0.5) / bucket), 0), n_bx - 1)
-        for ri in range(max(ci - 1, 0), min(ci + 2, n_by)):
-            for rj in range(max(cj - 1, 0), min(cj + 2, n_bx)):
-                j = head[ri, rj]
-                while j >= 0:
-                    ex = xs[j] - nx
-                    ey = ys[j] - ny
-                    d2 = ex * ex + ey * ey
-                    if d2 <= radius2 and j != best and d2 > 0.0:
-                        near_buf[m] = j
-                        key_buf[m] = cost[j] + math.sqrt(d2)
-                        m += 1
-                    j = link[j]
-        # -- choose parent: the cheapest feasible near node (cost-to-come through it, ties to the
-        # lower index), the nearest node as the fallback. Candidates are picked lazily in cost
-        # order, since the first or second is usually feasible; a tried one gets key +inf.
-        par = best
-        c_new = cost[best] + d_best
-        while True:
-            pick = -1
-            pk = c_new
-            pj = -1
-            for a in range(m):
-                kk = key_buf[a]
-                if kk < pk or (kk == pk and pick >= 0 and near_buf[a] < pj):
-                    pick = a
-                    pk = kk
-                    pj = near_buf[a]
-            if pick < 0:
-                break
-            key_buf[pick] = np.inf
-            if segment_feasible(occ, dist, near_y, near_x, xs[pj], ys[pj], nx, ny, r, min_len, h):
-                par = pj
-                c_new = pk
-                break
-        # -- add the node
+            qx, qy = _sample(u, it, n_cells, cell_x, cell_y, x0, y0, span_x, span_y)
         k = n
-        xs[k] = nx
-        ys[k] = ny
-        parent[k] = par
-        cost[k] = c_new
-        first_child[k] = -1
-        next_sib[k] = first_child[par]
-        first_child[par] = k
-        ki = min(max(int((ny + 0.5) / bucket), 0), n_by - 1)
-        kj = min(max(int((nx + 0.5) / bucket), 0), n_bx - 1)
-        link[k] = head[ki, kj]
-        head[ki, kj] = k
-        lo_i = min(lo_i, ki)
-        hi_i = max(hi_i, ki)
-        lo_j = min(lo_j, kj)
-        hi_j = max(hi_j, kj)
-        state[2] = lo_i
-        state[3] = hi_i
-        state[4] = lo_j
-        state[5] = hi_j
+        m = _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, box, k,
+                    qx, qy, step, shrink, gamma, r, min_len, h, near_buf, key_buf)
+        if m < 0:
+            continue
         n += 1
         # -- goal connection ends the run (rewiring cannot change the path root..k)
-        if at_goal:
+        ex = gx - xs[k]
+        ey = gy - ys[k]
+        if (ex == 0.0 and ey == 0.0) or (ex * ex + ey * ey <= step2 and segment_feasible(
+                occ, dist, near_y, near_x, xs[k], ys[k], gx, gy, r, min_len, h)):
             state[0] = n
             state[1] = it + 1
             return k
-        ex = gx - nx
-        ey = gy - ny
-        if ex * ex + ey * ey <= step2:
-            if segment_feasible(occ, dist, near_y, near_x, nx, ny, gx, gy, r, min_len, h):
-                state[0] = n
-                state[1] = it + 1
-                return k
-        # -- rewire near nodes through the new one
-        for a in range(m):
-            j = near_buf[a]
-            if j == par:
-                continue
-            ex = xs[j] - nx
-            ey = ys[j] - ny
-            c_via = c_new + math.sqrt(ex * ex + ey * ey)
-            if c_via >= cost[j]:
-                continue
-            if not segment_feasible(occ, dist, near_y, near_x, nx, ny, xs[j], ys[j], r, min_len, h):
-                continue
-            # unlink j from its old parent's child list
-            old = parent[j]
-            prev = -1
-            c = first_child[old]
-            while c != j:
-                prev = c
-                c = next_sib[c]
-            if prev < 0:
-                first_child[old] = next_sib[j]
-            else:
-                next_sib[prev] = next_sib[j]
-            parent[j] = k
-            next_sib[j] = first_child[k]
-            first_child[k] = j
-            # propagate the cost change to j's subtree
-            delta = c_via - cost[j]
-            cost[j] = c_via
-            top = 0
-            c = first_child[j]
-            while c >= 0:
-                stack_buf[top] = c
-                top += 1
-                c = next_sib[c]
-            while top > 0:
-                top -= 1
-                c = stack_buf[top]
-                cost[c] += delta
-                g = first_child[c]
-                while g >= 0:
-                    stack_buf[top] = g
-                    top += 1
-                    g = next_sib[g]
+        _rewire(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, k, m, r, min_len, h,
+                near_buf, stack_buf)
     state[0] = n
     state[1] = i1
     return -1
@@ -413,7 +443,7 @@ class RRTStar:
         b0 = min(int((sy + 0.5) // step), head.shape[0] - 1)
         c0 = min(int((sx + 0.5) // step), head.shape[1] - 1)
         head[b0, c0] = 0
-        state = np.array([1, 0, b0, b0, c0, c0], dtype=np.int64)  # nodes, iterations, bucket box of the nodes
+        state = np.array([1, 0, b0, b0, c0, c0, 1], dtype=np.int64)  # nodes, iterations, bucket box, tree size
         link[0] = -1
         tree = (f.occ, f.dist, f.near_y, f.near_x, xs, ys, parent, cost, first_child, next_sib, head, link, state)
         if self.time_cap is None:
