@@ -38,6 +38,8 @@ class PlannerConfig:
             up to this; the scout phase keeps the level reached (None: never escalate).
         rrt_step: RRT* steering length in px (None: 4% of the larger map side).
         rrt_goal_bias: probability of sampling the goal.
+        rrt_bidirectional: grow RRT* from the start and the goal at once and stop when the trees
+            meet (bidirectional RRT*; the ``fast`` preset). False is the paper's RRT*.
         init_attempts: RRT* runs allowed for the initial population (None: 5 x pop_size).
         rrt_time_cap: optional wall-clock cap per RRT* run (s); None keeps runs seed-deterministic.
     """
@@ -55,6 +57,7 @@ class PlannerConfig:
     rrt_max_iterations: int | None = 64000
     rrt_step: float | None = None
     rrt_goal_bias: float = 0.05
+    rrt_bidirectional: bool = False
     init_attempts: int | None = None
     rrt_time_cap: float | None = None
 
@@ -74,6 +77,8 @@ class PlannerConfig:
         if self.rrt_step is not None:
             _check_num("rrt_step", self.rrt_step, low=0.0, strict=True)
         _check_prob("rrt_goal_bias", self.rrt_goal_bias)
+        if not isinstance(self.rrt_bidirectional, bool):
+            raise InputError(f"rrt_bidirectional={self.rrt_bidirectional!r}: expected true or false")
         if self.init_attempts is not None:
             _check_int("init_attempts", self.init_attempts, 1, 10_000_000)
         if self.rrt_time_cap is not None:

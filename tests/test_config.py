@@ -108,6 +108,12 @@ def test_replace_validates_and_keeps_the_rest() -> None:
         PlannerConfig().replace(p_m=2)
 
 
+@pytest.mark.parametrize("value", [1, "yes", None])
+def test_rrt_bidirectional_must_be_a_boolean(value) -> None:  # noqa: ANN001
+    with pytest.raises(InputError, match="rrt_bidirectional"):
+        PlannerConfig(rrt_bidirectional=value)
+
+
 def test_unknown_preset_lists_the_available_ones() -> None:
     with pytest.raises(InputError, match="paper"):
         preset("no_such_preset")

@@ -108,8 +108,12 @@ def test_history_best_never_increases(random_problem, gap_problem) -> None:  # n
         assert best[-1] == planner.best.objective
 
 
-def test_result_passes_the_checker(random_problem, random60, checker) -> None:  # noqa: ANN001
-    result = run(random_problem, 8).result()
+@pytest.mark.parametrize("changes", [{}, {"rrt_bidirectional": True}, {"restart_candidates": 1, "stag_max": 1}])
+def test_result_passes_the_checker(changes, random_problem, random60, checker) -> None:  # noqa: ANN001
+    planner = run(random_problem, 8, generations=12, config=SMALL.replace(**changes))
+    again = run(random_problem, 8, generations=12, config=SMALL.replace(**changes))
+    assert fingerprint(planner) == fingerprint(again)
+    result = planner.result()
     report = checker.check(random60, result.to_dict(), random_problem.min_clearance)
     assert report["ok"], report["problems"]
     assert result.objective == pytest.approx(report["objective"], abs=1e-9)

@@ -14,3 +14,4 @@ restart_candidates: 1
 rrt_iterations: 4000
 rrt_max_iterations: 64000
 rrt_goal_bias: 0.05
+rrt_bidirectional: false

@@ -11,3 +11,4 @@ restart_candidates: 5
 rrt_iterations: 4000
 rrt_max_iterations: 64000
 rrt_goal_bias: 0.05
+rrt_bidirectional: false

@@ -299,6 +299,99 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
 
 
 @njit(cache=True)
+def _grow_bi(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, link, state,  # noqa: ANN001, ANN201, PLR0913
+             u, i0, i1, x0, y0, span_x, span_y, cell_x, cell_y, step, shrink, goal_bias, gamma, r, min_len, h,
+             near_buf, key_buf, stack_buf):
+    """Bidirectional RRT*: a tree from the start (root node 0) and one from the goal (root node 1)
+    take turns to extend (even iterations the start's); after each extension the new node tries
+    to join the other tree's nearest node within one step. ``goal_bias`` samples the other root.
+
+    ``state``: node count, iterations consumed, the start tree's box and size (``[2:7]``), the
+    goal tree's (``[7:12]``), and once joined the two nodes of the bridge (``[12]`` in the start
+    tree, ``[13]`` in the goal tree). Chunked calls continue a run, as :func:`_grow`'s do.
+
+    Returns:
+        The bridge's node in the start tree (>= 0) once the trees are joined, -1 when not yet,
+        -2 when the node arrays are full.
+    """
+    capacity = xs.shape[0]
+    n_cells = cell_x.shape[0]
+    box_a = state[2:7]
+    box_b = state[7:12]
+    n = state[0]
+    step2 = step * step
+    for it in range(i0, i1):
+        if n >= capacity:
+            state[0] = n
+            state[1] = it
+            return -2
+        from_goal = it % 2 == 1
+        if u[it, 2] < goal_bias:  # the other tree's root
+            qx = xs[0] if from_goal else xs[1]
+            qy = ys[0] if from_goal else ys[1]
+        else:
+            qx, qy = _sample(u, it, n_cells, cell_x, cell_y, x0, y0, span_x, span_y)
+        k = n
+        if from_goal:
+            m = _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head_b, link, box_b,
+                        k, qx, qy, step, shrink, gamma, r, min_len, h, near_buf, key_buf)
+        else:
+            m = _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head_a, link, box_a,
+                        k, qx, qy, step, shrink, gamma, r, min_len, h, near_buf, key_buf)
+        if m < 0:
+            continue
+        n += 1
+        # -- join the other tree's nearest node (within one step, a feasible segment)
+        if from_goal:
+            j, d2 = _nearest(xs, ys, head_a, link, box_a, xs[k], ys[k], step)
+        else:
+            j, d2 = _nearest(xs, ys, head_b, link, box_b, xs[k], ys[k], step)
+        if d2 <= step2 and (d2 == 0.0 or segment_feasible(occ, dist, near_y, near_x, xs[k], ys[k], xs[j], ys[j],
+                                                          r, min_len, h)):
+            state[12] = j if from_goal else k
+            state[13] = k if from_goal else j
+            state[0] = n
+            state[1] = it + 1
+            return state[12]
+        _rewire(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, k, m, r, min_len, h,
+                near_buf, stack_buf)
+    state[0] = n
+    state[1] = i1
+    return -1
+
+
+@njit(cache=True)
+def _extract_bi(xy, parent, ka, kb):  # noqa: ANN001, ANN201
+    """The path root_a..ka then kb..root_b of a joined bidirectional run (one copy of a shared point)."""
+    da = 0
+    c = ka
+    while c >= 0:
+        da += 1
+        c = parent[c]
+    db = 0
+    c = kb
+    while c >= 0:
+        db += 1
+        c = parent[c]
+    same = xy[ka, 0] == xy[kb, 0] and xy[ka, 1] == xy[kb, 1]
+    if same:
+        kb = parent[kb]
+        db -= 1
+    out = np.empty((da + db, 2))
+    c = ka
+    for i in range(da - 1, -1, -1):
+        out[i, 0] = xy[c, 0]
+        out[i, 1] = xy[c, 1]
+        c = parent[c]
+    c = kb
+    for i in range(da, da + db):
+        out[i, 0] = xy[c, 0]
+        out[i, 1] = xy[c, 1]
+        c = parent[c]
+    return out
+
+
+@njit(cache=True)
 def _extract(xy, parent, leaf, gx, gy):  # noqa: ANN001, ANN201
     """The tree path root..leaf, with the goal appended unless the leaf lies on it."""
     depth = 0
@@ -327,8 +420,11 @@ class Tree:
         xy: float64 ``(n, 2)`` node positions; node 0 is the start.
         parent: int64 ``(n,)``; -1 at the root.
         cost: float64 ``(n,)`` cost-to-come along the tree (px).
-        goal_leaf: index of the node joined to the goal, or -1 when the run failed.
+        goal_leaf: index of the node joined to the goal, or -1 when the run failed (with
+            ``bidirectional``: the start tree's end of the bridge between the two trees).
         iterations: iterations actually used.
+        bridge: with ``bidirectional``, the goal tree's end of the bridge (node 1 is the goal
+            tree's root); -1 otherwise.
     """
 
     xy: np.ndarray
@@ -336,6 +432,7 @@ class Tree:
     cost: np.ndarray
     goal_leaf: int
     iterations: int
+    bridge: int = -1
 
 
 @dataclass(frozen=True)
@@ -360,6 +457,10 @@ class RRTStar:
             ``2 * min_clearance``) before the sample is discarded; 0 is the textbook extend step.
             Cluttered maps (salt noise, narrow doors) need it: a fixed 20 px step almost always
             collides there.
+        bidirectional: grow a second tree from the goal, the two taking turns, and stop when a
+            new node of one joins the other within one step (bidirectional RRT*); ``goal_bias``
+            then samples the other tree's root. Far fewer iterations through doors and corridors;
+            not the paper's RRT*.
     """
 
     iterations: int = 4000
@@ -370,6 +471,7 @@ class RRTStar:
     time_cap: float | None = None
     sample_free: bool = True
     shrink: int = 3
+    bidirectional: bool = False
 
     #: Tunable parameters: name -> (type, low, high).
     params: ClassVar[dict[str, tuple[type, float, float]]] = {
@@ -402,7 +504,8 @@ class RRTStar:
         return max(0.04 * size, 2.0 * problem.min_clearance, problem.min_segment)
 
     def grow(self, problem: Problem, rng: np.random.Generator) -> Tree:
-        """Grow one tree until it joins the goal or the budget runs out (no straight-line try).
+        """Grow one tree (two with ``bidirectional``) until it joins the goal or the budget runs out
+        (no straight-line try).
 
         Args:
             problem: the planning problem.
@@ -414,7 +517,8 @@ class RRTStar:
         grid = problem.grid
         iters = int(self.iterations)
         u = rng.random((iters, 3))
-        capacity = iters + 1 if self.max_nodes is None else min(int(self.max_nodes), iters + 1)
+        roots = 2 if self.bidirectional else 1
+        capacity = iters + roots if self.max_nodes is None else max(min(int(self.max_nodes), iters + roots), roots)
         xs = np.empty(capacity)
         ys = np.empty(capacity)
         parent = np.empty(capacity, dtype=np.int64)
@@ -424,9 +528,7 @@ class RRTStar:
         near_buf = np.empty(capacity, dtype=np.int64)
         key_buf = np.empty(capacity)
         stack_buf = np.empty(capacity, dtype=np.int64)
-        sx, sy = float(problem.start[0]), float(problem.start[1])
-        gx, gy = float(problem.goal[0]), float(problem.goal[1])
-        xs[0], ys[0], parent[0], cost[0], first_child[0], next_sib[0] = sx, sy, -1, 0.0, -1, -1
+        link = np.empty(capacity, dtype=np.int64)
         area = float(grid.width * grid.height)
         gamma = self.rewire_factor * 2.0 * math.sqrt(1.5) * math.sqrt(area / math.pi)
         f = problem.field
@@ -435,29 +537,44 @@ class RRTStar:
             cell_y, cell_x = problem.sampling_cells
         else:
             cell_y = cell_x = np.empty(0, dtype=np.int32)
-        fixed = (gx, gy, -0.5, -0.5, float(grid.width), float(grid.height), cell_x, cell_y, step, int(self.shrink),
-                 float(self.goal_bias), gamma, problem.min_clearance, problem.min_segment,
-                 SAMPLE_STEP, near_buf, key_buf, stack_buf)
-        head = np.full((int(grid.height // step) + 1, int(grid.width // step) + 1), -1, dtype=np.int64)
-        link = np.empty(capacity, dtype=np.int64)
-        b0 = min(int((sy + 0.5) // step), head.shape[0] - 1)
-        c0 = min(int((sx + 0.5) // step), head.shape[1] - 1)
-        head[b0, c0] = 0
-        state = np.array([1, 0, b0, b0, c0, c0, 1], dtype=np.int64)  # nodes, iterations, bucket box, tree size
-        link[0] = -1
-        tree = (f.occ, f.dist, f.near_y, f.near_x, xs, ys, parent, cost, first_child, next_sib, head, link, state)
+        shape = (int(grid.height // step) + 1, int(grid.width // step) + 1)
+        # nodes, iterations; per tree: bucket rows and columns spanned, size; the bridge (bidirectional)
+        state = np.array([roots, 0] + [0, 0, 0, 0, 1] * roots + [-1, -1] * (roots - 1), dtype=np.int64)
+        heads = []
+        for t, point in enumerate((problem.start, problem.goal)[:roots]):
+            x, y = float(point[0]), float(point[1])
+            xs[t], ys[t], parent[t], cost[t], first_child[t], next_sib[t], link[t] = x, y, -1, 0.0, -1, -1, -1
+            head = np.full(shape, -1, dtype=np.int64)
+            b0 = min(int((y + 0.5) // step), shape[0] - 1)
+            c0 = min(int((x + 0.5) // step), shape[1] - 1)
+            head[b0, c0] = t
+            state[2 + 5 * t:6 + 5 * t] = (b0, b0, c0, c0)
+            heads.append(head)
+        common = (cell_x, cell_y, step, int(self.shrink), float(self.goal_bias), gamma, problem.min_clearance,
+                  problem.min_segment, SAMPLE_STEP, near_buf, key_buf, stack_buf)
+        box = (-0.5, -0.5, float(grid.width), float(grid.height))
+        arrays = (f.occ, f.dist, f.near_y, f.near_x, xs, ys, parent, cost, first_child, next_sib, *heads, link, state)
+        if self.bidirectional:
+            def kernel(i0: int, i1: int) -> int:
+                return int(_grow_bi(*arrays, u, i0, i1, *box, *common))
+        else:
+            gx, gy = float(problem.goal[0]), float(problem.goal[1])
+
+            def kernel(i0: int, i1: int) -> int:
+                return int(_grow(*arrays, u, i0, i1, gx, gy, *box, *common))
         if self.time_cap is None:
-            leaf = int(_grow(*tree, u, 0, iters, *fixed))
+            leaf = kernel(0, iters)
         else:
             deadline = time.perf_counter() + self.time_cap
             leaf = _NOT_YET
             while state[1] < iters and leaf == _NOT_YET:
-                leaf = int(_grow(*tree, u, int(state[1]), min(int(state[1]) + _CHUNK, iters), *fixed))
+                leaf = kernel(int(state[1]), min(int(state[1]) + _CHUNK, iters))
                 if time.perf_counter() >= deadline:
                     break
         n = int(state[0])
         xy = np.column_stack((xs[:n], ys[:n]))
-        return Tree(xy, parent[:n].copy(), cost[:n].copy(), max(leaf, -1), int(state[1]))
+        bridge = int(state[13]) if self.bidirectional and leaf >= 0 else -1
+        return Tree(xy, parent[:n].copy(), cost[:n].copy(), max(leaf, -1), int(state[1]), bridge)
 
     def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
         """One RRT* run.
@@ -477,8 +594,10 @@ class RRTStar:
         tree = self.grow(problem, rng)
         if tree.goal_leaf < 0:
             return None
-        path = _extract(tree.xy, tree.parent, tree.goal_leaf, float(problem.goal[0]),
-                        float(problem.goal[1]))
+        if self.bidirectional:
+            path = _extract_bi(tree.xy, tree.parent, tree.goal_leaf, tree.bridge)
+        else:
+            path = _extract(tree.xy, tree.parent, tree.goal_leaf, float(problem.goal[0]), float(problem.goal[1]))
         path[0] = problem.start
         path[-1] = problem.goal
         return path

@@ -85,10 +85,11 @@ def test_empty_map_gives_the_straight_segment() -> None:
     assert path.dtype == np.float64
 
 
+@pytest.mark.parametrize("bidirectional", [False, True])
 @pytest.mark.parametrize("seed", range(8))
-def test_wall_with_gap_goes_through_the_gap(seed: int) -> None:
+def test_wall_with_gap_goes_through_the_gap(seed: int, bidirectional: bool) -> None:
     p = gap_problem()
-    path = RRTStar()(p, np.random.default_rng(seed))
+    path = RRTStar(bidirectional=bidirectional)(p, np.random.default_rng(seed))
     assert path is not None
     assert_good_path(p, path)
     ys = crossings(path, 30.0)
@@ -97,9 +98,10 @@ def test_wall_with_gap_goes_through_the_gap(seed: int) -> None:
     assert len(path) > 10  # a raw, unsmoothed tree path
 
 
-def test_same_seed_identical_different_seeds_differ() -> None:
+@pytest.mark.parametrize("bidirectional", [False, True])
+def test_same_seed_identical_different_seeds_differ(bidirectional: bool) -> None:
     p = gap_problem()
-    rrt = RRTStar()
+    rrt = RRTStar(bidirectional=bidirectional)
     a = rrt(p, np.random.default_rng(42))
     b = rrt(p, np.random.default_rng(42))
     assert a is not None and b is not None and np.array_equal(a, b)
@@ -109,10 +111,12 @@ def test_same_seed_identical_different_seeds_differ() -> None:
     assert len(distinct) == 5
 
 
-def test_time_cap_that_does_not_bind_changes_nothing() -> None:
-    p = gap_problem()
-    a = RRTStar()(p, np.random.default_rng(7))
-    b = RRTStar(time_cap=30.0)(p, np.random.default_rng(7))
+@pytest.mark.parametrize("bidirectional", [False, True])
+def test_time_cap_that_does_not_bind_changes_nothing(bidirectional: bool) -> None:
+    """A cap that never binds runs the kernel in chunks of _CHUNK iterations: same path."""
+    p = hard_problem()
+    a = RRTStar(iterations=6000, bidirectional=bidirectional)(p, np.random.default_rng(7))
+    b = RRTStar(iterations=6000, bidirectional=bidirectional, time_cap=30.0)(p, np.random.default_rng(7))
     assert a is not None and b is not None and np.array_equal(a, b)
 
 
@@ -157,6 +161,39 @@ def test_tree_invariants(seed: int) -> None:
     assert np.hypot(*(leaf - p.goal)) <= RRTStar().step_for(p) and p.segment_feasible(leaf, p.goal)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_bidirectional_trees_invariants(seed: int) -> None:
+    """Two roots (start 0, goal 1), every other node descends from exactly one, edges feasible and
+    costs consistent per tree, and the bridge joins a start-tree node to a goal-tree node."""
+    p = hard_problem()
+    rrt = RRTStar(iterations=6000, bidirectional=True)
+    tree = rrt.grow(p, np.random.default_rng(seed))
+    n = len(tree.xy)
+    assert np.array_equal(tree.xy[0], p.start) and np.array_equal(tree.xy[1], p.goal)
+    assert tree.parent[0] == tree.parent[1] == -1 and tree.cost[0] == tree.cost[1] == 0.0
+    assert tree.goal_leaf >= 0 and tree.bridge >= 0
+    root = np.empty(n, dtype=int)
+    for i in range(n):
+        j, steps = i, 0
+        while tree.parent[j] >= 0:
+            j = int(tree.parent[j])
+            steps += 1
+            assert steps <= n
+        root[i] = j
+        if i >= 2:
+            par = int(tree.parent[i])
+            edge = float(np.hypot(*(tree.xy[i] - tree.xy[par])))
+            assert tree.cost[i] == pytest.approx(tree.cost[par] + edge, abs=1e-9)
+            assert edge <= rrt.step_for(p) + 1e-9 and p.segment_feasible(tree.xy[par], tree.xy[i])
+    assert set(root) == {0, 1} and root[tree.goal_leaf] == 0 and root[tree.bridge] == 1
+    a, b = tree.xy[tree.goal_leaf], tree.xy[tree.bridge]
+    assert np.hypot(*(a - b)) <= rrt.step_for(p) + 1e-9 and p.segment_feasible(a, b)
+    path = rrt(p, np.random.default_rng(seed))
+    assert path is not None
+    assert_good_path(p, path)
+    assert (np.linalg.norm(np.diff(path, axis=0), axis=1) > 0).all()  # no repeated point at the bridge
+
+
 def test_rewiring_shortens_paths() -> None:
     """RRT* (rewire_factor 1.5) reaches the goal by shorter tree paths than plain RRT (factor 0)."""
     p = gap_problem()
@@ -185,9 +222,10 @@ def test_matches_plain_python_reference() -> None:
     assert agree >= 4
 
 
+@pytest.mark.parametrize("bidirectional", [False, True])
 @pytest.mark.parametrize(("min_clearance", "min_segment"), [(1.0, 0.0), (2.0, 0.0), (1.0, 1.5)])
-def test_every_path_is_feasible_on_random_maps(min_clearance: float, min_segment: float) -> None:
-    rrt = RRTStar(iterations=3000)
+def test_every_path_is_feasible_on_random_maps(min_clearance: float, min_segment: float, bidirectional: bool) -> None:
+    rrt = RRTStar(iterations=3000, bidirectional=bidirectional)
     reachable = found = 0
     for seed in range(20):
         p = random_problem(seed, min_clearance, min_segment)
@@ -205,9 +243,10 @@ def test_every_path_is_feasible_on_random_maps(min_clearance: float, min_segment
     assert reachable >= 10 and found >= 0.8 * reachable
 
 
-def test_max_nodes_caps_the_tree() -> None:
+@pytest.mark.parametrize("bidirectional", [False, True])
+def test_max_nodes_caps_the_tree(bidirectional: bool) -> None:
     p = hard_problem()
-    rrt = RRTStar(max_nodes=5)
+    rrt = RRTStar(max_nodes=5, bidirectional=bidirectional)
     tree = rrt.grow(p, np.random.default_rng(0))
     assert len(tree.xy) <= 5 and tree.goal_leaf == -1
     assert rrt(p, np.random.default_rng(0)) is None
