@@ -108,6 +108,47 @@ def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: AN
 
 
 @njit(cache=True)
+def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001, ANN202
+    """Like :func:`_upper_clearance`, but the walk leaps: from a sample ``s`` whose clearance is at
+    least ``lb`` it moves on by ``max(lb - stop, h)``, since no point closer than that to ``s``
+    can be closer than ``stop`` to an obstacle; at each sample it measures the nearest cell's
+    obstacle against the whole segment. Cheap in open space; the bound is looser than
+    :func:`_upper_clearance`'s (fewer features seen), but it still returns early, with a value
+    below ``stop``, as soon as a feature closer than ``stop`` is seen."""
+    rows, cols = dist.shape
+    ax += 1.0
+    ay += 1.0
+    bx += 1.0
+    by += 1.0
+    if not _inside(ax, ay, bx, by, rows, cols):
+        return 0.0
+    dx = bx - ax
+    dy = by - ay
+    len2 = dx * dx + dy * dy
+    length = math.sqrt(len2)
+    ux = 0.0 if length == 0.0 else dx / length
+    uy = 0.0 if length == 0.0 else dy / length
+    best2 = np.inf
+    stop2 = stop * stop
+    t = 0.0
+    while True:
+        sx = ax + t * ux
+        sy = ay + t * uy
+        ci = min(max(int(sy + 0.5), 0), rows - 1)
+        cj = min(max(int(sx + 0.5), 0), cols - 1)
+        d2 = _seg_dist2(float(near_x[ci, cj]), float(near_y[ci, cj]), ax, ay, dx, dy, len2)
+        if d2 < best2:
+            best2 = d2
+            if d2 < stop2:
+                return math.sqrt(d2)
+        if t >= length:
+            return math.sqrt(best2)
+        ex = sx - cj
+        ey = sy - ci
+        t = min(t + max(dist[ci, cj] - math.sqrt(ex * ex + ey * ey) - stop, h), length)
+
+
+@njit(cache=True)
 def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, ANN202
     """Exact: smallest obstacle distance below ``radius`` from the segment, or ``radius`` if none.
 
@@ -185,7 +226,7 @@ def segment_check(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h, need
     # an upper bound first, from the nearest-obstacle features seen every 4 h along the segment
     # (every h on short ones): a feature closer than ``need`` proves the segment bad (most
     # segments the search tries are), otherwise it is the starting radius of the exact walk
-    upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h if length > 8.0 * h else h, need)
+    upper = _upper_walk(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, need)
     if upper < need:
         return -1.0
     exact = _closer_than(occ, dist, ax, ay, bx, by, upper, h, need)

@@ -100,6 +100,26 @@ def test_path_mindis_exact_matches_reference_and_checker(name, maps_under_test, 
             assert checker.exact_mindis(path, pts) == pytest.approx(ref, abs=TOL)
 
 
+@pytest.mark.parametrize("name", ["random60", "maze21", "dense30", "empty40"])
+def test_upper_walk_bounds_the_clearance_from_above(name, maps_under_test) -> None:  # noqa: ANN001
+    """The leaping walk's value is a true obstacle's distance (>= the exact clearance), and it
+    stops below ``stop`` only for a segment whose exact clearance is below ``stop``."""
+    occ = maps_under_test[name]
+    args = field_args(occ)
+    rng = np.random.default_rng(zlib.crc32(name.encode()) + 5)
+    early = 0
+    for a, b in random_segments(rng, occ.shape, 300, spread=15.0):
+        exact = k_exact(args, a, b)
+        for stop in (0.0, 1.0, 3.0):
+            got = float(kernels._upper_walk(args[1], args[2], args[3], float(a[0]), float(a[1]), float(b[0]),
+                                            float(b[1]), 4 * H, stop))
+            assert got >= exact - 1e-12, (a, b, stop)
+            if got < stop:
+                early += 1
+                assert exact < stop
+    assert early > 0
+
+
 @pytest.mark.parametrize(("name", "r"), [("random60", 0.5), ("random60", 1.0), ("random60", 2.0), ("maze21", 0.5),
                                          ("dense30", 0.5), ("dense30", 1.0), ("empty40", 2.0)])
 def test_path_min_clearance_is_the_minimum_of_path_check(name, r, maps_under_test) -> None:  # noqa: ANN001
