@@ -90,6 +90,16 @@ class Individual:
         """Metric by index: 0 length, 1 safety, 2 smoothness (the order of Algorithm 5 and 6)."""
         return (self.length, self.safety, self.smoothness)[index]
 
+    def centroid(self) -> tuple[float, float]:
+        """Mean of the inner vertices (start and goal excluded); NaN for a bare start-goal segment.
+        Computed once per individual (the points never change)."""
+        c = self.__dict__.get("_centroid")
+        if c is None:
+            inner = self.points[1:-1]
+            c = (math.nan, math.nan) if len(inner) == 0 else (float(inner[:, 0].mean()), float(inner[:, 1].mean()))
+            self.__dict__["_centroid"] = c
+        return c
+
     def key(self) -> bytes:
         """Identity of the path's geometry, for dropping duplicates."""
         return self.points.tobytes()

@@ -13,6 +13,7 @@ from typing import Any, SupportsFloat
 import gymnasium as gym
 import numpy as np
 from gymnasium.error import ResetNeeded
+from numba import njit
 
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
@@ -45,6 +46,62 @@ RENDER_MODES = ("rgb_array",)
 _N_POP = len(POPULATION_FEATURES)
 _N_INST = len(INSTANCE_FEATURES)
 _OPERATORS = ("crossover", "mutation", "onlooker", "restart")
+
+
+@njit(cache=True)
+def _population_features(data, stag_max):  # noqa: ANN001, ANN202
+    """Observation features 2, 3 and 6-11 (see ``spaces.POPULATION_FEATURES``) from one row per
+    path: objective, length, vertices, stagnation, centroid x and y of the inner vertices (NaN
+    for a path without any). Objective values are returned raw (the caller scales them)."""
+    n = data.shape[0]
+    sums = np.zeros(3)
+    for i in range(n):
+        for c in range(3):
+            sums[c] += data[i, c]
+    means = sums / n
+    sq = np.zeros(3)
+    for i in range(n):
+        for c in range(3):
+            d = data[i, c] - means[c]
+            sq[c] += d * d
+    stds = np.sqrt(sq / n)
+    f_min = np.inf
+    stag_sum = 0.0
+    stagnant = 0
+    m = 0
+    cx = 0.0
+    cy = 0.0
+    for i in range(n):
+        f_min = min(f_min, data[i, 0])
+        stag_sum += min(data[i, 3], stag_max)
+        if data[i, 3] > 0.5 * stag_max:
+            stagnant += 1
+        if data[i, 4] == data[i, 4]:
+            m += 1
+            cx += data[i, 4]
+            cy += data[i, 5]
+    spread = 0.0
+    if m > 1:
+        cx /= m
+        cy /= m
+        for i in range(n):
+            if data[i, 4] == data[i, 4]:
+                spread += (data[i, 4] - cx) ** 2 + (data[i, 5] - cy) ** 2
+        spread = math.sqrt(spread / m)
+    near_best = 0
+    for i in range(n):
+        if data[i, 0] <= f_min * 1.01:
+            near_best += 1
+    out = np.empty(8)
+    out[0] = means[0]
+    out[1] = stds[0]
+    out[2] = stag_sum / (stag_max * n)
+    out[3] = stagnant / n
+    out[4] = stds[1] / means[1] if means[1] > 0 else 0.0
+    out[5] = stds[2] / means[2] if means[2] > 0 else 0.0
+    out[6] = spread
+    out[7] = near_best / n
+    return out
 
 
 # -- instances ----------------------------------------------------------------------------------
@@ -545,34 +602,21 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     def _get_obs(self) -> np.ndarray:
         planner = self._planner
         assert planner is not None and self._prepared is not None
-        pop = planner.population
-        n = len(pop)
-        data = np.array([(ind.objective, ind.length, ind.points.shape[0], ind.stagnation) for ind in pop])
-        mean, std = data.mean(axis=0), data.std(axis=0)
-        f, stag = data[:, 0], data[:, 3]
+        data = np.array([(ind.objective, ind.length, ind.points.shape[0], ind.stagnation, *ind.centroid())
+                         for ind in planner.population])
         stag_max = max(float(self._settings.get("stag_max", 1)), 1.0)
+        pop = _population_features(data, stag_max)
         hist, scale = self._best_hist, self._scale
         out = np.empty(len(self._low), dtype=np.float64)
         out[0] = planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds)
         out[1] = hist[-1] / scale
-        out[2] = mean[0] / scale
-        out[3] = std[0] / scale
+        out[2] = pop[0] / scale
+        out[3] = pop[1] / scale
         out[4] = (hist[-2] - hist[-1]) / scale if len(hist) > 1 else 0.0
         out[5] = (hist[max(0, len(hist) - 6)] - hist[-1]) / scale
-        out[6] = np.minimum(stag, stag_max).sum() / (stag_max * n)
-        out[7] = np.count_nonzero(stag > 0.5 * stag_max) / n
-        out[8] = std[1] / mean[1] if mean[1] > 0 else 0.0
-        out[9] = std[2] / mean[2] if mean[2] > 0 else 0.0
-        inner = [ind.points[1:-1] for ind in pop if ind.points.shape[0] > 2]
-        if len(inner) > 1:
-            counts = np.array([len(p) for p in inner])
-            starts = np.zeros(len(inner), dtype=np.intp)
-            np.cumsum(counts[:-1], out=starts[1:])
-            centroids = np.add.reduceat(np.concatenate(inner), starts, axis=0) / counts[:, None]
-            out[10] = math.sqrt(centroids.var(axis=0).sum()) / self._prepared.straight
-        else:
-            out[10] = 0.0
-        out[11] = np.count_nonzero(f <= f.min() * 1.01) / n
+        out[6:10] = pop[2:6]
+        out[10] = pop[6] / self._prepared.straight
+        out[11] = pop[7]
         out[12:_N_POP] = self._rates
         out[_N_POP:_N_POP + _N_INST] = self._prepared.descriptors
         out[_N_POP + _N_INST:] = self._last_action

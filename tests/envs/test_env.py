@@ -450,3 +450,25 @@ def test_paper_action_round_trip_exact() -> None:
     env.reset(seed=0)
     assert env.step(action)[4]["settings"] == {"p_c": 0.6, "p_m": 0.8, "stag_max": 15, "elite_power": 1.0,
                                               "onlooker_greedy": 1.0}
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_population_features_match_a_plain_numpy_computation(seed: int) -> None:
+    """The numba kernel behind features 2, 3 and 6-11 against the textbook formulas."""
+    from habc_gym.envs.habcga_env import _population_features
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 30))
+    data = np.column_stack([rng.uniform(2, 9, n), rng.uniform(300, 900, n), rng.integers(2, 40, n),
+                            rng.integers(0, 30, n), rng.uniform(0, 500, n), rng.uniform(0, 500, n)]).astype(float)
+    data[rng.random(n) < 0.3, 4:] = np.nan  # paths without inner vertices
+    data[0, 0] = data[:, 0].min() * 1.005  # a second path within 1 % of the best
+    stag_max = float(rng.integers(1, 20))
+    got = _population_features(data, stag_max)
+    f, length, verts, stag = data[:, 0], data[:, 1], data[:, 2], data[:, 3]
+    c = data[~np.isnan(data[:, 4]), 4:]
+    spread = math.sqrt(c.var(axis=0).sum()) if len(c) > 1 else 0.0
+    want = [f.mean(), f.std(), np.minimum(stag, stag_max).sum() / (stag_max * n),
+            np.count_nonzero(stag > 0.5 * stag_max) / n, length.std() / length.mean(), verts.std() / verts.mean(),
+            spread, np.count_nonzero(f <= f.min() * 1.01) / n]
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
