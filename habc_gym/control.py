@@ -112,6 +112,8 @@ def resolve_params(source: ParamSource = None) -> tuple[Param, ...]:
     Raises:
         InputError: ``source`` is none of the accepted kinds.
     """
+    if type(source) is tuple and source and all(type(p) is Param for p in source):  # the common case, fast
+        return source
     if source is None or isinstance(source, str):
         return action_params(source or "basic")
     if isinstance(source, Sequence) and all(isinstance(p, Param) for p in source) and source:
@@ -142,12 +144,13 @@ def action_to_settings(source: ParamSource, action: Any) -> dict[str, float | in
     """
     params = resolve_params(source)
     k = len(params)
-    names = ", ".join(p.name for p in params)
     try:
         values = np.asarray(action, dtype=np.float64)
     except (TypeError, ValueError):
+        names = ", ".join(p.name for p in params)
         raise ActionError(f"action {_short(action)}: expected {k} numbers ({names}) in [-1, 1]") from None
     if values.shape != (k,):
+        names = ", ".join(p.name for p in params)
         raise ActionError(f"action of shape {values.shape}: expected shape ({k},) = ({names}), each in [-1, 1]")
     settings: dict[str, float | int] = {}
     for i, (param, a) in enumerate(zip(params, values.tolist(), strict=True)):

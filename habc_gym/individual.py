@@ -95,8 +95,7 @@ class Individual:
         Computed once per individual (the points never change)."""
         c = self.__dict__.get("_centroid")
         if c is None:
-            inner = self.points[1:-1]
-            c = (math.nan, math.nan) if len(inner) == 0 else (float(inner[:, 0].mean()), float(inner[:, 1].mean()))
+            c = kernels.inner_centroid(self.points)
             self.__dict__["_centroid"] = c
         return c
 

@@ -485,6 +485,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._best_hist: list[float] = []
         self._rates = np.zeros(5, dtype=np.float64)
         self._last_action = np.zeros(len(self.action_params), dtype=np.float64)
+        self._last_applied: dict[str, float] = {}
         self._settings: dict[str, float] = {}
         self._done = False
 
@@ -549,7 +550,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._scale = f0 if math.isfinite(f0) and f0 > 0 else 1.0
         self._best_hist = [f0]
         self._settings = planner.params
-        self._last_action = settings_to_action(self.action_params, self._applied()).astype(np.float64)
+        self._last_applied = self._applied()
+        self._last_action = settings_to_action(self.action_params, self._last_applied).astype(np.float64)
         info = self._get_info()
         info["skipped"] = tuple(skipped)
         info["init_seconds"] = planner.init_seconds
@@ -573,7 +575,10 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         settings = action_to_settings(self.action_params, action)
         stats = planner.step() if self.controller == "paper" else planner.step(**settings)
         self._settings = planner.params
-        self._last_action = settings_to_action(self.action_params, self._applied()).astype(np.float64)
+        applied = self._applied()
+        if applied != self._last_applied:
+            self._last_applied = applied
+            self._last_action = settings_to_action(self.action_params, applied).astype(np.float64)
 
         pop_size = max(1, len(planner.population))
         for i, name in enumerate(_OPERATORS):

@@ -457,6 +457,20 @@ def has_zero_segment(path):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
+def inner_centroid(path):  # noqa: ANN001, ANN201
+    """Mean of a polyline's inner vertices (both ends excluded); NaN when it has none."""
+    n = path.shape[0]
+    if n < 3:
+        return math.nan, math.nan
+    sx = 0.0
+    sy = 0.0
+    for i in range(1, n - 1):
+        sx += path[i, 0]
+        sy += path[i, 1]
+    return sx / (n - 2), sy / (n - 2)
+
+
+@njit(cache=True)
 def path_stats(points, clear):  # noqa: ANN001, ANN201
     """``(length, smoothness, mindis, has_zero_segment)`` of a path with known segment clearances."""
     length, turn = length_and_turn(points)
