@@ -5,6 +5,7 @@
     python benchmarks/bench_planner.py --seconds 5 --seeds 2 --instances B_MD C_SD   # a quick look
     python benchmarks/bench_planner.py --scaling-only
     python benchmarks/bench_planner.py --preset fast --seconds 0   # speed only, another preset
+    python benchmarks/bench_planner.py --preset fast --set rrt_bidirectional=false --seconds 5
 
 Prints Markdown tables (medians over seeds) and writes the raw numbers as JSON with ``--json``.
 Columns: ``init s``: seconds to build the initial population (20 RRT* paths); ``gen/s``:
@@ -32,6 +33,7 @@ sys.path.insert(0, str(REPO))
 import numpy as np  # noqa: E402
 
 from habc_gym.budget import Budget  # noqa: E402
+from habc_gym.cli import key_value  # noqa: E402
 from habc_gym.config import PlannerConfig, preset  # noqa: E402
 from habc_gym.grid.gridmap import GridMap  # noqa: E402
 from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid  # noqa: E402
@@ -63,11 +65,10 @@ class _Timed:
         return out
 
 
-def run_instance(args: tuple[str, int, int, float, str]) -> dict:
+def run_instance(args: tuple[str, int, int, float, PlannerConfig]) -> dict:
     """One seed on one instance: initialisation time, generations/s, quality over time."""
-    name, seed, gens, seconds, preset_name = args
+    name, seed, gens, seconds, config = args
     problem = _problem(name)
-    config = preset(preset_name)
     planner = HABCGA(problem, config, Budget(generations=gens), seed=seed)
     planner.initialise()
     spent = {"employed": 0.0, "onlooker": 0.0, "scout": 0.0}
@@ -133,13 +134,16 @@ def main() -> int:
     parser.add_argument("--scaling-only", action="store_true")
     parser.add_argument("--json", type=Path)
     parser.add_argument("--preset", default="paper", help="planner preset of the instance runs (configs/planner)")
+    parser.add_argument("--set", dest="overrides", action="append", type=key_value, default=[], metavar="KEY=VALUE",
+                        help="override one setting of the preset, e.g. --set rrt_bidirectional=false (repeatable)")
     args = parser.parse_args()
+    config = preset(args.preset).replace(**dict(args.overrides))
 
     # compile the kernels once before timing anything
     HABCGA(_problem("B_MD"), budget=Budget(generations=2), seed=0).run()
     out: dict = {}
     if not args.scaling_only:
-        jobs = [(n, s, args.gens, args.seconds, args.preset) for n in args.instances for s in range(args.seeds)]
+        jobs = [(n, s, args.gens, args.seconds, config) for n in args.instances for s in range(args.seeds)]
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
             rows = list(pool.map(run_instance, jobs))
         out["instances"] = rows
@@ -156,7 +160,7 @@ def main() -> int:
             gap = 100 * (vals["f@5s"] / vals["f@50s"] - 1) if "f@50s" in vals and "f@5s" in vals else float("nan")
             print(f"| {name} | " + " | ".join(f"{vals[c]:.4g}" for c in cols) + f" | {gap:.2f} |")
         print("| **median** | " + " | ".join(f"{statistics.median(summary[c]):.4g}" for c in cols) + " | |")
-    srows = scaling(0, min(args.gens, 200), preset(args.preset))
+    srows = scaling(0, min(args.gens, 200), config)
     out["scaling"] = srows
     print("\n| scaling | value | ms/gen | init s | vertices of best |")
     print("|---|---|---|---|---|")

@@ -29,7 +29,8 @@ class _Parser(argparse.ArgumentParser):
         raise InputError(f"{self.prog}: {message}")
 
 
-def _key_value(text: str) -> tuple[str, Any]:
+def key_value(text: str) -> tuple[str, Any]:
+    """Parse ``KEY=VALUE`` of a ``--set`` option (VALUE a YAML scalar); argparse reports a bad one."""
     if "=" not in text:
         raise argparse.ArgumentTypeError(f"--set {text!r}: expected KEY=VALUE")
     key, value = text.split("=", 1)
@@ -76,7 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--preset", default="paper", help="planner preset in configs/planner (default paper)")
     p.add_argument("--config", type=Path, help="YAML file of planner settings (overrides the preset)")
-    p.add_argument("--set", dest="overrides", action="append", type=_key_value, default=[], metavar="KEY=VALUE",
+    p.add_argument("--set", dest="overrides", action="append", type=key_value, default=[], metavar="KEY=VALUE",
                    help="override one planner setting, e.g. --set pop_size=30 (repeatable)")
     p.add_argument("--min-clearance", type=_positive_float, help="robot radius in px (default 1)")
     p.add_argument("--unknown", choices=("occupied", "free"), default="occupied",

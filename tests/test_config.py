@@ -34,10 +34,10 @@ def test_paper_preset_by_name_and_defaults_agree() -> None:
         assert getattr(by_name, key) == getattr(defaults, key) == getattr(PlannerConfig.from_yaml(PAPER), key)
 
 
-def test_fast_preset_differs_from_the_paper_in_the_restart_candidates_only() -> None:
+def test_fast_preset_differs_from_the_paper_in_the_restart_and_rrt_only() -> None:
     paper, fast = preset("paper").to_dict(), preset("fast").to_dict()
-    assert fast.pop("restart_candidates") == 1
-    assert paper.pop("restart_candidates") == 5
+    assert (fast.pop("restart_candidates"), fast.pop("rrt_bidirectional")) == (1, True)
+    assert (paper.pop("restart_candidates"), paper.pop("rrt_bidirectional")) == (5, False)
     assert fast == paper
 
 

@@ -1,7 +1,8 @@
-# HABC-GA with the paper's settings except one: a scout restart replaces a stagnant path with ONE
-# new RRT* path instead of the best of five. RRT* runs are most of a generation's cost, so this
-# preset runs about twice the generations per second and, measured at equal wall time, reaches a
-# lower f on every instance we tried (README "Performance"). Not the paper's Algorithm 7.
+# HABC-GA with the paper's operators and settings, and two changes that make a generation several
+# times cheaper (README "How we read the paper", "Performance"):
+#  - a scout restart replaces a stagnant path with ONE new RRT* path, not the best of five;
+#  - RRT* grows from the start and from the goal at once and stops when the two trees meet.
+# Measured at equal wall time it reaches a lower f than `paper` on almost every instance.
 pop_size: 20
 p_c: 0.6
 p_m: 0.8
@@ -14,4 +15,4 @@ restart_candidates: 1
 rrt_iterations: 4000
 rrt_max_iterations: 64000
 rrt_goal_bias: 0.05
-rrt_bidirectional: false
+rrt_bidirectional: true

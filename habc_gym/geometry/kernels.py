@@ -54,6 +54,20 @@ def _inside(ax: float, ay: float, bx: float, by: float, rows: int, cols: int) ->
     return (0.0 <= ax <= hi_x and 0.0 <= bx <= hi_x and 0.0 <= ay <= hi_y and 0.0 <= by <= hi_y)
 
 
+@njit(cache=True, inline="always")
+def _padded_segment(ax: float, ay: float, bx: float, by: float, rows: int, cols: int):  # noqa: ANN202
+    """Segment a-b in the padded arrays' coordinates: ``(inside, ax, ay, dx, dy, len2, length)``,
+    ``inside`` as :func:`_inside` says for the shifted ends."""
+    ax += 1.0
+    ay += 1.0
+    bx += 1.0
+    by += 1.0
+    dx = bx - ax
+    dy = by - ay
+    len2 = dx * dx + dy * dy
+    return _inside(ax, ay, bx, by, rows, cols), ax, ay, dx, dy, len2, math.sqrt(len2)
+
+
 @njit(cache=True)
 def _n_samples(length: float, h: float) -> int:
     if length == 0.0:
@@ -68,17 +82,10 @@ def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: AN
     Returns early, with some value below ``stop``, as soon as a feature closer than ``stop`` is seen.
     """
     rows, cols = dist.shape
-    # padded coordinates
-    ax += 1.0
-    ay += 1.0
-    bx += 1.0
-    by += 1.0
-    if not _inside(ax, ay, bx, by, rows, cols):
+    inside, ax, ay, dx, dy, len2, length = _padded_segment(ax, ay, bx, by, rows, cols)
+    if not inside:
         return 0.0
-    dx = bx - ax
-    dy = by - ay
-    len2 = dx * dx + dy * dy
-    n = _n_samples(math.sqrt(len2), h)
+    n = _n_samples(length, h)
     best2 = np.inf
     stop2 = stop * stop
     last = -1
@@ -116,16 +123,9 @@ def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001,
     :func:`_upper_clearance`'s (fewer features seen), but it still returns early, with a value
     below ``stop``, as soon as a feature closer than ``stop`` is seen."""
     rows, cols = dist.shape
-    ax += 1.0
-    ay += 1.0
-    bx += 1.0
-    by += 1.0
-    if not _inside(ax, ay, bx, by, rows, cols):
+    inside, ax, ay, dx, dy, len2, length = _padded_segment(ax, ay, bx, by, rows, cols)
+    if not inside:
         return 0.0
-    dx = bx - ax
-    dy = by - ay
-    len2 = dx * dx + dy * dy
-    length = math.sqrt(len2)
     ux = 0.0 if length == 0.0 else dx / length
     uy = 0.0 if length == 0.0 else dy / length
     best2 = np.inf
@@ -163,16 +163,9 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, A
     which settles every point within ``h/2`` of ``s``. Open space costs a few lookups per segment.
     """
     rows, cols = dist.shape
-    ax += 1.0
-    ay += 1.0
-    bx += 1.0
-    by += 1.0
-    if not _inside(ax, ay, bx, by, rows, cols):
+    inside, ax, ay, dx, dy, len2, length = _padded_segment(ax, ay, bx, by, rows, cols)
+    if not inside:
         return 0.0
-    dx = bx - ax
-    dy = by - ay
-    len2 = dx * dx + dy * dy
-    length = math.sqrt(len2)
     ux = 0.0 if length == 0.0 else dx / length
     uy = 0.0 if length == 0.0 else dy / length
     best = radius

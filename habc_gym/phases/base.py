@@ -34,9 +34,16 @@ class PhaseContext:
 
     def record(self, operator: str, success: bool) -> None:
         """Count one attempt of ``operator`` and whether it succeeded."""
-        self.stats[f"{operator}.attempts"] += 1
+        keys = _KEYS.get(operator)
+        if keys is None:
+            keys = _KEYS[operator] = (f"{operator}.attempts", f"{operator}.successes")
+        self.stats[keys[0]] += 1
         if success:
-            self.stats[f"{operator}.successes"] += 1
+            self.stats[keys[1]] += 1
+
+
+#: ``operator -> (attempts key, successes key)`` of :meth:`PhaseContext.record` (built once per name).
+_KEYS: dict[str, tuple[str, str]] = {}
 
 
 class Phase:
