@@ -4,9 +4,9 @@ of 2), the bare planner's generations/s on the same episodes, and PPO training s
 
     python benchmarks/bench_env.py [--instances B_MD E_VA ...] [--episodes 3] [--generations 100] [--preset fast]
 
-Prints a Markdown table of medians over episodes. The env's overhead is
-``1 - (env steps/s) / (bare generations/s)`` measured on identical runs (same seeds, the paper's
-settings), so it is the cost of observations, rewards and info alone.
+Prints a Markdown table of medians over episodes. The wrapper's cost is the share of each env
+step spent outside the planner's generation (observation, reward, info, action checks), timed
+inside the same steps; ``bare gen/s`` is the planner alone on the same seeds, for scale.
 """
 
 from __future__ import annotations
@@ -31,21 +31,38 @@ from habc_gym.planner import HABCGA  # noqa: E402
 from habc_gym.problem import Problem  # noqa: E402
 
 
-def env_rate(name: str, generations: int, episodes: int, paper: bool, preset: str = "paper") -> float:
-    """Median env steps/s over episodes (reset excluded: it builds the RRT* population)."""
+def _timed(step, spent: list[float]):  # noqa: ANN001, ANN202
+    """``step`` adding its wall time to ``spent[0]``."""
+    def timed(**settings: float) -> object:
+        t0 = time.perf_counter()
+        out = step(**settings)
+        spent[0] += time.perf_counter() - t0
+        return out
+    return timed
+
+
+def env_rate(name: str, generations: int, episodes: int, paper: bool, preset: str = "paper") -> tuple[float, float]:
+    """Median env steps/s over episodes (reset excluded: it builds the RRT* population), and the
+    median share of the step's time spent outside the planner's generation (the wrapper's cost),
+    timed inside the same steps."""
     env = gym.make("HABCGA-v0", instances=[name], generations=generations, controller="paper" if paper else None,
                    preset=preset)
-    rates = []
+    rates, shares = [], []
     for ep in range(episodes):
         env.reset(seed=ep)
         env.action_space.seed(ep)
         actions = [env.action_space.sample() for _ in range(generations)]
+        planner = env.unwrapped.planner
+        spent = [0.0]
+        planner.step = _timed(planner.step, spent)
         t = time.perf_counter()
         for a in actions:
             env.step(a)
-        rates.append(generations / (time.perf_counter() - t))
+        total = time.perf_counter() - t
+        rates.append(generations / total)
+        shares.append(1.0 - spent[0] / total)
     env.close()
-    return statistics.median(rates)
+    return statistics.median(rates), statistics.median(shares)
 
 
 def bare_rate(name: str, generations: int, episodes: int, preset: str = "paper") -> float:
@@ -100,17 +117,17 @@ def main() -> int:
     parser.add_argument("--preset", default="paper", help="planner preset of every run (configs/planner)")
     args = parser.parse_args()
     env_rate(args.instances[0], 3, 1, False)  # compile and warm up
-    print("| instance | bare gen/s | env paper steps/s | env random steps/s | overhead % | vec2 sync | vec2 async "
-          "| PPO steps/s |")
+    print("| instance | bare gen/s | env paper steps/s | wrapper % of a step | env random steps/s | vec2 sync "
+          "| vec2 async | PPO steps/s |")
     print("|---|---|---|---|---|---|---|---|")
     for name in args.instances:
         bare = bare_rate(name, args.generations, args.episodes, args.preset)
-        paper = env_rate(name, args.generations, args.episodes, True, args.preset)
-        rand = env_rate(name, args.generations, args.episodes, False, args.preset)
+        paper, share = env_rate(name, args.generations, args.episodes, True, args.preset)
+        rand, _ = env_rate(name, args.generations, args.episodes, False, args.preset)
         sync = vec_rate(name, args.generations, "sync", args.preset)
         asyn = vec_rate(name, args.generations, "async", args.preset)
         ppo = ppo_rate(name, args.generations, args.ppo_steps, args.preset)
-        print(f"| {name} | {bare:.0f} | {paper:.0f} | {rand:.0f} | {100 * (1 - paper / bare):.1f} | {sync:.0f} | "
+        print(f"| {name} | {bare:.0f} | {paper:.0f} | {100 * share:.1f} | {rand:.0f} | {sync:.0f} | "
               f"{asyn:.0f} | {ppo:.0f} |")
     return 0
 

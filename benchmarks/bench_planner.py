@@ -6,6 +6,7 @@
     python benchmarks/bench_planner.py --scaling-only
     python benchmarks/bench_planner.py --preset fast --seconds 0   # speed only, another preset
     python benchmarks/bench_planner.py --preset fast --set rrt_bidirectional=false --seconds 5
+    python benchmarks/bench_planner.py --compare paper fast --workers 2    # speed of both, one run
 
 Prints Markdown tables (medians over seeds) and writes the raw numbers as JSON with ``--json``.
 Columns: ``init s``: seconds to build the initial population (20 RRT* paths); ``gen/s``:
@@ -124,6 +125,32 @@ def median(rows: list[dict], key: str) -> float:
     return statistics.median(values) if values else float("nan")
 
 
+def compare(names: list[str], instances: list[str], seeds: int, gens: int, workers: int) -> dict:
+    """Speed of several presets in ONE run (their jobs interleaved in one pool, so machine noise
+    falls on all alike): initialisation seconds and generations/s per instance, and their ratio."""
+    configs = {n: preset(n) for n in names}
+    jobs = [(i, s, gens, 0.0, configs[n]) for i in instances for s in range(seeds) for n in names]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        rows = list(pool.map(run_instance, jobs))
+    for row, job in zip(rows, jobs, strict=True):
+        row["preset"] = next(n for n in names if configs[n] is job[4])
+    head = " | ".join(f"{n} init s" for n in names) + " | " + " | ".join(f"{n} gen/s" for n in names)
+    print(f"| instance | {head} | gen/s {names[-1]} / {names[0]} |")
+    print("|" + "---|" * (2 * len(names) + 2))
+    summary: dict[str, list[float]] = {}
+    for inst in instances:
+        vals = {}
+        for n in names:
+            mine = [r for r in rows if r["instance"] == inst and r["preset"] == n]
+            vals[f"{n} init"], vals[f"{n} rate"] = median(mine, "init_s"), median(mine, "gen_per_s")
+        vals["ratio"] = vals[f"{names[-1]} rate"] / vals[f"{names[0]} rate"]
+        for k, v in vals.items():
+            summary.setdefault(k, []).append(v)
+        print(f"| {inst} | " + " | ".join(f"{v:.3g}" for v in vals.values()) + " |")
+    print("| **median** | " + " | ".join(f"{statistics.median(v):.3g}" for v in summary.values()) + " |")
+    return {"compare": rows}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--instances", nargs="*", default=list(INSTANCE_NAMES))
@@ -136,11 +163,18 @@ def main() -> int:
     parser.add_argument("--preset", default="paper", help="planner preset of the instance runs (configs/planner)")
     parser.add_argument("--set", dest="overrides", action="append", type=key_value, default=[], metavar="KEY=VALUE",
                         help="override one setting of the preset, e.g. --set rrt_bidirectional=false (repeatable)")
+    parser.add_argument("--compare", nargs="+", metavar="PRESET",
+                        help="only the speed columns, for these presets in one interleaved run")
     args = parser.parse_args()
     config = preset(args.preset).replace(**dict(args.overrides))
 
     # compile the kernels once before timing anything
     HABCGA(_problem("B_MD"), budget=Budget(generations=2), seed=0).run()
+    if args.compare:
+        out = compare(args.compare, args.instances, args.seeds, args.gens, args.workers)
+        if args.json:
+            args.json.write_text(json.dumps(out, indent=1))
+        return 0
     out: dict = {}
     if not args.scaling_only:
         jobs = [(n, s, args.gens, args.seconds, config) for n in args.instances for s in range(args.seeds)]
