@@ -56,8 +56,9 @@ def _inside(ax: float, ay: float, bx: float, by: float, rows: int, cols: int) ->
 
 @njit(cache=True, inline="always")
 def _padded_segment(ax: float, ay: float, bx: float, by: float, rows: int, cols: int):  # noqa: ANN202
-    """Segment a-b in the padded arrays' coordinates: ``(inside, ax, ay, dx, dy, len2, length)``,
-    ``inside`` as :func:`_inside` says for the shifted ends."""
+    """Segment a-b in the padded arrays' coordinates: ``(inside, ax, ay, dx, dy, len2, length, ux,
+    uy)`` with ``(ux, uy)`` the unit direction (0 for a point), ``inside`` as :func:`_inside` says
+    for the shifted ends."""
     ax += 1.0
     ay += 1.0
     bx += 1.0
@@ -65,7 +66,10 @@ def _padded_segment(ax: float, ay: float, bx: float, by: float, rows: int, cols:
     dx = bx - ax
     dy = by - ay
     len2 = dx * dx + dy * dy
-    return _inside(ax, ay, bx, by, rows, cols), ax, ay, dx, dy, len2, math.sqrt(len2)
+    length = math.sqrt(len2)
+    ux = 0.0 if length == 0.0 else dx / length
+    uy = 0.0 if length == 0.0 else dy / length
+    return _inside(ax, ay, bx, by, rows, cols), ax, ay, dx, dy, len2, length, ux, uy
 
 
 @njit(cache=True)
@@ -82,7 +86,7 @@ def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: AN
     Returns early, with some value below ``stop``, as soon as a feature closer than ``stop`` is seen.
     """
     rows, cols = dist.shape
-    inside, ax, ay, dx, dy, len2, length = _padded_segment(ax, ay, bx, by, rows, cols)
+    inside, ax, ay, dx, dy, len2, length, _, _ = _padded_segment(ax, ay, bx, by, rows, cols)
     if not inside:
         return 0.0
     n = _n_samples(length, h)
@@ -123,11 +127,9 @@ def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001,
     :func:`_upper_clearance`'s (fewer features seen), but it still returns early, with a value
     below ``stop``, as soon as a feature closer than ``stop`` is seen."""
     rows, cols = dist.shape
-    inside, ax, ay, dx, dy, len2, length = _padded_segment(ax, ay, bx, by, rows, cols)
+    inside, ax, ay, dx, dy, len2, length, ux, uy = _padded_segment(ax, ay, bx, by, rows, cols)
     if not inside:
         return 0.0
-    ux = 0.0 if length == 0.0 else dx / length
-    uy = 0.0 if length == 0.0 else dy / length
     best2 = np.inf
     stop2 = stop * stop
     t = 0.0
@@ -163,11 +165,9 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, A
     which settles every point within ``h/2`` of ``s``. Open space costs a few lookups per segment.
     """
     rows, cols = dist.shape
-    inside, ax, ay, dx, dy, len2, length = _padded_segment(ax, ay, bx, by, rows, cols)
+    inside, ax, ay, dx, dy, len2, length, ux, uy = _padded_segment(ax, ay, bx, by, rows, cols)
     if not inside:
         return 0.0
-    ux = 0.0 if length == 0.0 else dx / length
-    uy = 0.0 if length == 0.0 else dy / length
     best = radius
     best2 = radius * radius
     half = 0.5 * h
