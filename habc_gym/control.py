@@ -112,8 +112,6 @@ def resolve_params(source: ParamSource = None) -> tuple[Param, ...]:
     Raises:
         InputError: ``source`` is none of the accepted kinds.
     """
-    if type(source) is tuple and source and all(type(p) is Param for p in source):  # the common case, fast
-        return source
     if source is None or isinstance(source, str):
         return action_params(source or "basic")
     if isinstance(source, Sequence) and all(isinstance(p, Param) for p in source) and source:

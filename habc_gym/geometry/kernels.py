@@ -216,9 +216,9 @@ def segment_check(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h, need
     if 0.0 < length < min_len:
         return -1.0
     need = max(r, need)
-    # an upper bound first, from the nearest-obstacle features seen every 4 h along the segment
-    # (every h on short ones): a feature closer than ``need`` proves the segment bad (most
-    # segments the search tries are), otherwise it is the starting radius of the exact walk
+    # an upper bound first, from the nearest-obstacle features a leaping walk sees (steps of at
+    # least 4 h): a feature closer than ``need`` proves the segment bad (most segments the
+    # search tries are), otherwise it is the starting radius of the exact walk
     upper = _upper_walk(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, need)
     if upper < need:
         return -1.0
