@@ -26,6 +26,7 @@ import numpy as np  # noqa: E402
 import habc_gym  # noqa: E402,F401  (registers HABCGA-v0)
 from habc_gym.budget import Budget  # noqa: E402
 from habc_gym.config import preset as load_preset  # noqa: E402
+from habc_gym.errors import HabcError  # noqa: E402
 from habc_gym.instances import get_instance, instance_grid  # noqa: E402
 from habc_gym.planner import HABCGA  # noqa: E402
 from habc_gym.problem import Problem  # noqa: E402
@@ -116,6 +117,7 @@ def main() -> int:
     parser.add_argument("--ppo-steps", type=int, default=1024)
     parser.add_argument("--preset", default="paper", help="planner preset of every run (configs/planner)")
     args = parser.parse_args()
+    load_preset(args.preset)  # a bad name fails here, before any output
     env_rate(args.instances[0], 3, 1, False)  # compile and warm up
     print("| instance | bare gen/s | env paper steps/s | wrapper % of a step | env random steps/s | vec2 sync "
           "| vec2 async | PPO steps/s |")
@@ -133,4 +135,7 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except HabcError as exc:  # a bad preset, --set key or instance name: one line, no traceback
+        sys.exit(f"error: {exc}")

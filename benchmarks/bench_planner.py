@@ -36,6 +36,7 @@ import numpy as np  # noqa: E402
 from habc_gym.budget import Budget  # noqa: E402
 from habc_gym.cli import key_value  # noqa: E402
 from habc_gym.config import PlannerConfig, preset  # noqa: E402
+from habc_gym.errors import HabcError  # noqa: E402
 from habc_gym.grid.gridmap import GridMap  # noqa: E402
 from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid  # noqa: E402
 from habc_gym.planner import HABCGA  # noqa: E402
@@ -206,4 +207,7 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except HabcError as exc:  # a bad preset, --set key or instance name: one line, no traceback
+        sys.exit(f"error: {exc}")
