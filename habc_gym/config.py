@@ -14,6 +14,7 @@ from habc_gym.errors import InputError
 from habc_gym.objective import Weights
 
 ONLOOKER_METRIC_RULES = ("worst", "literal")
+RESTART_SOURCES = ("rrt", "roadmap")
 VARIANTS = ("HABC-GA",)
 
 
@@ -32,7 +33,11 @@ class PlannerConfig:
         min_segment: shortest allowed segment (px); 0 is the paper's model.
         onlooker_metric: ``"worst"`` repairs each path's worst normalised metric (argmax, the
             reading SPEC.md adopts); ``"literal"`` the printed argmin.
-        restart_candidates: RRT* paths drawn per scout restart; the best replaces the path.
+        restart_candidates: new paths drawn per scout restart; the best replaces the path.
+        restart_source: where the scout's new paths come from: ``"rrt"`` (fresh RRT* runs, the
+            paper) or ``"roadmap"`` (random shortest paths on a medial-axis roadmap built once per
+            problem, RRT* where it cannot join start and goal; the ``fast`` preset;
+            :mod:`habc_gym.init.roadmap`).
         rrt_iterations: iteration budget of one RRT* run (the first; see rrt_max_iterations).
         rrt_max_iterations: during initialisation each failed run doubles the next run's budget,
             up to this; the scout phase keeps the level reached (None: never escalate).
@@ -53,6 +58,7 @@ class PlannerConfig:
     min_segment: float = 0.0
     onlooker_metric: str = "worst"
     restart_candidates: int = 5
+    restart_source: str = "rrt"
     rrt_iterations: int = 4000
     rrt_max_iterations: int | None = 64000
     rrt_step: float | None = None
@@ -71,6 +77,8 @@ class PlannerConfig:
         if self.onlooker_metric not in ONLOOKER_METRIC_RULES:
             raise InputError(f"onlooker_metric={self.onlooker_metric!r}: expected one of {ONLOOKER_METRIC_RULES}")
         _check_int("restart_candidates", self.restart_candidates, 1, 1000)
+        if self.restart_source not in RESTART_SOURCES:
+            raise InputError(f"restart_source={self.restart_source!r}: expected one of {RESTART_SOURCES}")
         _check_int("rrt_iterations", self.rrt_iterations, 1, 1_000_000)
         if self.rrt_max_iterations is not None:
             _check_int("rrt_max_iterations", self.rrt_max_iterations, self.rrt_iterations, 1_000_000)

@@ -18,7 +18,7 @@ from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.errors import InputError
 from habc_gym.individual import Individual
-from habc_gym.init import RRTStar, grow_population
+from habc_gym.init import RoadmapRestart, RRTStar, grow_population
 from habc_gym.operators.base import Param
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
 from habc_gym.problem import Problem
@@ -59,7 +59,8 @@ class HABCGA:
                            bidirectional=self.config.rrt_bidirectional)
         self.employed = employed or GeneticEmployed()
         self.onlooker = onlooker or ObjectiveGuidedOnlooker(rule=self.config.onlooker_metric)
-        self.scout = scout or DualRestartScout(self.rrt, candidates=self.config.restart_candidates)
+        self.scout = scout or DualRestartScout(self._restart_source(self.rrt),
+                                               candidates=self.config.restart_candidates)
         self.phases: tuple[Phase, ...] = (self.employed, self.onlooker, self.scout)
         self._params = {"p_c": self.config.p_c, "p_m": self.config.p_m, "stag_max": self.config.stag_max}
         for phase in self.phases:
@@ -74,6 +75,10 @@ class HABCGA:
         self.counters: Counter = Counter()
         self.last_stats: Counter = Counter()
         self.history: list[dict[str, float]] = []
+
+    def _restart_source(self, rrt: RRTStar) -> RRTStar | RoadmapRestart:
+        """The scout's source of new paths (``config.restart_source``)."""
+        return RoadmapRestart(rrt) if self.config.restart_source == "roadmap" else rrt
 
     # -- control --------------------------------------------------------------------------------
     @property
@@ -108,8 +113,11 @@ class HABCGA:
         paths, rrt = grow_population(self.problem, self.rrt, self.config.pop_size, self.rng,
                                      max_attempts=self.config.init_attempts,
                                      max_iterations=self.config.rrt_max_iterations)
-        if rrt is not self.rrt and isinstance(self.scout, DualRestartScout) and self.scout.rrt is self.rrt:
-            self.scout.rrt = rrt
+        if rrt is not self.rrt and isinstance(self.scout, DualRestartScout):
+            if self.scout.source is self.rrt:
+                self.scout.source = rrt
+            elif isinstance(self.scout.source, RoadmapRestart) and self.scout.source.fallback is self.rrt:
+                self.scout.source.fallback = rrt
         self.rrt = rrt
         self.population = [Individual.build(self.problem, p) for p in paths]
         self.evaluations += len(self.population)

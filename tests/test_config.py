@@ -36,8 +36,9 @@ def test_paper_preset_by_name_and_defaults_agree() -> None:
 
 def test_fast_preset_differs_from_the_paper_in_the_restart_and_rrt_only() -> None:
     paper, fast = preset("paper").to_dict(), preset("fast").to_dict()
-    assert (fast.pop("restart_candidates"), fast.pop("rrt_bidirectional")) == (1, True)
-    assert (paper.pop("restart_candidates"), paper.pop("rrt_bidirectional")) == (5, False)
+    keys = ("restart_candidates", "restart_source", "rrt_bidirectional")
+    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", True)
+    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", False)
     assert fast == paper
 
 
@@ -106,6 +107,12 @@ def test_replace_validates_and_keeps_the_rest() -> None:
     assert (cfg.p_c, cfg.pop_size, cfg.p_m, cfg.stag_max) == (0.3, 8, 0.8, 15)
     with pytest.raises(InputError, match="p_m"):
         PlannerConfig().replace(p_m=2)
+
+
+@pytest.mark.parametrize("value", ["RRT", "grid", 1, None])
+def test_restart_source_must_be_named(value) -> None:  # noqa: ANN001
+    with pytest.raises(InputError, match="restart_source"):
+        PlannerConfig(restart_source=value)
 
 
 @pytest.mark.parametrize("value", [1, "yes", None])

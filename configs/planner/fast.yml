@@ -1,7 +1,10 @@
-# HABC-GA with the paper's operators and settings, and two changes that make a generation several
+# HABC-GA with the paper's operators and settings, and three changes that make a generation several
 # times cheaper (README "How we read the paper", "Performance"):
-#  - a scout restart replaces a stagnant path with ONE new RRT* path, not the best of five;
-#  - RRT* grows from the start and from the goal at once and stops when the two trees meet.
+#  - a scout restart replaces a stagnant path with ONE new path, not the best of five;
+#  - that path is a random shortest path on a medial-axis roadmap built once per problem
+#    (habc_gym/init/roadmap.py), not a fresh RRT* run;
+#  - RRT* (the initial population) grows from the start and from the goal at once and stops when
+#    the two trees meet.
 # Measured at equal wall time it reaches a lower f than `paper` on almost every instance.
 pop_size: 20
 p_c: 0.6
@@ -12,6 +15,7 @@ min_clearance: 1.0
 min_segment: 0.0
 onlooker_metric: worst
 restart_candidates: 1
+restart_source: roadmap
 rrt_iterations: 4000
 rrt_max_iterations: 64000
 rrt_goal_bias: 0.05

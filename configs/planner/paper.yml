@@ -8,6 +8,7 @@ min_clearance: 1.0
 min_segment: 0.0
 onlooker_metric: worst
 restart_candidates: 5
+restart_source: rrt
 rrt_iterations: 4000
 rrt_max_iterations: 64000
 rrt_goal_bias: 0.05

@@ -7,6 +7,8 @@ map pixel ``(x, y)`` is padded cell ``[y + 1, x + 1]``.
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
@@ -39,3 +41,21 @@ class ClearanceField:
     def map_clearance(self) -> np.ndarray:
         """Clearance of every map pixel centre, ``(H, W)`` (a view, read-only)."""
         return self.dist[1:-1, 1:-1]
+
+    @cache  # noqa: B019 (a field lives as long as its problem; the mask is a pure function of it)
+    def medial_axis(self, min_gap: float = 2.0 * np.sqrt(2.0)) -> np.ndarray:
+        """Map cells ``(H, W)`` on the medial axis of free space: a cell is on it when a 4-neighbour's
+        nearest obstacle lies more than ``min_gap`` px from its own (the two sides of a corridor
+        or a door meet there). Obstacle cells are never on it. Read-only."""
+        ny = self.near_y[1:-1, 1:-1].astype(np.int64)
+        nx = self.near_x[1:-1, 1:-1].astype(np.int64)
+        h, w = ny.shape
+        mask = np.zeros((h, w), dtype=bool)
+        for dy, dx in ((0, 1), (1, 0)):
+            jump = (ny[:h - dy, :w - dx] - ny[dy:, dx:]) ** 2 + (nx[:h - dy, :w - dx] - nx[dy:, dx:]) ** 2 \
+                > min_gap * min_gap
+            mask[:h - dy, :w - dx] |= jump
+            mask[dy:, dx:] |= jump
+        mask &= self.map_clearance > 0
+        mask.setflags(write=False)
+        return mask

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -74,7 +75,8 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     return paths, rrt
 
 
-def best_of(problem: Problem, rrt: RRTStar, k: int, rng: np.random.Generator) -> np.ndarray | None:
+def best_of(problem: Problem, rrt: Callable[[Problem, np.random.Generator], np.ndarray | None], k: int,
+            rng: np.random.Generator) -> np.ndarray | None:
     """The best of ``k`` RRT* runs by objective (the scout phase's "best of 5 new RRT* paths").
 
     A candidate is measured only as far as needed: once its ``mindis`` is known to be too small
@@ -83,7 +85,7 @@ def best_of(problem: Problem, rrt: RRTStar, k: int, rng: np.random.Generator) ->
 
     Args:
         problem: the planning problem.
-        rrt: the RRT* configuration.
+        rrt: the RRT* configuration (or any source called the same way, e.g. a RoadmapRestart).
         k: number of runs.
         rng: the source of every random number.
 

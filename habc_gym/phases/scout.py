@@ -2,23 +2,32 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
+import numpy as np
+
 from habc_gym.individual import Individual
-from habc_gym.init import RRTStar, best_of
+from habc_gym.init import best_of
 from habc_gym.operators.base import Param
 from habc_gym.operators.mutation import ObstacleAwareMutation
 from habc_gym.phases.base import Phase, PhaseContext
+from habc_gym.problem import Problem
+
+#: Something that draws one new path for a problem, or None: an RRTStar, a RoadmapRestart.
+PathSource = Callable[[Problem, np.random.Generator], "np.ndarray | None"]
 
 
 class DualRestartScout(Phase):
     """Restart every path whose stagnation counter exceeds ``stag_max``: paths ranked in the top
     half by objective get one obstacle-aware mutation, the rest are replaced by the best of
-    ``candidates`` new RRT* paths (kept as they were if all fail). Restarted counters reset to 0."""
+    ``candidates`` new paths from ``source`` (RRT* runs in the paper; kept as they were if all
+    fail). Restarted counters reset to 0."""
 
     name = "dual_restart_scout"
     params = (Param("stag_max", 1, 50, 15, integer=True, doc="restart threshold (generations without improvement)"),)
 
-    def __init__(self, rrt: RRTStar, candidates: int = 5, mutation: ObstacleAwareMutation | None = None) -> None:
-        self.rrt = rrt
+    def __init__(self, source: PathSource, candidates: int = 5, mutation: ObstacleAwareMutation | None = None) -> None:
+        self.source = source
         self.candidates = candidates
         self.mutation = mutation or ObstacleAwareMutation()
 
@@ -33,7 +42,7 @@ class DualRestartScout(Phase):
             if rank[i] < ctx.pop_size * 0.5:
                 new, evals = self.mutation(ctx.problem, ind, ctx.rng)
             else:
-                path = best_of(ctx.problem, self.rrt, self.candidates, ctx.rng)
+                path = best_of(ctx.problem, self.source, self.candidates, ctx.rng)
                 evals = self.candidates
                 new = ind if path is None else Individual.build(ctx.problem, path)
             ctx.evaluations += evals
