@@ -135,7 +135,7 @@ def compare(names: list[str], instances: list[str], seeds: int, gens: int, worke
         rows = list(pool.map(run_instance, jobs))
     for row, job in zip(rows, jobs, strict=True):
         row["preset"] = next(n for n in names if configs[n] is job[4])
-    head = " | ".join(f"{n} init s" for n in names) + " | " + " | ".join(f"{n} gen/s" for n in names)
+    head = " | ".join(f"{n} init s | {n} gen/s" for n in names)  # the order the values come in
     print(f"| instance | {head} | gen/s {names[-1]} / {names[0]} |")
     print("|" + "---|" * (2 * len(names) + 2))
     summary: dict[str, list[float]] = {}
