@@ -45,6 +45,9 @@ class PlannerConfig:
         rrt_goal_bias: probability of sampling the goal.
         rrt_bidirectional: grow RRT* from the start and the goal at once and stop when the trees
             meet (bidirectional RRT*; the ``fast`` preset). False is the paper's RRT*.
+        rrt_medial_share: share of RRT* samples drawn from the medial axis of free space
+            (corridor centres, doors) instead of uniformly, in [0, 1); 0 is the paper's uniform
+            sampling, the ``fast`` preset uses 0.8.
         init_attempts: RRT* runs allowed for the initial population (None: 5 x pop_size).
         rrt_time_cap: optional wall-clock cap per RRT* run (s); None keeps runs seed-deterministic.
     """
@@ -64,6 +67,7 @@ class PlannerConfig:
     rrt_step: float | None = None
     rrt_goal_bias: float = 0.05
     rrt_bidirectional: bool = False
+    rrt_medial_share: float = 0.0
     init_attempts: int | None = None
     rrt_time_cap: float | None = None
 
@@ -87,6 +91,9 @@ class PlannerConfig:
         _check_prob("rrt_goal_bias", self.rrt_goal_bias)
         if not isinstance(self.rrt_bidirectional, bool):
             raise InputError(f"rrt_bidirectional={self.rrt_bidirectional!r}: expected true or false")
+        _check_num("rrt_medial_share", self.rrt_medial_share, low=0.0)
+        if self.rrt_medial_share >= 1.0:
+            raise InputError(f"rrt_medial_share={self.rrt_medial_share!r}: expected a number in [0, 1)")
         if self.init_attempts is not None:
             _check_int("init_attempts", self.init_attempts, 1, 10_000_000)
         if self.rrt_time_cap is not None:

@@ -56,7 +56,7 @@ class HABCGA:
         self.rng = rng if rng is not None else np.random.default_rng(seed)
         self.rrt = RRTStar(iterations=self.config.rrt_iterations, step=self.config.rrt_step,
                            goal_bias=self.config.rrt_goal_bias, time_cap=self.config.rrt_time_cap,
-                           bidirectional=self.config.rrt_bidirectional)
+                           bidirectional=self.config.rrt_bidirectional, medial_share=self.config.rrt_medial_share)
         self.employed = employed or GeneticEmployed()
         self.onlooker = onlooker or ObjectiveGuidedOnlooker(rule=self.config.onlooker_metric)
         self.scout = scout or DualRestartScout(self._restart_source(self.rrt),

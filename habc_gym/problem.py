@@ -170,6 +170,14 @@ class Problem:
         rows, cols = np.nonzero(labels == own) if own > 0 else np.nonzero(self._may_be_free)
         return rows.astype(np.int32), cols.astype(np.int32)
 
+    @cached_property
+    def medial_cells(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(rows, cols)`` int32 of the sampling cells on the medial axis of free space whose centre
+        is feasible (``ClearanceField.medial_axis``): where RRT* with ``medial_share`` samples."""
+        rows, cols = self.sampling_cells
+        keep = self.field.medial_axis()[rows, cols] & (self.field.map_clearance[rows, cols] >= self.min_clearance)
+        return rows[keep], cols[keep]
+
     def provably_unreachable(self) -> bool:
         """True when start and goal lie in different components of the (over-approximated) free set.
 

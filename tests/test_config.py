@@ -36,9 +36,9 @@ def test_paper_preset_by_name_and_defaults_agree() -> None:
 
 def test_fast_preset_differs_from_the_paper_in_the_restart_and_rrt_only() -> None:
     paper, fast = preset("paper").to_dict(), preset("fast").to_dict()
-    keys = ("restart_candidates", "restart_source", "rrt_bidirectional")
-    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", True)
-    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", False)
+    keys = ("restart_candidates", "restart_source", "rrt_bidirectional", "rrt_medial_share")
+    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", True, 0.8)
+    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", False, 0.0)
     assert fast == paper
 
 
@@ -113,6 +113,12 @@ def test_replace_validates_and_keeps_the_rest() -> None:
 def test_restart_source_must_be_named(value) -> None:  # noqa: ANN001
     with pytest.raises(InputError, match="restart_source"):
         PlannerConfig(restart_source=value)
+
+
+@pytest.mark.parametrize("value", [-0.1, 1.0, float("nan"), "half"])
+def test_rrt_medial_share_must_lie_in_zero_one(value) -> None:  # noqa: ANN001
+    with pytest.raises(InputError, match="rrt_medial_share"):
+        PlannerConfig(rrt_medial_share=value)
 
 
 @pytest.mark.parametrize("value", [1, "yes", None])

@@ -4,7 +4,8 @@
 #  - that path is a random shortest path on a medial-axis roadmap built once per problem
 #    (habc_gym/init/roadmap.py), not a fresh RRT* run;
 #  - RRT* (the initial population) grows from the start and from the goal at once and stops when
-#    the two trees meet.
+#    the two trees meet, and draws 80 % of its samples from the medial axis (corridor centres,
+#    doors) instead of uniformly.
 # Measured at equal wall time it reaches a lower f than `paper` on almost every instance.
 pop_size: 20
 p_c: 0.6
@@ -20,3 +21,4 @@ rrt_iterations: 4000
 rrt_max_iterations: 64000
 rrt_goal_bias: 0.05
 rrt_bidirectional: true
+rrt_medial_share: 0.8

@@ -13,3 +13,4 @@ rrt_iterations: 4000
 rrt_max_iterations: 64000
 rrt_goal_bias: 0.05
 rrt_bidirectional: false
+rrt_medial_share: 0.0

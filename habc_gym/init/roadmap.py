@@ -10,7 +10,7 @@ perturbed edge lengths. A draw costs one Dijkstra search on a graph of one or tw
 (0.2-0.7 ms on the 500 x 500 maps) and every path it returns is feasible by construction.
 
 Nodes: the start, the goal and, in every ``spacing`` x ``spacing`` bucket of the map, the medial
-cell of largest clearance among the cells RRT* may sample (``Problem.sampling_cells``). Edges: node
+cell of largest clearance (``Problem.medial_cells``). Edges: node
 pairs closer than ``radius`` whose segment is feasible; while the start and the goal lie in
 different components (a start at the end of a thin curved channel, say), the smaller component is
 bridged to another along the shortest 4-connected chain of feasible cells, thinned into exactly
@@ -194,10 +194,8 @@ class Roadmap:
     @staticmethod
     def _medial_nodes(problem: Problem, spacing: float) -> np.ndarray:
         """One node per bucket: the medial cell of largest clearance (the first on ties)."""
-        rows, cols = problem.sampling_cells
+        rows, cols = problem.medial_cells
         clear = problem.field.map_clearance[rows, cols]
-        keep = problem.field.medial_axis()[rows, cols] & (clear >= problem.min_clearance)
-        rows, cols, clear = rows[keep], cols[keep], clear[keep]
         bucket = (rows // spacing).astype(np.int64) * (int(problem.grid.width // spacing) + 1) \
             + (cols // spacing).astype(np.int64)
         order = np.lexsort((-clear, bucket))

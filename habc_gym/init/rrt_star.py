@@ -236,9 +236,20 @@ def _rewire(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_s
 
 
 @njit(cache=True)
-def _sample(u, it, n_cells, cell_x, cell_y, x0, y0, span_x, span_y):  # noqa: ANN001, ANN202
+def _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, span_y):  # noqa: ANN001, ANN202, PLR0913
     """A uniform sample over the free cells (a uniform cell index plus a uniform offset inside the
-    cell, both from one uniform), or over the whole map when no cells are given."""
+    cell, both from one uniform), or over the whole map when no cells are given. With ``share > 0``
+    a uniform below ``share`` picks among the ``n_medial`` medial-axis cells stored after the
+    ``n_cells`` free ones instead (the same one uniform, rescaled)."""
+    if n_medial > 0 and share > 0.0:
+        v = u[it, 0]
+        if v < share:
+            pick = v / share * n_medial
+            c = min(int(pick), n_medial - 1)
+            return cell_x[n_cells + c] - 0.5 + (pick - c), cell_y[n_cells + c] - 0.5 + u[it, 1]
+        pick = (v - share) / (1.0 - share) * n_cells
+        c = min(int(pick), n_cells - 1)
+        return cell_x[c] - 0.5 + (pick - c), cell_y[c] - 0.5 + u[it, 1]
     if n_cells > 0:
         pick = u[it, 0] * n_cells
         c = min(int(pick), n_cells - 1)
@@ -248,8 +259,8 @@ def _sample(u, it, n_cells, cell_x, cell_y, x0, y0, span_x, span_y):  # noqa: AN
 
 @njit(cache=True)
 def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, state,  # noqa: ANN001, ANN201, PLR0913
-          u, i0, i1, gx, gy, x0, y0, span_x, span_y, cell_x, cell_y, step, shrink, goal_bias, gamma, r, min_len, h,
-          near_buf, key_buf, stack_buf):
+          u, i0, i1, gx, gy, x0, y0, span_x, span_y, cell_x, cell_y, n_medial, share, step, shrink, goal_bias, gamma,
+          r, min_len, h, near_buf, key_buf, stack_buf):
     """Grow the tree for iterations ``i0 .. i1 - 1``; return the goal leaf, -1 or -2.
 
     The tree lives in preallocated arrays (``state[0]`` is the node count, ``state[1]`` the
@@ -263,7 +274,7 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
         when the node arrays are full.
     """
     capacity = xs.shape[0]
-    n_cells = cell_x.shape[0]
+    n_cells = cell_x.shape[0] - n_medial
     box = state[2:7]
     n = state[0]
     step2 = step * step
@@ -276,7 +287,7 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
             qx = gx
             qy = gy
         else:
-            qx, qy = _sample(u, it, n_cells, cell_x, cell_y, x0, y0, span_x, span_y)
+            qx, qy = _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, span_y)
         k = n
         m = _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, box, k,
                     qx, qy, step, shrink, gamma, r, min_len, h, near_buf, key_buf)
@@ -300,8 +311,8 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
 
 @njit(cache=True)
 def _grow_bi(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, link, state,  # noqa: ANN001, ANN201, PLR0913
-             u, i0, i1, x0, y0, span_x, span_y, cell_x, cell_y, step, shrink, goal_bias, gamma, r, min_len, h,
-             near_buf, key_buf, stack_buf):
+             u, i0, i1, x0, y0, span_x, span_y, cell_x, cell_y, n_medial, share, step, shrink, goal_bias, gamma, r,
+             min_len, h, near_buf, key_buf, stack_buf):
     """Bidirectional RRT*: a tree from the start (root node 0) and one from the goal (root node 1)
     take turns to extend (even iterations the start's); after each extension the new node tries
     to join the other tree's nearest node within one step. ``goal_bias`` samples the other root.
@@ -315,7 +326,7 @@ def _grow_bi(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_
         -2 when the node arrays are full.
     """
     capacity = xs.shape[0]
-    n_cells = cell_x.shape[0]
+    n_cells = cell_x.shape[0] - n_medial
     box_a = state[2:7]
     box_b = state[7:12]
     n = state[0]
@@ -330,7 +341,7 @@ def _grow_bi(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_
             qx = xs[0] if from_goal else xs[1]
             qy = ys[0] if from_goal else ys[1]
         else:
-            qx, qy = _sample(u, it, n_cells, cell_x, cell_y, x0, y0, span_x, span_y)
+            qx, qy = _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, span_y)
         k = n
         if from_goal:
             m = _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head_b, link, box_b,
@@ -461,6 +472,10 @@ class RRTStar:
             new node of one joins the other within one step (bidirectional RRT*); ``goal_bias``
             then samples the other tree's root. Far fewer iterations through doors and corridors;
             not the paper's RRT*.
+        medial_share: probability that a sample is drawn from the medial-axis cells among the
+            sampling cells (``Problem.medial_cells``: corridor centres, doors) instead of from all
+            of them; 0 is uniform sampling (the paper). Doors and thin channels get far more
+            samples, so fewer iterations are needed to pass them (medial-axis-biased RRT).
     """
 
     iterations: int = 4000
@@ -472,6 +487,7 @@ class RRTStar:
     sample_free: bool = True
     shrink: int = 3
     bidirectional: bool = False
+    medial_share: float = 0.0
 
     #: Tunable parameters: name -> (type, low, high).
     params: ClassVar[dict[str, tuple[type, float, float]]] = {
@@ -493,6 +509,8 @@ class RRTStar:
             raise InputError(f"rrt rewire_factor={self.rewire_factor!r}: expected a number >= 0")
         if self.max_nodes is not None and (isinstance(self.max_nodes, bool) or self.max_nodes < 2):
             raise InputError(f"rrt max_nodes={self.max_nodes!r}: expected an integer >= 2 or None")
+        if not (math.isfinite(self.medial_share) and 0.0 <= self.medial_share < 1.0):
+            raise InputError(f"rrt medial_share={self.medial_share!r}: expected a number in [0, 1)")
         if self.time_cap is not None and not (math.isfinite(self.time_cap) and self.time_cap > 0):
             raise InputError(f"rrt time_cap={self.time_cap!r}: expected a number > 0 (s) or None")
 
@@ -537,6 +555,11 @@ class RRTStar:
             cell_y, cell_x = problem.sampling_cells
         else:
             cell_y = cell_x = np.empty(0, dtype=np.int32)
+        n_medial = 0
+        if self.medial_share > 0 and self.sample_free:
+            med_y, med_x = problem.medial_cells
+            if len(med_y):
+                cell_y, cell_x, n_medial = np.concatenate([cell_y, med_y]), np.concatenate([cell_x, med_x]), len(med_y)
         shape = (int(grid.height // step) + 1, int(grid.width // step) + 1)
         # nodes, iterations; per tree: bucket rows and columns spanned, size; the bridge (bidirectional)
         state = np.array([roots, 0] + [0, 0, 0, 0, 1] * roots + [-1, -1] * (roots - 1), dtype=np.int64)
@@ -550,8 +573,8 @@ class RRTStar:
             head[b0, c0] = t
             state[2 + 5 * t:6 + 5 * t] = (b0, b0, c0, c0)
             heads.append(head)
-        common = (cell_x, cell_y, step, int(self.shrink), float(self.goal_bias), gamma, problem.min_clearance,
-                  problem.min_segment, SAMPLE_STEP, near_buf, key_buf, stack_buf)
+        common = (cell_x, cell_y, n_medial, float(self.medial_share), step, int(self.shrink), float(self.goal_bias),
+                  gamma, problem.min_clearance, problem.min_segment, SAMPLE_STEP, near_buf, key_buf, stack_buf)
         box = (-0.5, -0.5, float(grid.width), float(grid.height))
         arrays = (f.occ, f.dist, f.near_y, f.near_x, xs, ys, parent, cost, first_child, next_sib, *heads, link, state)
         if self.bidirectional:

@@ -13,7 +13,7 @@ from habc_gym.geometry.distance import ClearanceField
 from habc_gym.grid.gridmap import GridMap
 from habc_gym.init import RRTStar, best_of, initial_population
 from habc_gym.init.reference import reference_rrt_star
-from habc_gym.init.rrt_star import _CHUNK
+from habc_gym.init.rrt_star import _CHUNK, _sample
 from habc_gym.problem import Problem
 
 GAP_ROWS = (40, 47)  # free rows of the wall's gap
@@ -85,11 +85,15 @@ def test_empty_map_gives_the_straight_segment() -> None:
     assert path.dtype == np.float64
 
 
-@pytest.mark.parametrize("bidirectional", [False, True])
+#: The RRT* variants: the paper's, bidirectional, medial-axis-biased, both.
+VARIANTS = [{}, {"bidirectional": True}, {"medial_share": 0.8}, {"bidirectional": True, "medial_share": 0.8}]
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
 @pytest.mark.parametrize("seed", range(8))
-def test_wall_with_gap_goes_through_the_gap(seed: int, bidirectional: bool) -> None:
+def test_wall_with_gap_goes_through_the_gap(seed: int, variant: dict) -> None:
     p = gap_problem()
-    path = RRTStar(bidirectional=bidirectional)(p, np.random.default_rng(seed))
+    path = RRTStar(**variant)(p, np.random.default_rng(seed))
     assert path is not None
     assert_good_path(p, path)
     ys = crossings(path, 30.0)
@@ -98,10 +102,10 @@ def test_wall_with_gap_goes_through_the_gap(seed: int, bidirectional: bool) -> N
     assert len(path) > 10  # a raw, unsmoothed tree path
 
 
-@pytest.mark.parametrize("bidirectional", [False, True])
-def test_same_seed_identical_different_seeds_differ(bidirectional: bool) -> None:
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_same_seed_identical_different_seeds_differ(variant: dict) -> None:
     p = gap_problem()
-    rrt = RRTStar(bidirectional=bidirectional)
+    rrt = RRTStar(**variant)
     a = rrt(p, np.random.default_rng(42))
     b = rrt(p, np.random.default_rng(42))
     assert a is not None and b is not None and np.array_equal(a, b)
@@ -118,6 +122,33 @@ def test_time_cap_that_does_not_bind_changes_nothing(bidirectional: bool) -> Non
     a = RRTStar(iterations=6000, bidirectional=bidirectional)(p, np.random.default_rng(7))
     b = RRTStar(iterations=6000, bidirectional=bidirectional, time_cap=30.0)(p, np.random.default_rng(7))
     assert a is not None and b is not None and np.array_equal(a, b)
+
+
+def test_medial_share_picks_medial_cells_below_the_share_and_free_cells_above() -> None:
+    cell_x = np.array([10, 20, 30, 7, 8], dtype=np.int32)  # three free cells, then two medial ones
+    cell_y = np.array([1, 2, 3, 70, 80], dtype=np.int32)
+    u = np.array([[0.0, 0.5, 0], [0.39, 0.5, 0], [0.41, 0.5, 0], [0.999, 0.5, 0]])
+    got = [_sample(u, i, 3, cell_x, cell_y, 2, 0.4, 0.0, 0.0, 1.0, 1.0) for i in range(4)]
+    assert [round(y) for _, y in got] == [70, 80, 1, 3]
+    # share 0: the paper's uniform pick over the free cells, medial cells ignored
+    plain = [_sample(u, i, 3, cell_x, cell_y, 0, 0.0, 0.0, 0.0, 1.0, 1.0) for i in range(4)]
+    assert [round(y) for _, y in plain] == [1, 2, 2, 3]
+    for x, y in got + plain:
+        assert any(abs(x - cx) <= 0.5 and abs(y - cy) <= 0.5 for cx, cy in zip(cell_x, cell_y, strict=True))
+
+
+def test_medial_share_zero_is_the_default_run_bit_for_bit() -> None:
+    p = hard_problem()
+    a = RRTStar(iterations=6000)(p, np.random.default_rng(3))
+    b = RRTStar(iterations=6000, medial_share=0.0)(p, np.random.default_rng(3))
+    c = RRTStar(iterations=6000, medial_share=0.5)(p, np.random.default_rng(3))
+    assert a is not None and np.array_equal(a, b) and not np.array_equal(a, c)
+
+
+@pytest.mark.parametrize("share", [-0.1, 1.0, float("inf")])
+def test_medial_share_outside_zero_one_is_refused(share: float) -> None:
+    with pytest.raises(InputError, match="medial_share"):
+        RRTStar(medial_share=share)
 
 
 def test_tiny_time_cap_stops_after_one_chunk() -> None:
