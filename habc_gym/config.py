@@ -15,6 +15,7 @@ from habc_gym.objective import Weights
 
 ONLOOKER_METRIC_RULES = ("worst", "literal")
 RESTART_SOURCES = ("rrt", "roadmap")
+INIT_FALLBACKS = ("none", "roadmap")
 VARIANTS = ("HABC-GA",)
 
 
@@ -49,6 +50,9 @@ class PlannerConfig:
             (corridor centres, doors) instead of uniformly, in [0, 1); 0 is the paper's uniform
             sampling, the ``fast`` preset uses 0.8.
         init_attempts: RRT* runs allowed for the initial population (None: 5 x pop_size).
+        init_fallback: what happens when they all fail: ``"none"`` reports "no feasible path"
+            (the paper's Problem 1); ``"roadmap"`` first tries the restart roadmap, whose
+            grid-chain bridges follow 1 px corridors that sampling cannot (the ``fast`` preset).
         rrt_time_cap: optional wall-clock cap per RRT* run (s); None keeps runs seed-deterministic.
     """
 
@@ -69,6 +73,7 @@ class PlannerConfig:
     rrt_bidirectional: bool = False
     rrt_medial_share: float = 0.0
     init_attempts: int | None = None
+    init_fallback: str = "none"
     rrt_time_cap: float | None = None
 
     def __post_init__(self) -> None:
@@ -96,6 +101,8 @@ class PlannerConfig:
             raise InputError(f"rrt_medial_share={self.rrt_medial_share!r}: expected a number in [0, 1)")
         if self.init_attempts is not None:
             _check_int("init_attempts", self.init_attempts, 1, 10_000_000)
+        if self.init_fallback not in INIT_FALLBACKS:
+            raise InputError(f"init_fallback={self.init_fallback!r}: expected one of {INIT_FALLBACKS}")
         if self.rrt_time_cap is not None:
             _check_num("rrt_time_cap", self.rrt_time_cap, low=0.0, strict=True)
         if not isinstance(self.weights, Weights):

@@ -110,9 +110,13 @@ class HABCGA:
         if self.initialised:
             return
         t0 = time.perf_counter()
+        fallback = None
+        if self.config.init_fallback == "roadmap":
+            source = getattr(self.scout, "source", None)
+            fallback = (source if isinstance(source, RoadmapRestart) else RoadmapRestart(self.rrt)).draw
         paths, rrt = grow_population(self.problem, self.rrt, self.config.pop_size, self.rng,
                                      max_attempts=self.config.init_attempts,
-                                     max_iterations=self.config.rrt_max_iterations)
+                                     max_iterations=self.config.rrt_max_iterations, fallback=fallback)
         if rrt is not self.rrt and isinstance(self.scout, DualRestartScout):
             if self.scout.source is self.rrt:
                 self.scout.source = rrt

@@ -36,9 +36,9 @@ def test_paper_preset_by_name_and_defaults_agree() -> None:
 
 def test_fast_preset_differs_from_the_paper_in_the_restart_and_rrt_only() -> None:
     paper, fast = preset("paper").to_dict(), preset("fast").to_dict()
-    keys = ("restart_candidates", "restart_source", "rrt_bidirectional", "rrt_medial_share")
-    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", True, 0.8)
-    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", False, 0.0)
+    keys = ("restart_candidates", "restart_source", "rrt_bidirectional", "rrt_medial_share", "init_fallback")
+    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", True, 0.8, "roadmap")
+    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", False, 0.0, "none")
     assert fast == paper
 
 
@@ -113,6 +113,12 @@ def test_replace_validates_and_keeps_the_rest() -> None:
 def test_restart_source_must_be_named(value) -> None:  # noqa: ANN001
     with pytest.raises(InputError, match="restart_source"):
         PlannerConfig(restart_source=value)
+
+
+@pytest.mark.parametrize("value", ["grid", None, True])
+def test_init_fallback_must_be_named(value) -> None:  # noqa: ANN001
+    with pytest.raises(InputError, match="init_fallback"):
+        PlannerConfig(init_fallback=value)
 
 
 @pytest.mark.parametrize("value", [-0.1, 1.0, float("nan"), "half"])

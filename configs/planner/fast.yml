@@ -5,7 +5,8 @@
 #    (habc_gym/init/roadmap.py), not a fresh RRT* run;
 #  - RRT* (the initial population) grows from the start and from the goal at once and stops when
 #    the two trees meet, and draws 80 % of its samples from the medial axis (corridor centres,
-#    doors) instead of uniformly.
+#    doors) instead of uniformly; should every RRT* run fail (1 px corridors), the initial
+#    population comes from the roadmap before "no feasible path" is reported.
 # Measured at equal wall time it reaches a lower f than `paper` on almost every instance.
 pop_size: 20
 p_c: 0.6
@@ -22,3 +23,4 @@ rrt_max_iterations: 64000
 rrt_goal_bias: 0.05
 rrt_bidirectional: true
 rrt_medial_share: 0.8
+init_fallback: roadmap

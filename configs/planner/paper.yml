@@ -14,3 +14,4 @@ rrt_max_iterations: 64000
 rrt_goal_bias: 0.05
 rrt_bidirectional: false
 rrt_medial_share: 0.0
+init_fallback: none

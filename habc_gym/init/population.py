@@ -37,7 +37,8 @@ def initial_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random
 
 
 def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator, *,
-                    max_attempts: int | None = None, max_iterations: int | None = None
+                    max_attempts: int | None = None, max_iterations: int | None = None,
+                    fallback: Callable[[Problem, np.random.Generator], np.ndarray | None] | None = None
                     ) -> tuple[list[np.ndarray], RRTStar]:
     """:func:`initial_population` with an escalating per-run iteration budget.
 
@@ -45,6 +46,10 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     never escalate). Deterministic: the schedule depends only on which runs failed. Maps with long
     corridors or many doors (our D and F) need 20,000-30,000 iterations per RRT* run where open
     maps need a few hundred, and no fixed budget suits both.
+
+    With ``fallback`` (a path source such as ``RoadmapRestart.draw``), a search that would end
+    in "no feasible path" after ``max_attempts`` failed runs fills the rest of the population
+    from it instead, if it finds a path; runs that succeed are never affected.
 
     Returns:
         The paths and the RRT* configuration in force at the end (the scout phase reuses it).
@@ -64,12 +69,21 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
             paths.append(path)
             continue
         failures += 1
+        if failures >= max_attempts and fallback is not None:
+            extra = fallback(problem, rng)
+            if extra is not None:
+                paths.append(extra)
+                while len(paths) < size:
+                    paths.append(fallback(problem, rng))
+                return paths, rrt
         if failures >= max_attempts:
             raise NoFeasiblePath(
                 f"no feasible path found on {problem.grid.source} from start "
                 f"({problem.start[0]:g}, {problem.start[1]:g}) to goal ({problem.goal[0]:g}, "
                 f"{problem.goal[1]:g}): {failures} RRT* runs of up to {rrt.iterations} iterations each "
-                f"failed ({len(paths)} of {size} paths found)")
+                f"failed ({len(paths)} of {size} paths found)"
+                + ("; nor does the roadmap join them" if fallback is not None else
+                   "; init_fallback=roadmap (preset fast) also tries a roadmap that follows 1 px corridors"))
         if max_iterations is not None and rrt.iterations < max_iterations:
             rrt = dataclasses.replace(rrt, iterations=min(2 * rrt.iterations, max_iterations))
     return paths, rrt

@@ -326,8 +326,11 @@ class RoadmapRestart:
             self._cache = Roadmap(problem, spacing, radius)
         return self._cache
 
-    def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
+    def draw(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
+        """A roadmap path, or None when the roadmap does not join start and goal (no RRT*)."""
         roadmap = self.roadmap(problem)
-        if not roadmap.connected:
-            return self.fallback(problem, rng)
-        return roadmap.sample(rng, self.noise)
+        return roadmap.sample(rng, self.noise) if roadmap.connected else None
+
+    def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
+        path = self.draw(problem, rng)
+        return self.fallback(problem, rng) if path is None else path

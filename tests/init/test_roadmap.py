@@ -10,10 +10,10 @@ from scipy.sparse.csgraph import dijkstra
 
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
-from habc_gym.errors import InputError
+from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.geometry.distance import ClearanceField
 from habc_gym.grid.gridmap import GridMap
-from habc_gym.init import Roadmap, RoadmapRestart, RRTStar, best_of
+from habc_gym.init import Roadmap, RoadmapRestart, RRTStar, best_of, grow_population
 from habc_gym.planner import HABCGA
 from habc_gym.problem import Problem
 
@@ -160,3 +160,45 @@ def test_planner_with_roadmap_restarts_is_deterministic_and_restarts_from_it(ran
     planner.run()
     assert isinstance(planner.scout.source, RoadmapRestart) and planner.scout.source.fallback is planner.rrt
     assert planner.counters["restart.successes"] > 0
+
+
+# -- the initial population's fallback ------------------------------------------------------------
+def maze_problem(maps) -> Problem:  # noqa: ANN001
+    return Problem(GridMap(maps.maze_map()), (maps.MAZE_ROW_X[0], maps.MAZE_ROW), (maps.MAZE_COL, maps.MAZE_COL_Y[1]))
+
+
+def test_init_fallback_fills_the_population_where_every_rrt_run_fails(maps, checker) -> None:  # noqa: ANN001
+    problem = maze_problem(maps)
+    rrt = RRTStar(iterations=500)
+    with pytest.raises(NoFeasiblePath, match="init_fallback=roadmap"):
+        grow_population(problem, rrt, 4, np.random.default_rng(0), max_attempts=3)
+    paths, _ = grow_population(problem, rrt, 4, np.random.default_rng(0), max_attempts=3,
+                               fallback=RoadmapRestart(rrt, spacing=4.0).draw)
+    assert len(paths) == 4
+    for path in paths:
+        assert checker.check(maps.maze_map(), {"path": path.tolist()})["feasible"]
+
+
+def test_init_fallback_never_touches_a_search_that_succeeds(random_problem: Problem) -> None:
+    rrt = RRTStar()
+    plain, _ = grow_population(random_problem, rrt, 5, np.random.default_rng(2))
+    with_fallback, _ = grow_population(random_problem, rrt, 5, np.random.default_rng(2),
+                                       fallback=RoadmapRestart(rrt).draw)
+    assert all(np.array_equal(a, b) for a, b in zip(plain, with_fallback, strict=True))
+
+
+def test_a_fallback_that_finds_nothing_still_reports_no_feasible_path(maps) -> None:  # noqa: ANN001
+    problem = maze_problem(maps)
+    with pytest.raises(NoFeasiblePath, match="nor does the roadmap"):
+        grow_population(problem, RRTStar(iterations=300), 2, np.random.default_rng(0), max_attempts=2,
+                        fallback=lambda problem, rng: None)
+
+
+def test_planner_plans_a_one_pixel_maze_with_init_fallback(maps, checker) -> None:  # noqa: ANN001
+    problem = maze_problem(maps)
+    config = PlannerConfig(init_fallback="roadmap", init_attempts=3, rrt_iterations=300, rrt_max_iterations=600)
+    with pytest.raises(NoFeasiblePath):
+        HABCGA(problem, config.replace(init_fallback="none"), Budget(generations=5), seed=0).run()
+    result = HABCGA(problem, config, Budget(generations=5), seed=0).run()
+    assert result.feasible
+    assert checker.check(maps.maze_map(), {"path": np.asarray(result.path).tolist()})["feasible"]
