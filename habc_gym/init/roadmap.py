@@ -27,6 +27,7 @@ succeed.
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 from numba import njit
@@ -164,6 +165,7 @@ class Roadmap:
 
     Attributes:
         xy: float64 ``(n, 2)`` node positions; node 0 is the start, node 1 the goal.
+        start, goal: the problem's endpoints (the roadmap keeps no reference to the problem).
         edges: int64 ``(m, 2)`` node pairs joined by a feasible segment.
         lengths: float64 ``(m,)`` their lengths (px).
         connected: True when some chain of edges joins the start to the goal.
@@ -174,7 +176,8 @@ class Roadmap:
             raise InputError(f"roadmap spacing={spacing!r}: expected a number > 0 (px)")
         if not (math.isfinite(radius) and radius > 0):
             raise InputError(f"roadmap radius={radius!r}: expected a number > 0 (px)")
-        self.problem = problem
+        self.start = problem.start
+        self.goal = problem.goal
         self.xy = np.vstack([problem.start, problem.goal, self._medial_nodes(problem, spacing)])
         self.edges = self._edges(problem, radius)
         self.lengths = np.hypot(*(self.xy[self.edges[:, 0]] - self.xy[self.edges[:, 1]]).T)
@@ -284,8 +287,8 @@ class Roadmap:
         while chain[-1] != 0:
             chain.append(int(self._pred[chain[-1]]))
         path = self.xy[chain[::-1]].copy()
-        path[0] = self.problem.start
-        path[-1] = self.problem.goal
+        path[0] = self.start
+        path[-1] = self.goal
         return path
 
     def sample(self, rng: np.random.Generator, noise: float) -> np.ndarray | None:
@@ -293,6 +296,10 @@ class Roadmap:
         ``exp(noise * (z_i + z_j) / 2)``, with ``z`` one standard normal per node."""
         scale = np.exp(0.5 * noise * rng.standard_normal(len(self.xy)))
         return self.shortest(self.lengths * scale[self.edges[:, 0]] * scale[self.edges[:, 1]])
+
+
+#: problem -> {(spacing, radius): Roadmap}; entries go when their problem does.
+_ROADMAPS: weakref.WeakKeyDictionary[Problem, dict[tuple[float, float], Roadmap]] = weakref.WeakKeyDictionary()
 
 
 class RoadmapRestart:
@@ -316,15 +323,17 @@ class RoadmapRestart:
         self.spacing = spacing
         self.radius = radius
         self.noise = float(noise)
-        self._cache: Roadmap | None = None
 
     def roadmap(self, problem: Problem) -> Roadmap:
-        """The roadmap of ``problem`` (built once, then reused while the problem is the same)."""
-        if self._cache is None or self._cache.problem is not problem:
-            spacing = self.spacing if self.spacing is not None else 0.5 * self.fallback.step_for(problem)
-            radius = self.radius if self.radius is not None else 2.5 * spacing
-            self._cache = Roadmap(problem, spacing, radius)
-        return self._cache
+        """The roadmap of ``problem``, built once per problem and settings and shared by every
+        source (an environment's episodes on one instance reuse it)."""
+        spacing = self.spacing if self.spacing is not None else 0.5 * self.fallback.step_for(problem)
+        radius = self.radius if self.radius is not None else 2.5 * spacing
+        built = _ROADMAPS.setdefault(problem, {})
+        key = (float(spacing), float(radius))
+        if key not in built:
+            built[key] = Roadmap(problem, spacing, radius)
+        return built[key]
 
     def draw(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
         """A roadmap path, or None when the roadmap does not join start and goal (no RRT*)."""

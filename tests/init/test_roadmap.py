@@ -53,10 +53,12 @@ def test_zero_noise_gives_the_roadmap_shortest_path_every_time(random_problem: P
     assert length[0] <= min(length[1:]) + 1e-9
 
 
-def test_the_roadmap_is_built_once_per_problem(random_problem: Problem, gap_problem: Problem) -> None:
+def test_the_roadmap_is_built_once_per_problem_and_settings(random_problem: Problem, gap_problem: Problem) -> None:
     source = RoadmapRestart(RRTStar(), spacing=4.0)
     first = source.roadmap(random_problem)
     assert source.roadmap(random_problem) is first
+    assert RoadmapRestart(RRTStar(), spacing=4.0).roadmap(random_problem) is first  # shared by sources
+    assert RoadmapRestart(RRTStar(), spacing=5.0).roadmap(random_problem) is not first
     assert source.roadmap(gap_problem) is not first
 
 
@@ -99,14 +101,16 @@ class _Spy:
         return RRTStar().step_for(problem)
 
 
-def test_an_unconnected_roadmap_falls_back_to_rrt_star(random_problem: Problem) -> None:
+def test_an_unconnected_roadmap_falls_back_to_rrt_star(maps) -> None:  # noqa: ANN001
+    problem = Problem(GridMap(maps.random_map()), maps.RANDOM_START, maps.RANDOM_GOAL)  # its own roadmap
     spy = _Spy()
     source = RoadmapRestart(spy, spacing=4.0)
-    source.roadmap(random_problem).connected = False
-    path = source(random_problem, np.random.default_rng(0))
-    assert spy.calls == 1 and np.array_equal(path, [random_problem.start, random_problem.goal])
-    source.roadmap(random_problem).connected = True
-    source(random_problem, np.random.default_rng(0))
+    source.roadmap(problem).connected = False
+    path = source(problem, np.random.default_rng(0))
+    assert spy.calls == 1 and np.array_equal(path, [problem.start, problem.goal])
+    assert source.draw(problem, np.random.default_rng(0)) is None
+    source.roadmap(problem).connected = True
+    source(problem, np.random.default_rng(0))
     assert spy.calls == 1
 
 
