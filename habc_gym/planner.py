@@ -110,19 +110,22 @@ class HABCGA:
         if self.initialised:
             return
         t0 = time.perf_counter()
+        source = getattr(self.scout, "source", None)
+        roadmap = source if isinstance(source, RoadmapRestart) else None
         fallback = None
         if self.config.init_fallback == "roadmap":
-            source = getattr(self.scout, "source", None)
-            fallback = (source if isinstance(source, RoadmapRestart) else RoadmapRestart(self.rrt)).draw
+            fallback = (roadmap or RoadmapRestart(self.rrt)).draw
         paths, rrt = grow_population(self.problem, self.rrt, self.config.pop_size, self.rng,
                                      max_attempts=self.config.init_attempts,
                                      max_iterations=self.config.rrt_max_iterations, fallback=fallback)
-        if rrt is not self.rrt and isinstance(self.scout, DualRestartScout):
-            if self.scout.source is self.rrt:
+        if rrt is not self.rrt and isinstance(self.scout, DualRestartScout):  # keep the level reached
+            if source is self.rrt:
                 self.scout.source = rrt
-            elif isinstance(self.scout.source, RoadmapRestart) and self.scout.source.fallback is self.rrt:
-                self.scout.source.fallback = rrt
+            elif roadmap is not None and roadmap.fallback is self.rrt:
+                roadmap.fallback = rrt
         self.rrt = rrt
+        if roadmap is not None:
+            roadmap.roadmap(self.problem)  # built here (once per problem), not inside a generation
         self.population = [Individual.build(self.problem, p) for p in paths]
         self.evaluations += len(self.population)
         self._update_best()

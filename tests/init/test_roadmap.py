@@ -206,3 +206,16 @@ def test_planner_plans_a_one_pixel_maze_with_init_fallback(maps, checker) -> Non
     result = HABCGA(problem, config, Budget(generations=5), seed=0).run()
     assert result.feasible
     assert checker.check(maps.maze_map(), {"path": np.asarray(result.path).tolist()})["feasible"]
+
+
+def test_the_planner_builds_the_roadmap_while_initialising(maps) -> None:  # noqa: ANN001
+    from habc_gym.init import roadmap as module
+
+    problem = Problem(GridMap(maps.random_map(seed=11)), maps.RANDOM_START, maps.RANDOM_GOAL)
+    planner = HABCGA(problem, PlannerConfig(restart_source="roadmap"), Budget(generations=3), seed=0)
+    assert problem not in module._ROADMAPS
+    planner.initialise()
+    assert len(module._ROADMAPS[problem]) == 1
+    built = next(iter(module._ROADMAPS[problem].values()))
+    planner.run()
+    assert next(iter(module._ROADMAPS[problem].values())) is built
