@@ -26,6 +26,7 @@ succeed.
 
 from __future__ import annotations
 
+import heapq
 import math
 import weakref
 
@@ -101,39 +102,16 @@ def _grid_chain(free, seed, target):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def _dijkstra(indptr, target, edge, weight, source, goal, pred, best, heap_d, heap_v):  # noqa: ANN001, ANN202, PLR0913
-    """Shortest path from ``source`` to ``goal`` (binary heap, lazy deletion); fills ``pred`` and
-    returns True when ``goal`` is reached. Arc ``a`` (from the node whose ``indptr`` range holds
-    it, to ``target[a]``) weighs ``weight[edge[a]]``. Equal keys pop the lower node first."""
+def _dijkstra(indptr, target, edge, weight, source, goal, pred, best):  # noqa: ANN001, ANN202
+    """Shortest path from ``source`` to ``goal`` (``heapq`` of ``(distance, node)``, lazy
+    deletion); fills ``pred`` and returns True when ``goal`` is reached. Arc ``a`` (from the node
+    whose ``indptr`` range holds it, to ``target[a]``) weighs ``weight[edge[a]]``."""
     best[:] = np.inf
     pred[:] = -1
     best[source] = 0.0
-    heap_d[0] = 0.0
-    heap_v[0] = source
-    size = 1
-    while size > 0:
-        d = heap_d[0]
-        v = heap_v[0]
-        size -= 1
-        # pop: move the last entry to the root and sift it down
-        ld = heap_d[size]
-        lv = heap_v[size]
-        i = 0
-        while True:
-            c = 2 * i + 1
-            if c >= size:
-                break
-            if c + 1 < size and (heap_d[c + 1] < heap_d[c]
-                                 or (heap_d[c + 1] == heap_d[c] and heap_v[c + 1] < heap_v[c])):
-                c += 1
-            if heap_d[c] < ld or (heap_d[c] == ld and heap_v[c] < lv):
-                heap_d[i] = heap_d[c]
-                heap_v[i] = heap_v[c]
-                i = c
-            else:
-                break
-        heap_d[i] = ld
-        heap_v[i] = lv
+    heap = [(0.0, source)]
+    while heap:
+        d, v = heapq.heappop(heap)
         if d > best[v]:
             continue  # a stale entry
         if v == goal:
@@ -144,19 +122,7 @@ def _dijkstra(indptr, target, edge, weight, source, goal, pred, best, heap_d, he
             if nd < best[w]:
                 best[w] = nd
                 pred[w] = v
-                # push and sift up
-                i = size
-                size += 1
-                while i > 0:
-                    p = (i - 1) // 2
-                    if heap_d[p] > nd or (heap_d[p] == nd and heap_v[p] > w):
-                        heap_d[i] = heap_d[p]
-                        heap_v[i] = heap_v[p]
-                        i = p
-                    else:
-                        break
-                heap_d[i] = nd
-                heap_v[i] = w
+                heapq.heappush(heap, (nd, w))
     return False
 
 
@@ -190,8 +156,6 @@ class Roadmap:
         self._indptr = np.searchsorted(tails[order], np.arange(n + 1)).astype(np.int64)
         self._pred = np.empty(n, dtype=np.int64)
         self._best = np.empty(n)
-        self._heap_d = np.empty(2 * len(self.edges) + 1)
-        self._heap_v = np.empty(2 * len(self.edges) + 1, dtype=np.int64)
         self.connected = self.shortest(self.lengths) is not None
 
     @staticmethod
@@ -281,7 +245,7 @@ class Roadmap:
     def shortest(self, weights: np.ndarray) -> np.ndarray | None:
         """The start-goal path of least total ``weights`` (one per edge), or None if there is none."""
         if not _dijkstra(self._indptr, self._target, self._edge, np.ascontiguousarray(weights, dtype=np.float64),
-                         0, 1, self._pred, self._best, self._heap_d, self._heap_v):
+                         0, 1, self._pred, self._best):
             return None
         chain = [1]
         while chain[-1] != 0:
