@@ -7,8 +7,6 @@ map pixel ``(x, y)`` is padded cell ``[y + 1, x + 1]``.
 
 from __future__ import annotations
 
-from functools import cache
-
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
@@ -36,17 +34,19 @@ class ClearanceField:
             array.setflags(write=False)
         self.height = h
         self.width = w
+        self._medial: dict[float, np.ndarray] = {}
 
     @property
     def map_clearance(self) -> np.ndarray:
         """Clearance of every map pixel centre, ``(H, W)`` (a view, read-only)."""
         return self.dist[1:-1, 1:-1]
 
-    @cache  # noqa: B019 (a field lives as long as its problem; the mask is a pure function of it)
     def medial_axis(self, min_gap: float = 2.0 * np.sqrt(2.0)) -> np.ndarray:
         """Map cells ``(H, W)`` on the medial axis of free space: a cell is on it when a 4-neighbour's
         nearest obstacle lies more than ``min_gap`` px from its own (the two sides of a corridor
-        or a door meet there). Obstacle cells are never on it. Read-only."""
+        or a door meet there). Obstacle cells are never on it. Read-only; computed once per gap."""
+        if min_gap in self._medial:
+            return self._medial[min_gap]
         ny = self.near_y[1:-1, 1:-1].astype(np.int64)
         nx = self.near_x[1:-1, 1:-1].astype(np.int64)
         h, w = ny.shape
@@ -58,4 +58,5 @@ class ClearanceField:
             mask[dy:, dx:] |= jump
         mask &= self.map_clearance > 0
         mask.setflags(write=False)
+        self._medial[min_gap] = mask
         return mask
