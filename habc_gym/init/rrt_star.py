@@ -241,20 +241,21 @@ def _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, spa
     cell, both from one uniform), or over the whole map when no cells are given. With ``share > 0``
     a uniform below ``share`` picks among the ``n_medial`` medial-axis cells stored after the
     ``n_cells`` free ones instead (the same one uniform, rescaled)."""
+    v = u[it, 0]
+    first = 0
+    count = n_cells
     if n_medial > 0 and share > 0.0:
-        v = u[it, 0]
         if v < share:
-            pick = v / share * n_medial
-            c = min(int(pick), n_medial - 1)
-            return cell_x[n_cells + c] - 0.5 + (pick - c), cell_y[n_cells + c] - 0.5 + u[it, 1]
-        pick = (v - share) / (1.0 - share) * n_cells
-        c = min(int(pick), n_cells - 1)
-        return cell_x[c] - 0.5 + (pick - c), cell_y[c] - 0.5 + u[it, 1]
-    if n_cells > 0:
-        pick = u[it, 0] * n_cells
-        c = min(int(pick), n_cells - 1)
-        return cell_x[c] - 0.5 + (pick - c), cell_y[c] - 0.5 + u[it, 1]
-    return x0 + u[it, 0] * span_x, y0 + u[it, 1] * span_y
+            v = v / share
+            first = n_cells
+            count = n_medial
+        else:
+            v = (v - share) / (1.0 - share)
+    if count > 0:
+        pick = v * count
+        c = min(int(pick), count - 1)
+        return cell_x[first + c] - 0.5 + (pick - c), cell_y[first + c] - 0.5 + u[it, 1]
+    return x0 + v * span_x, y0 + u[it, 1] * span_y
 
 
 @njit(cache=True)
