@@ -13,6 +13,9 @@ from habc_gym.geometry.kernels import length_and_turn
 from habc_gym.init.rrt_star import RRTStar
 from habc_gym.problem import Problem
 
+#: Something that draws one new path for a problem, or None: an RRTStar, a RoadmapRestart.
+PathSource = Callable[[Problem, np.random.Generator], "np.ndarray | None"]
+
 
 def initial_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator,
                        max_attempts: int | None = None) -> list[np.ndarray]:
@@ -38,7 +41,7 @@ def initial_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random
 
 def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator, *,
                     max_attempts: int | None = None, max_iterations: int | None = None,
-                    fallback: Callable[[Problem, np.random.Generator], np.ndarray | None] | None = None
+                    fallback: PathSource | None = None
                     ) -> tuple[list[np.ndarray], RRTStar]:
     """:func:`initial_population` with an escalating per-run iteration budget.
 
@@ -69,14 +72,13 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
             paths.append(path)
             continue
         failures += 1
-        if failures >= max_attempts and fallback is not None:
-            extra = fallback(problem, rng)
+        if failures >= max_attempts:
+            extra = None if fallback is None else fallback(problem, rng)
             if extra is not None:
                 paths.append(extra)
                 while len(paths) < size:
                     paths.append(fallback(problem, rng))
                 return paths, rrt
-        if failures >= max_attempts:
             raise NoFeasiblePath(
                 f"no feasible path found on {problem.grid.source} from start "
                 f"({problem.start[0]:g}, {problem.start[1]:g}) to goal ({problem.goal[0]:g}, "
@@ -89,8 +91,7 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     return paths, rrt
 
 
-def best_of(problem: Problem, rrt: Callable[[Problem, np.random.Generator], np.ndarray | None], k: int,
-            rng: np.random.Generator) -> np.ndarray | None:
+def best_of(problem: Problem, rrt: PathSource, k: int, rng: np.random.Generator) -> np.ndarray | None:
     """The best of ``k`` RRT* runs by objective (the scout phase's "best of 5 new RRT* paths").
 
     A candidate is measured only as far as needed: once its ``mindis`` is known to be too small

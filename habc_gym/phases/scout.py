@@ -2,19 +2,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
-import numpy as np
-
 from habc_gym.individual import Individual
 from habc_gym.init import best_of
+from habc_gym.init.population import PathSource
 from habc_gym.operators.base import Param
 from habc_gym.operators.mutation import ObstacleAwareMutation
 from habc_gym.phases.base import Phase, PhaseContext
-from habc_gym.problem import Problem
-
-#: Something that draws one new path for a problem, or None: an RRTStar, a RoadmapRestart.
-PathSource = Callable[[Problem, np.random.Generator], "np.ndarray | None"]
 
 
 class DualRestartScout(Phase):
