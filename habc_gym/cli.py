@@ -143,7 +143,10 @@ def _plan(args: argparse.Namespace) -> int:
         print(f"{result.instance or result.map}: f={result.objective:.4f} length={result.length:.2f} "
               f"mindis={result.mindis:.3f} smoothness={result.smoothness:.4f} vertices={result.vertices} "
               f"generations={result.generations} evaluations={result.evaluations} seconds={result.seconds:.2f}"
-              + ("" if label == "paper" else f" policy={label}"))
+              + ("" if label == "paper" else f" policy={label}")
+              + ("" if result.polish is None else
+                 f" (polished from f={result.polish['objective_before']:.4f}, "
+                 f"{result.polish['vertices_before']} vertices)"))
     return EXIT_OK
 
 

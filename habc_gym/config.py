@@ -54,6 +54,9 @@ class PlannerConfig:
             (the paper's Problem 1); ``"roadmap"`` first tries the restart roadmap, whose
             grid-chain bridges follow 1 px corridors that sampling cannot (the ``fast`` preset).
         rrt_time_cap: optional wall-clock cap per RRT* run (s); None keeps runs seed-deterministic.
+        polish: refine the returned path once, at the end, with an elastic band that keeps its
+            ``mindis`` and shares its turns among more vertices (:mod:`habc_gym.operators.polish`;
+            the ``fast`` preset). False returns the search's best path as it is (the paper).
     """
 
     pop_size: int = 20
@@ -75,6 +78,7 @@ class PlannerConfig:
     init_attempts: int | None = None
     init_fallback: str = "none"
     rrt_time_cap: float | None = None
+    polish: bool = False
 
     def __post_init__(self) -> None:
         _check_int("pop_size", self.pop_size, 2, 10_000)
@@ -105,6 +109,8 @@ class PlannerConfig:
             raise InputError(f"init_fallback={self.init_fallback!r}: expected one of {INIT_FALLBACKS}")
         if self.rrt_time_cap is not None:
             _check_num("rrt_time_cap", self.rrt_time_cap, low=0.0, strict=True)
+        if not isinstance(self.polish, bool):
+            raise InputError(f"polish={self.polish!r}: expected true or false")
         if not isinstance(self.weights, Weights):
             raise InputError(f"weights={self.weights!r}: expected a Weights or a mapping length/safety/smoothness")
 

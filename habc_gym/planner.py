@@ -20,6 +20,7 @@ from habc_gym.errors import InputError
 from habc_gym.individual import Individual
 from habc_gym.init import RoadmapRestart, RRTStar, grow_population
 from habc_gym.operators.base import Param
+from habc_gym.operators.polish import BandPolish
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
@@ -75,6 +76,7 @@ class HABCGA:
         self.counters: Counter = Counter()
         self.last_stats: Counter = Counter()
         self.history: list[dict[str, float]] = []
+        self._polished: tuple[Individual, Individual, dict[str, Any]] | None = None
 
     def _restart_source(self, rrt: RRTStar) -> RRTStar | RoadmapRestart:
         """The scout's source of new paths (``config.restart_source``)."""
@@ -182,11 +184,14 @@ class HABCGA:
                              "seconds": self.seconds, "objective": self.best.objective})
 
     def result(self) -> PlanResult:
-        """The best path found so far with its exact metrics."""
+        """The best path found so far with its exact metrics; with ``config.polish`` the best path
+        refined by :class:`~habc_gym.operators.polish.BandPolish` (once per best path; its time is
+        in ``seconds``, the search's alone in ``history``)."""
         if self.best is None:
             self.initialise()
         assert self.best is not None
-        path = np.array(self.best.points)
+        best, polish = self._polish()
+        path = np.array(best.points)
         exact = self.problem.evaluate(path, exact=True)
         assert exact is not None, "the planner's best path must be feasible"
         return PlanResult(
@@ -194,10 +199,23 @@ class HABCGA:
             goal=(float(self.problem.goal[0]), float(self.problem.goal[1])),
             path=path, objective=exact.objective, length=exact.length, mindis=exact.mindis,
             smoothness=exact.smoothness, feasible=True, generations=self.generation,
-            evaluations=self.evaluations, seconds=self.seconds, seed=self.seed,
-            history=list(self.history), counters=dict(self.counters), settings=self._settings_record(),
-            budget=self.budget.to_dict(), map=self.problem.grid.source, algorithm=self.algorithm,
-            init_seconds=self.init_seconds)
+            evaluations=self.evaluations, seconds=self.seconds + (polish["seconds"] if polish else 0.0),
+            seed=self.seed, history=list(self.history), counters=dict(self.counters),
+            settings=self._settings_record(), budget=self.budget.to_dict(), map=self.problem.grid.source,
+            algorithm=self.algorithm, init_seconds=self.init_seconds, polish=polish)
+
+    def _polish(self) -> tuple[Individual, dict[str, Any] | None]:
+        """The path to return and, when polishing, what the polish did (None otherwise)."""
+        assert self.best is not None
+        if not self.config.polish:
+            return self.best, None
+        if self._polished is None or self._polished[0] is not self.best:
+            t0 = time.perf_counter()
+            new, evals = BandPolish()(self.problem, self.best, self.rng)
+            record = {"objective_before": self.best.objective, "vertices_before": len(self.best.points),
+                      "evaluations": evals, "seconds": time.perf_counter() - t0}
+            self._polished = (self.best, new, record)
+        return self._polished[1], dict(self._polished[2])
 
     def _settings_record(self) -> dict[str, Any]:
         record = self.config.to_dict()

@@ -17,6 +17,10 @@ class PlanResult:
     the returned path (``mindis`` exact, as ``tools/check_path.py`` computes it). ``history``
     holds, after each generation (entry 0 is the initial population), the best objective found
     so far (exact, like the search's own scores), with the evaluations and seconds spent by then.
+    ``polish`` is None unless the run polished its best path (``PlannerConfig.polish``); then it
+    holds the search's own best ``objective_before`` and ``vertices_before``, and the
+    ``evaluations`` and ``seconds`` the polish took (included in ``seconds``, not in
+    ``evaluations``, which is the search's budgeted count).
     """
 
     start: tuple[float, float]
@@ -39,6 +43,7 @@ class PlanResult:
     instance: str | None = None
     algorithm: str = "HABC-GA"
     init_seconds: float = 0.0
+    polish: dict[str, Any] | None = None
 
     @property
     def safety(self) -> float:
@@ -75,4 +80,5 @@ class PlanResult:
             "settings": self.settings,
             "counters": self.counters,
             "history": self.history,
+            "polish": self.polish,
         }

@@ -34,11 +34,12 @@ def test_paper_preset_by_name_and_defaults_agree() -> None:
         assert getattr(by_name, key) == getattr(defaults, key) == getattr(PlannerConfig.from_yaml(PAPER), key)
 
 
-def test_fast_preset_differs_from_the_paper_in_the_restart_and_rrt_only() -> None:
+def test_fast_preset_differs_from_the_paper_in_the_restart_rrt_and_polish_only() -> None:
     paper, fast = preset("paper").to_dict(), preset("fast").to_dict()
-    keys = ("restart_candidates", "restart_source", "rrt_bidirectional", "rrt_medial_share", "init_fallback")
-    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", True, 0.8, "roadmap")
-    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", False, 0.0, "none")
+    keys = ("restart_candidates", "restart_source", "rrt_bidirectional", "rrt_medial_share", "init_fallback",
+            "polish")
+    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", True, 0.8, "roadmap", True)
+    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", False, 0.0, "none", False)
     assert fast == paper
 
 
@@ -119,6 +120,12 @@ def test_restart_source_must_be_named(value) -> None:  # noqa: ANN001
 def test_init_fallback_must_be_named(value) -> None:  # noqa: ANN001
     with pytest.raises(InputError, match="init_fallback"):
         PlannerConfig(init_fallback=value)
+
+
+@pytest.mark.parametrize("value", [1, "yes", None])
+def test_polish_must_be_a_boolean(value) -> None:  # noqa: ANN001
+    with pytest.raises(InputError, match="polish="):
+        PlannerConfig(polish=value)
 
 
 @pytest.mark.parametrize("value", [-0.1, 1.0, float("nan"), "half"])

@@ -24,3 +24,4 @@ rrt_goal_bias: 0.05
 rrt_bidirectional: true
 rrt_medial_share: 0.8
 init_fallback: roadmap
+polish: true

@@ -15,3 +15,4 @@ rrt_goal_bias: 0.05
 rrt_bidirectional: false
 rrt_medial_share: 0.0
 init_fallback: none
+polish: false

@@ -578,3 +578,50 @@ def cut_corner(occ, dist, near_y, near_x, pts, lam, r, min_len, h):  # noqa: ANN
     if c2 < 0.0:
         return k, q1x, q1y, q2x, q2y, -1.0, -1.0, -1.0
     return k, q1x, q1y, q2x, q2y, c0, c1, c2
+
+
+@njit(cache=True)
+def relax_band(occ, dist, near_y, near_x, pts, need, r, min_len, h, sweeps, alpha):  # noqa: ANN001, ANN201
+    """Tighten a polyline in place like an elastic band that keeps ``need`` px of clearance.
+
+    Gauss-Seidel sweeps over the interior vertices: vertex ``i`` moves the fraction ``alpha`` of
+    the way to the midpoint of its neighbours (then ``alpha / 4``) when both of its new segments
+    clear at least ``need`` (exact, :func:`segment_check`); the endpoints never move. Each move
+    shortens the path and spreads its turning over the neighbours. A vertex whose neighbours have
+    not moved since its last failed try is skipped (the try would fail again), so the result is
+    that of trying every vertex in every sweep, stopping after a sweep that moves none. Returns
+    the number of moves made."""
+    n = pts.shape[0]
+    now = np.ones(n, dtype=np.bool_)
+    nxt = np.zeros(n, dtype=np.bool_)
+    total = 0
+    for _ in range(sweeps):
+        count = 0
+        for i in range(1, n - 1):
+            if not now[i]:
+                continue
+            mx = 0.5 * (pts[i - 1, 0] + pts[i + 1, 0])
+            my = 0.5 * (pts[i - 1, 1] + pts[i + 1, 1])
+            a = alpha
+            for _try in range(2):
+                qx = pts[i, 0] + a * (mx - pts[i, 0])
+                qy = pts[i, 1] + a * (my - pts[i, 1])
+                if (segment_check(occ, dist, near_y, near_x, pts[i - 1, 0], pts[i - 1, 1], qx, qy,
+                                  r, min_len, h, need) >= need
+                        and segment_check(occ, dist, near_y, near_x, qx, qy, pts[i + 1, 0], pts[i + 1, 1],
+                                          r, min_len, h, need) >= need):
+                    pts[i, 0] = qx
+                    pts[i, 1] = qy
+                    count += 1
+                    now[i + 1] = True  # its left neighbour changed: try it in this sweep too
+                    nxt[i - 1] = True
+                    nxt[i] = True
+                    nxt[i + 1] = True
+                    break
+                a *= 0.25
+        total += count
+        if count == 0:
+            break
+        now[:] = nxt
+        nxt[:] = False
+    return total

@@ -42,3 +42,24 @@ def length_and_turn(path: np.ndarray) -> tuple[float, float]:
         return float(norms.sum()), 0.0
     cos = np.einsum("ij,ij->i", seg[:-1], seg[1:]) / (norms[:-1] * norms[1:])
     return float(norms.sum()), float(np.arccos(np.clip(cos, -1.0, 1.0)).max())
+
+
+def relax_band(problem, pts: np.ndarray, need: float, sweeps: int, alpha: float) -> np.ndarray:  # noqa: ANN001
+    """The elastic-band relaxation in plain Python: every interior vertex is tried in every sweep
+    (no bookkeeping of which vertices may still move) until a sweep moves none. The feasibility
+    test is the problem's own exact segment check. Returns a relaxed copy."""
+    pts = np.array(pts, dtype=np.float64)
+    for _ in range(sweeps):
+        count = 0
+        for i in range(1, len(pts) - 1):
+            mid = 0.5 * (pts[i - 1] + pts[i + 1])
+            for a in (alpha, alpha / 4):
+                q = pts[i] + a * (mid - pts[i])
+                if (problem.segment_check(pts[i - 1], q, need) >= need
+                        and problem.segment_check(q, pts[i + 1], need) >= need):
+                    pts[i] = q
+                    count += 1
+                    break
+        if count == 0:
+            break
+    return pts

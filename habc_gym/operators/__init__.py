@@ -1,4 +1,5 @@
-"""The paper's operators, each a small unit with an explicit random generator.
+"""The paper's operators, each a small unit with an explicit random generator, and the
+project's final refinement :class:`BandPolish` (not the paper's; ``polish: true``).
 
 They take and return :class:`~habc_gym.individual.Individual` paths, never change their input,
 keep start and goal, and turn a feasible path into a feasible path.
@@ -8,13 +9,14 @@ from habc_gym.operators.base import Operator, Param
 from habc_gym.operators.crossover import PathCrossover
 from habc_gym.operators.metric import LengthShortcut, SafetyPush, SmoothnessCut
 from habc_gym.operators.mutation import ObstacleAwareMutation
+from habc_gym.operators.polish import BandPolish
 from habc_gym.operators.selection import DynamicEliteSelection
 
 REGISTRY: dict[str, type[Operator]] = {
     cls.name: cls
     for cls in (PathCrossover, ObstacleAwareMutation, DynamicEliteSelection, LengthShortcut,
-                SafetyPush, SmoothnessCut)
+                SafetyPush, SmoothnessCut, BandPolish)
 }
 
-__all__ = ["REGISTRY", "DynamicEliteSelection", "LengthShortcut", "ObstacleAwareMutation",
+__all__ = ["REGISTRY", "BandPolish", "DynamicEliteSelection", "LengthShortcut", "ObstacleAwareMutation",
            "Operator", "Param", "PathCrossover", "SafetyPush", "SmoothnessCut"]

@@ -30,7 +30,7 @@ def apply(name: str, problem: Problem, pop: list[Individual], i: int,
         merged = pop + pop[: i % len(pop)] + [ind.copy() for ind in pop[:2]]
         p_size = 2 + i % (len(pop) - 1)
         return op(merged, p_size, (i % 5) / 4, rng), None, merged
-    if name in ("obstacle_aware_mutation", "length_shortcut", "safety_push", "smoothness_cut"):
+    if name in ("obstacle_aware_mutation", "length_shortcut", "safety_push", "smoothness_cut", "band_polish"):
         z = pop[i % len(pop)]
         out, evals = op(problem, z, rng)
         return [out], evals, [z]
@@ -74,9 +74,9 @@ def fresh_pop(world) -> Callable[[], list[Individual]]:  # noqa: ANN001
 N_CALLS = 24
 
 
-def test_registry_lists_the_six_operators() -> None:
+def test_registry_lists_the_six_operators_and_the_polish() -> None:
     assert set(REGISTRY) == {"path_crossover", "obstacle_aware_mutation", "dynamic_elite_selection",
-                             "length_shortcut", "safety_push", "smoothness_cut"}
+                             "length_shortcut", "safety_push", "smoothness_cut", "band_polish"}
     for name, cls in REGISTRY.items():
         assert cls.name == name
 
@@ -169,7 +169,7 @@ def test_evaluations_are_counted_for_new_paths_only(name, world, fresh_pop) -> N
     for i in range(N_CALLS):
         (out,), evals, inputs = apply(name, prob, pop, i, rng)
         assert isinstance(evals, int) and evals >= 0
-        if out is inputs[0]:
+        if out is inputs[0] and name != "band_polish":  # the polish scores candidates that may all lose
             assert evals == 0
         else:
             assert evals >= 1

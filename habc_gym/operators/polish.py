@@ -1,0 +1,112 @@
+"""A final refinement of the returned path: an elastic band that keeps the path's clearance.
+
+Not the paper's (the ``fast`` preset turns it on with ``polish: true``). The objective charges
+the sharpest turn of the path, and a turn can be spread over more vertices at almost no cost in
+length, so a path the search leaves with a few tens of vertices still has a lot of ``f`` to give
+(README, "How we read the paper"). :class:`BandPolish` takes the best path once, at the end:
+
+1. resample it every ``spacing`` px and relax it like an elastic band
+   (:func:`habc_gym.geometry.kernels.relax_band`: each interior vertex moves towards the midpoint
+   of its neighbours while both of its segments keep the path's ``mindis``), which pulls it taut
+   and rounds its corners;
+2. ``rounds`` times: halve the two segments at every vertex that turns by more than half the
+   sharpest turn, and relax again, so the turning is shared by ever more vertices.
+
+Every move keeps each segment's clearance at or above the input's ``mindis`` (exactly checked), so
+the safety term never worsens and the output is feasible; the path of lowest ``f`` among the
+rounds is returned when it beats the input, else the input itself. No random numbers are drawn.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from habc_gym.errors import InputError
+from habc_gym.geometry import kernels
+from habc_gym.individual import Individual
+from habc_gym.operators.base import Operator
+from habc_gym.problem import SAMPLE_STEP, Problem
+
+
+def resample(points: np.ndarray, spacing: float) -> np.ndarray:
+    """The polyline with every segment cut into equal pieces no longer than ``spacing``."""
+    seg = np.diff(points, axis=0)
+    pieces = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / spacing)).astype(np.int64)
+    out = [points[:1]]
+    for a, d, k in zip(points[:-1], seg, pieces, strict=True):
+        out.append(a + d * (np.arange(1, k + 1)[:, None] / k))
+    out = np.concatenate(out)
+    out[-1] = points[-1]
+    return out
+
+
+class BandPolish(Operator):
+    """Elastic-band refinement of one path (see the module docstring).
+
+    Args:
+        spacing: resampling step (px) before the first relaxation; raised to ``min_segment``.
+        rounds: subdivide-and-relax rounds after it.
+        sweeps: relaxation sweeps per round (at most; a sweep that moves nothing ends it).
+        max_vertices: no round starts that would take the path past this many vertices.
+    """
+
+    name = "band_polish"
+    deterministic = True
+
+    def __init__(self, spacing: float = 2.0, rounds: int = 10, sweeps: int = 3, max_vertices: int = 3000) -> None:
+        if not (math.isfinite(spacing) and spacing > 0):
+            raise InputError(f"polish spacing={spacing!r}: expected a number > 0 (px)")
+        for name, value in (("rounds", rounds), ("sweeps", sweeps), ("max_vertices", max_vertices)):
+            if not isinstance(value, int) or value < (3 if name == "max_vertices" else 0):
+                raise InputError(f"polish {name}={value!r}: expected a non-negative integer")
+        self.spacing = float(spacing)
+        self.rounds = rounds
+        self.sweeps = sweeps
+        self.max_vertices = max_vertices
+
+    def _relax(self, problem: Problem, pts: np.ndarray, need: float) -> None:
+        f = problem.field
+        kernels.relax_band(f.occ, f.dist, f.near_y, f.near_x, pts, need, problem.min_clearance,
+                           problem.min_segment, SAMPLE_STEP, self.sweeps, 0.5)
+
+    def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
+        if len(z.points) < 2 or z.mindis <= 0:
+            return z, 0
+        need = z.mindis
+        shortest = max(problem.min_segment, 1e-6)
+        pts = resample(np.array(z.points), max(self.spacing, problem.min_segment))
+        if len(pts) > self.max_vertices:
+            return z, 0
+        self._relax(problem, pts, need)
+        best, evals = self._score(problem, pts, z), 1
+        for _ in range(self.rounds):
+            angles = kernels.turn_angles(pts)
+            if len(angles) == 0 or angles.max() <= 0.0:
+                break
+            sharp = np.flatnonzero(angles > 0.5 * angles.max()) + 1  # vertex indices
+            split = np.zeros(len(pts) - 1, dtype=bool)
+            split[sharp - 1] = True
+            split[sharp] = True
+            seg = np.diff(pts, axis=0)
+            split &= 0.5 * np.hypot(seg[:, 0], seg[:, 1]) >= shortest
+            if not split.any() or len(pts) + int(split.sum()) > self.max_vertices:
+                break
+            mids = 0.5 * (pts[:-1][split] + pts[1:][split])
+            pts = np.insert(pts, np.flatnonzero(split) + 1, mids, axis=0)
+            self._relax(problem, pts, need)
+            cand = self._score(problem, pts, z)
+            evals += 1
+            if cand is not None and (best is None or cand.objective < best.objective):
+                best = cand
+        if best is None or best.objective >= z.objective:
+            return z, evals
+        return best, evals
+
+    @staticmethod
+    def _score(problem: Problem, pts: np.ndarray, z: Individual) -> Individual | None:
+        clear = problem.path_clearances(pts)
+        if (clear < 0).any():  # cannot happen (every move was checked); never return such a path
+            return None
+        return Individual.build(problem, pts.copy(), clear).inherit(z)

@@ -1,0 +1,121 @@
+"""The elastic-band polish: the kernel against its plain reference, what the operator promises
+(clearance kept, f never worse, segment and vertex limits), and the planner's ``polish`` switch."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from habc_gym.budget import Budget
+from habc_gym.config import PlannerConfig, preset
+from habc_gym.errors import InputError
+from habc_gym.geometry import kernels, reference
+from habc_gym.individual import Individual
+from habc_gym.init import RRTStar, initial_population
+from habc_gym.operators.polish import BandPolish, resample
+from habc_gym.planner import HABCGA
+from habc_gym.problem import SAMPLE_STEP
+
+
+@pytest.fixture(scope="module")
+def random_world(maps):  # noqa: ANN001, ANN201
+    occ = maps.random_map()
+    prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL)
+    return prob, occ, maps.population_fn(prob, 6, seed=11)
+
+
+def test_relax_band_matches_the_plain_reference(random_world) -> None:  # noqa: ANN001
+    prob, _, pop = random_world
+    f = prob.field
+    for z in pop:
+        pts = resample(np.array(z.points), 2.0)
+        for sweeps in (1, 3, 50):
+            fast = pts.copy()
+            moves = kernels.relax_band(f.occ, f.dist, f.near_y, f.near_x, fast, z.mindis, prob.min_clearance,
+                                       prob.min_segment, SAMPLE_STEP, sweeps, 0.5)
+            slow = reference.relax_band(prob, pts, z.mindis, sweeps, 0.5)
+            np.testing.assert_array_equal(fast, slow)
+            assert moves > 0
+            assert (fast[0] == pts[0]).all() and (fast[-1] == pts[-1]).all()
+            assert prob.path_clearances(fast).min() >= z.mindis
+
+
+def test_resample_keeps_the_polyline_and_bounds_the_spacing() -> None:
+    pts = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 3.0]])
+    out = resample(pts, 2.0)
+    seg = np.hypot(*np.diff(out, axis=0).T)
+    assert len(out) == 1 + 5 + 2 and seg.max() <= 2.0 + 1e-12
+    assert seg.sum() == pytest.approx(13.0)
+    assert (out[0] == pts[0]).all() and (out[-1] == pts[-1]).all() and [10.0, 0.0] in out.tolist()
+
+
+def test_a_right_angle_in_open_space_is_rounded(maps) -> None:  # noqa: ANN001
+    prob = maps.make_problem_fn(maps.empty_map(40), (5.0, 5.0), (35.0, 35.0))
+    z = Individual.build(prob, np.array([[5.0, 5.0], [5.0, 35.0], [35.0, 35.0]]))
+    assert z.smoothness == pytest.approx(math.pi / 2)
+    out, evals = BandPolish()(prob, z, np.random.default_rng(0))
+    assert out is not z and evals >= 1
+    assert out.smoothness < 0.1 < z.smoothness
+    assert out.length < z.length
+    assert out.mindis >= z.mindis and out.objective < z.objective
+
+
+def test_polish_keeps_mindis_and_never_worsens_f(random_world, checker) -> None:  # noqa: ANN001
+    prob, occ, pop = random_world
+    improved = 0
+    for z in pop:
+        out, _ = BandPolish()(prob, z, np.random.default_rng(0))
+        assert out.objective <= z.objective
+        assert prob.mindis_exact(out.points) >= prob.mindis_exact(z.points) - 1e-9
+        report = checker.check(occ, {"path": out.points.tolist()})
+        assert report["feasible"], report["problems"]
+        assert report["objective"] == pytest.approx(out.objective, rel=1e-9)
+        improved += out is not z
+    assert improved == len(pop)  # raw RRT* paths always have corners to round
+
+
+def test_polish_respects_min_segment_and_max_vertices(maps) -> None:  # noqa: ANN001
+    occ = maps.random_map()
+    prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL, min_segment=3.0)
+    paths = initial_population(prob, RRTStar(iterations=2000, step=6.0), 4, np.random.default_rng(2))
+    pop = [Individual.build(prob, p) for p in paths]
+    for z in pop:
+        out, _ = BandPolish()(prob, z, np.random.default_rng(0))
+        assert np.hypot(*np.diff(out.points, axis=0).T).min() >= 3.0
+        capped, _ = BandPolish(max_vertices=60)(prob, z, np.random.default_rng(0))
+        assert len(capped.points) <= max(60, len(z.points))
+
+
+@pytest.mark.parametrize("kw", [{"spacing": 0.0}, {"spacing": float("nan")}, {"rounds": -1}, {"sweeps": 1.5},
+                                {"max_vertices": 2}])
+def test_bad_polish_settings_are_refused(kw) -> None:  # noqa: ANN001
+    with pytest.raises(InputError, match="polish"):
+        BandPolish(**kw)
+
+
+def test_the_planner_polishes_its_best_path_only_when_asked(random_world, checker) -> None:  # noqa: ANN001
+    prob, occ, _ = random_world
+    config = preset("paper").replace(rrt_iterations=2000)
+    plain = HABCGA(prob, config, Budget(generations=30), seed=4).run()
+    polished_planner = HABCGA(prob, config.replace(polish=True), Budget(generations=30), seed=4)
+    polished = polished_planner.run()
+    assert plain.polish is None and plain.objective == pytest.approx(plain.history[-1]["objective"])
+    # the search is the same; only the returned path differs
+    assert [h["objective"] for h in polished.history] == [h["objective"] for h in plain.history]
+    assert polished.polish["objective_before"] == plain.history[-1]["objective"]
+    assert polished.polish["vertices_before"] == plain.vertices
+    assert polished.objective < plain.objective and polished.mindis >= plain.mindis - 1e-9
+    assert polished.seconds >= polished.polish["seconds"] > 0
+    assert checker.check(occ, polished.to_dict())["feasible"]
+    again = polished_planner.result()
+    np.testing.assert_array_equal(again.path, polished.path)
+    twin = HABCGA(prob, config.replace(polish=True), Budget(generations=30), seed=4).run()
+    np.testing.assert_array_equal(twin.path, polished.path)
+    assert twin.objective == polished.objective
+
+
+def test_fast_preset_polishes_and_paper_does_not() -> None:
+    assert preset("fast").polish is True
+    assert preset("paper").polish is False is PlannerConfig().polish
