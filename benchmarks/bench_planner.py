@@ -13,9 +13,10 @@ Columns: ``init s``: seconds to build the initial population (20 RRT* paths); ``
 generations per second at pop 20 over ``--gens`` generations after initialisation, and the
 milliseconds per generation spent in each phase (``employed_ms``, ``onlooker_ms``, ``scout_ms``:
 the scout's restarts run RRT* five times per restarted path); ``f@1s``,
-``f@5s``, ``f@50s``: best objective reached within that wall time (initialisation included) in a
-run with a seconds budget; ``5s/50s``: ``f@5s / f@50s - 1`` in percent. One process per worker;
-the machine is shared, so read medians and ratios, not single numbers.
+``f@5s``, ``f@50s``: objective of the path a run with a seconds budget would return at that wall
+time (initialisation included; polished where the preset polishes, ``polish_ms`` its median
+cost); ``5s/50s``: ``f@5s / f@50s - 1`` in percent. One process per worker; the machine is
+shared, so read medians and ratios, not single numbers.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ from habc_gym.config import PlannerConfig, preset  # noqa: E402
 from habc_gym.errors import HabcError  # noqa: E402
 from habc_gym.grid.gridmap import GridMap  # noqa: E402
 from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid  # noqa: E402
+from habc_gym.operators.polish import BandPolish  # noqa: E402
 from habc_gym.planner import HABCGA  # noqa: E402
 from habc_gym.problem import Problem  # noqa: E402
 
@@ -46,12 +48,6 @@ from habc_gym.problem import Problem  # noqa: E402
 def _problem(name: str) -> Problem:
     inst = get_instance(name)
     return Problem(instance_grid(name), inst.start, inst.goal)
-
-
-def best_at(history: list[dict], t: float) -> float:
-    """Best objective reached by wall time ``t`` (nan if the run had no result by then)."""
-    values = [h["objective"] for h in history if h["seconds"] <= t]
-    return min(values) if values else float("nan")
 
 
 class _Timed:
@@ -84,13 +80,38 @@ def run_instance(args: tuple[str, int, int, float, PlannerConfig]) -> dict:
            "restarts_per_gen": planner.counters["restart.attempts"] / gens,
            **{f"{k}_ms": 1000 * v / gens for k, v in spent.items()}}
     if seconds > 0:
-        timed = HABCGA(problem, config, Budget(seconds=seconds), seed=seed)
-        result = timed.run()
-        for t in (1.0, 5.0, 50.0):
-            if t <= seconds:
-                row[f"f@{t:g}s"] = best_at(result.history, t)
-        row["final_f"] = result.objective
-        row["vertices"] = result.vertices
+        row.update(quality_run(problem, config, seed, seconds))
+    return row
+
+
+def quality_run(problem: Problem, config: PlannerConfig, seed: int, seconds: float) -> dict:
+    """``f@t``: the objective of the path the run would return at wall time ``t`` (initialisation
+    included): the search's best after the last generation that ended by then, polished when the
+    configuration polishes (the polish's own time is not charged to the search's clock)."""
+    planner = HABCGA(problem, config, Budget(seconds=seconds), seed=seed)
+    planner.initialise()
+    marks = [t for t in (1.0, 5.0, 50.0) if t <= seconds]
+    best_by: dict[float, object] = {t: None for t in marks if planner.seconds > t}  # nothing by then
+    while planner.has_next():
+        before = planner.best
+        planner.step()
+        for t in marks:
+            if t not in best_by and planner.seconds > t:
+                best_by[t] = before
+    polish = BandPolish() if config.polish else None
+    row = {}
+    for t in marks:
+        ind = best_by.get(t, planner.best)
+        if ind is None:
+            row[f"f@{t:g}s"] = float("nan")
+        else:
+            row[f"f@{t:g}s"] = polish(problem, ind, planner.rng)[0].objective if polish else ind.objective
+    result = planner.result()
+    row["final_f"] = result.objective
+    row["vertices"] = result.vertices
+    if result.polish is not None:
+        row["polish_ms"] = 1000 * result.polish["seconds"]
+        row["search_vertices"] = result.polish["vertices_before"]
     return row
 
 
@@ -170,7 +191,7 @@ def main() -> int:
     config = preset(args.preset).replace(**dict(args.overrides))
 
     # compile the kernels once before timing anything
-    HABCGA(_problem("B_MD"), budget=Budget(generations=2), seed=0).run()
+    HABCGA(_problem("B_MD"), config, budget=Budget(generations=2), seed=0).run()
     if args.compare:
         out = compare(args.compare, args.instances, args.seeds, args.gens, args.workers)
         if args.json:
@@ -183,7 +204,7 @@ def main() -> int:
             rows = list(pool.map(run_instance, jobs))
         out["instances"] = rows
         cols = ["init_s", "gen_per_s", "employed_ms", "onlooker_ms", "scout_ms", "restarts_per_gen"]
-        cols += [k for k in ("f@1s", "f@5s", "f@50s") if k in rows[0]]
+        cols += [k for k in ("f@1s", "f@5s", "f@50s", "vertices", "polish_ms") if k in rows[0]]
         print(f"| instance | {' | '.join(cols)} | 5s/50s % |")
         print("|" + "---|" * (len(cols) + 2))
         summary = {c: [] for c in cols}
