@@ -40,7 +40,7 @@ from habc_gym.config import PlannerConfig, preset  # noqa: E402
 from habc_gym.errors import HabcError  # noqa: E402
 from habc_gym.grid.gridmap import GridMap  # noqa: E402
 from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid  # noqa: E402
-from habc_gym.operators.polish import BandPolish  # noqa: E402
+from habc_gym.operators.polish import polish_returned  # noqa: E402
 from habc_gym.planner import HABCGA  # noqa: E402
 from habc_gym.problem import Problem  # noqa: E402
 
@@ -91,21 +91,20 @@ def quality_run(problem: Problem, config: PlannerConfig, seed: int, seconds: flo
     planner = HABCGA(problem, config, Budget(seconds=seconds), seed=seed)
     planner.initialise()
     marks = [t for t in (1.0, 5.0, 50.0) if t <= seconds]
-    best_by: dict[float, object] = {t: None for t in marks if planner.seconds > t}  # nothing by then
+    best_by: dict[float, tuple] = {t: (None, None) for t in marks if planner.seconds > t}  # nothing by then
     while planner.has_next():
-        before = planner.best
+        before = (planner.best, planner.best_route)
         planner.step()
         for t in marks:
             if t not in best_by and planner.seconds > t:
                 best_by[t] = before
-    polish = BandPolish() if config.polish else None
     row = {}
     for t in marks:
-        ind = best_by.get(t, planner.best)
-        if ind is None:
+        best, route = best_by.get(t, (planner.best, planner.best_route))
+        if best is None:
             row[f"f@{t:g}s"] = float("nan")
         else:
-            row[f"f@{t:g}s"] = polish(problem, ind, planner.rng)[0].objective if polish else ind.objective
+            row[f"f@{t:g}s"] = polish_returned(problem, best, route)[0].objective if config.polish else best.objective
     result = planner.result()
     row["final_f"] = result.objective
     row["vertices"] = result.vertices

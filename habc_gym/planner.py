@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from collections import Counter
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -20,7 +21,7 @@ from habc_gym.errors import InputError
 from habc_gym.individual import Individual
 from habc_gym.init import RoadmapRestart, RRTStar, grow_population
 from habc_gym.operators.base import Param
-from habc_gym.operators.polish import BandPolish
+from habc_gym.operators.polish import polish_returned, route_score
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
@@ -40,6 +41,8 @@ class HABCGA:
     Attributes:
         population: the current paths (after the last generation).
         best: best path found so far (by the search's objective).
+        best_route: with ``config.polish``, the path of lowest ``f`` less its smoothness term found
+            so far (the polish's second candidate; None otherwise).
         generation, evaluations: counters; ``seconds`` is wall time spent in the planner.
         counters: cumulative attempts/successes per operator; ``last_stats`` the last generation's.
         history: best objective after each generation (entry 0: the initial population).
@@ -76,7 +79,8 @@ class HABCGA:
         self.counters: Counter = Counter()
         self.last_stats: Counter = Counter()
         self.history: list[dict[str, float]] = []
-        self._polished: tuple[Individual, Individual, dict[str, Any]] | None = None
+        self.best_route: Individual | None = None
+        self._polished: tuple[Individual, Individual | None, Individual, dict[str, Any]] | None = None
 
     def _restart_source(self, rrt: RRTStar) -> RRTStar | RoadmapRestart:
         """The scout's source of new paths (``config.restart_source``)."""
@@ -177,6 +181,12 @@ class HABCGA:
         cand = min(self.population, key=lambda ind: ind.objective)
         if self.best is None or cand.objective < self.best.objective:
             self.best = cand.copy()
+        if self.config.polish:  # the polish's second candidate: the best route, turns not counted
+            score = partial(route_score, self.problem)
+            route = min(self.population, key=score)
+            if self.best_route is None or score(route) < score(self.best_route):
+                self.best_route = route.copy()
+
 
     def _log(self) -> None:
         assert self.best is not None
@@ -184,9 +194,10 @@ class HABCGA:
                              "seconds": self.seconds, "objective": self.best.objective})
 
     def result(self) -> PlanResult:
-        """The best path found so far with its exact metrics; with ``config.polish`` the best path
-        refined by :class:`~habc_gym.operators.polish.BandPolish` (once per best path; its time is
-        in ``seconds``, the search's alone in ``history``)."""
+        """The best path found so far with its exact metrics; with ``config.polish`` the better of
+        the best path and the best route, each refined by
+        :class:`~habc_gym.operators.polish.BandPolish` (:func:`~habc_gym.operators.polish.polish_returned`;
+        once per pair; its time is in ``seconds``, the search's alone in ``history``)."""
         if self.best is None:
             self.initialise()
         assert self.best is not None
@@ -209,13 +220,13 @@ class HABCGA:
         assert self.best is not None
         if not self.config.polish:
             return self.best, None
-        if self._polished is None or self._polished[0] is not self.best:
+        if self._polished is None or self._polished[0] is not self.best or self._polished[1] is not self.best_route:
             t0 = time.perf_counter()
-            new, evals = BandPolish()(self.problem, self.best, self.rng)
+            new, source, evals = polish_returned(self.problem, self.best, self.best_route)
             record = {"objective_before": self.best.objective, "vertices_before": len(self.best.points),
-                      "evaluations": evals, "seconds": time.perf_counter() - t0}
-            self._polished = (self.best, new, record)
-        return self._polished[1], dict(self._polished[2])
+                      "polished": source, "evaluations": evals, "seconds": time.perf_counter() - t0}
+            self._polished = (self.best, self.best_route, new, record)
+        return self._polished[2], dict(self._polished[3])
 
     def _settings_record(self) -> dict[str, Any]:
         record = self.config.to_dict()

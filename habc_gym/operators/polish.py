@@ -15,6 +15,12 @@ length, so a path the search leaves with a few tens of vertices still has a lot 
 Every move keeps each segment's clearance at or above the input's ``mindis`` (exactly checked), so
 the safety term never worsens and the output is feasible; the path of lowest ``f`` among the
 rounds is returned when it beats the input, else the input itself. No random numbers are drawn.
+
+The planner polishes two candidates (:func:`polish_returned`): its best path, and its best route,
+the path of lowest ``f`` less the smoothness term seen so far. Polishing takes most of the turn
+away, so a path whose length and clearance are better can end lower even though its corners made
+it lose in the search's ranking; polishing the best path alone made a longer run return a worse
+path now and then (D_VA: 3.57 after 1 s, 3.72 after 50 s).
 """
 
 from __future__ import annotations
@@ -40,6 +46,26 @@ def resample(points: np.ndarray, spacing: float) -> np.ndarray:
     out = np.concatenate(out)
     out[-1] = points[-1]
     return out
+
+
+def route_score(problem: Problem, z: Individual) -> float:
+    """``f`` without its smoothness term: what a path can still become once polished."""
+    return z.objective - problem.weights.smoothness * z.smoothness
+
+
+def polish_returned(problem: Problem, best: Individual,
+                    route: Individual | None = None) -> tuple[Individual, str, int]:
+    """The path a polishing run returns: ``best`` polished, or ``route`` polished when it scores a
+    better route than ``best`` and ends lower. Returns ``(path, "best" or "route", evaluations)``."""
+    polish = BandPolish()
+    out, evals = polish(problem, best, None)
+    source = "best"
+    if route is not None and route_score(problem, route) < route_score(problem, best):
+        other, more = polish(problem, route, None)
+        evals += more
+        if other.objective < out.objective:
+            out, source = other, "route"
+    return out, source, evals
 
 
 class BandPolish(Operator):
