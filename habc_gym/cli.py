@@ -90,6 +90,16 @@ def build_parser() -> argparse.ArgumentParser:
                         "(the shipped trained controller) or a model .zip from agents/train.py (generation "
                         "budgets only)")
 
+    b = sub.add_parser("bound", help="lower bound of f on a map or built-in instances (w1 L* + w2 / C*)")
+    b.add_argument("map", nargs="?", help="map file (as for plan)")
+    b.add_argument("--instance", nargs="+", metavar="NAME", help="built-in instances, or 'all'")
+    b.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"), help="start pixel")
+    b.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"), help="goal pixel")
+    b.add_argument("--min-clearance", type=_positive_float, default=1.0, help="robot radius in px (default 1)")
+    b.add_argument("--unknown", choices=("occupied", "free"), default="occupied",
+                   help="how unknown cells of ROS maps count (default occupied)")
+    b.add_argument("--json", action="store_true", help="print one JSON object per line")
+
     sub.add_parser("instances", help="list the built-in instances")
     for name, text in _RL_COMMANDS.items():
         sub.add_parser(name, help=text, add_help=False)
@@ -169,6 +179,35 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
         raise InputError(f"{path}: cannot write result ({exc.strerror or exc})") from None
 
 
+def _bound(args: argparse.Namespace) -> int:
+    from habc_gym.api import resolve_map
+    from habc_gym.bound import lower_bound
+    from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid
+    from habc_gym.problem import Problem
+
+    if (args.map is None) == (args.instance is None):
+        raise InputError("bound: expected a MAP file with --start X Y --goal X Y, or --instance NAME ... | all")
+    if args.map is not None:
+        if args.start is None or args.goal is None:
+            raise InputError("bound: expected --start X Y and --goal X Y with a MAP file")
+        jobs = [(args.map, resolve_map(args.map, args.unknown), args.start, args.goal)]
+    else:
+        names = list(INSTANCE_NAMES) if args.instance == ["all"] else args.instance
+        jobs = []
+        for name in names:
+            inst = get_instance(name)
+            jobs.append((name, instance_grid(name), inst.start, inst.goal))
+    for label, grid, start, goal in jobs:
+        problem = Problem(grid, start, goal, min_clearance=args.min_clearance)
+        problem.require_reachable()
+        b = lower_bound(problem)
+        if args.json:
+            print(json.dumps({"name": str(label), **b.to_dict()}))
+        else:
+            print(f"{label}: bound={b.objective:.4f} L*={b.length:.2f} C*={b.clearance:.3f}")
+    return EXIT_OK
+
+
 def _instances(_: argparse.Namespace) -> int:
     from habc_gym.instances import load_instances
 
@@ -188,7 +227,7 @@ def main(argv: list[str] | None = None) -> int:
         return rl_main(argv[1:])
     try:
         args = build_parser().parse_args(argv)
-        return {"plan": _plan, "instances": _instances}[args.command](args)
+        return {"plan": _plan, "bound": _bound, "instances": _instances}[args.command](args)
     except NoFeasiblePath as exc:
         print(f"no feasible path: {exc}", file=sys.stderr)
         return EXIT_NO_PATH
