@@ -15,7 +15,8 @@ milliseconds per generation spent in each phase (``employed_ms``, ``onlooker_ms`
 the scout's restarts run RRT* five times per restarted path); ``f@1s``,
 ``f@5s``, ``f@50s``: objective of the path a run with a seconds budget would return at that wall
 time (initialisation included; polished where the preset polishes, ``polish_ms`` its median
-cost); ``5s/50s``: ``f@5s / f@50s - 1`` in percent. One process per worker; the machine is
+cost); ``bound``: the lower bound ``w1 L* + w2 / C*`` of the instance (``habc-gym bound``);
+``5s/50s``: ``f@5s / f@50s - 1`` in percent. One process per worker; the machine is
 shared, so read medians and ratios, not single numbers.
 """
 
@@ -34,6 +35,7 @@ sys.path.insert(0, str(REPO))
 
 import numpy as np  # noqa: E402
 
+from habc_gym.bound import lower_bound  # noqa: E402
 from habc_gym.budget import Budget  # noqa: E402
 from habc_gym.cli import key_value  # noqa: E402
 from habc_gym.config import PlannerConfig, preset  # noqa: E402
@@ -205,8 +207,13 @@ def main() -> int:
         out["instances"] = rows
         cols = ["init_s", "gen_per_s", "employed_ms", "onlooker_ms", "scout_ms", "restarts_per_gen"]
         cols += [k for k in ("f@1s", "f@5s", "f@50s", "vertices", "polish_ms") if k in rows[0]]
-        print(f"| instance | {' | '.join(cols)} | 5s/50s % |")
-        print("|" + "---|" * (len(cols) + 2))
+        if "f@5s" in rows[0]:
+            cols.append("bound")
+            bounds = {name: lower_bound(_problem(name)).objective for name in args.instances}
+            for r in rows:
+                r["bound"] = bounds[r["instance"]]
+        print(f"| instance | {' | '.join(cols)} | 5s/50s % | f@5s - bound |")
+        print("|" + "---|" * (len(cols) + 3))
         summary = {c: [] for c in cols}
         for name in args.instances:
             mine = [r for r in rows if r["instance"] == name]
@@ -214,8 +221,9 @@ def main() -> int:
             for c in cols:
                 summary[c].append(vals[c])
             gap = 100 * (vals["f@5s"] / vals["f@50s"] - 1) if "f@50s" in vals and "f@5s" in vals else float("nan")
-            print(f"| {name} | " + " | ".join(f"{vals[c]:.4g}" for c in cols) + f" | {gap:.2f} |")
-        print("| **median** | " + " | ".join(f"{statistics.median(summary[c]):.4g}" for c in cols) + " | |")
+            excess = vals["f@5s"] - vals["bound"] if "bound" in vals else float("nan")
+            print(f"| {name} | " + " | ".join(f"{vals[c]:.4g}" for c in cols) + f" | {gap:.2f} | {excess:.3f} |")
+        print("| **median** | " + " | ".join(f"{statistics.median(summary[c]):.4g}" for c in cols) + " | | |")
     srows = scaling(0, min(args.gens, 200), config)
     out["scaling"] = srows
     print("\n| scaling | value | ms/gen | init s | vertices of best |")
