@@ -14,7 +14,7 @@ from habc_gym.errors import InputError
 from habc_gym.geometry import kernels, reference
 from habc_gym.individual import Individual
 from habc_gym.init import RRTStar, initial_population
-from habc_gym.operators.polish import BandPolish, resample
+from habc_gym.operators.polish import BandPolish, polish_returned, resample, route_score
 from habc_gym.planner import HABCGA
 from habc_gym.problem import SAMPLE_STEP
 
@@ -119,3 +119,34 @@ def test_the_planner_polishes_its_best_path_only_when_asked(random_world, checke
 def test_fast_preset_polishes_and_paper_does_not() -> None:
     assert preset("fast").polish is True
     assert preset("paper").polish is False is PlannerConfig().polish
+
+
+def test_polish_returned_prefers_the_better_route_when_it_polishes_lower(maps) -> None:  # noqa: ANN001
+    prob = maps.make_problem_fn(maps.empty_map(40), (5.0, 20.0), (35.0, 20.0))
+    detour = Individual.build(prob, np.array([[5.0, 20.0], [20.0, 8.0], [35.0, 20.0]]))
+    hairpin = Individual.build(prob, np.array([[5.0, 20.0], [20.0, 20.0], [19.0, 20.5], [20.5, 20.2],
+                                               [35.0, 20.0]]))
+    assert detour.objective < hairpin.objective  # the search would keep the detour
+    assert route_score(prob, hairpin) < route_score(prob, detour)
+    out, source, evals = polish_returned(prob, detour, hairpin)
+    assert source == "route" and evals >= 2
+    assert out.objective < BandPolish()(prob, detour, None)[0].objective
+    alone, source, _ = polish_returned(prob, detour, None)
+    assert source == "best"
+    np.testing.assert_array_equal(alone.points, BandPolish()(prob, detour, None)[0].points)
+    # a route no better than the best is not polished at all
+    _, source, evals_same = polish_returned(prob, hairpin, detour)
+    assert source == "best" and evals_same == BandPolish()(prob, hairpin, None)[1]
+
+
+def test_the_planner_tracks_its_best_route_only_when_polishing(random_world) -> None:  # noqa: ANN001
+    prob, _, _ = random_world
+    config = preset("paper").replace(rrt_iterations=2000)
+    plain = HABCGA(prob, config, Budget(generations=20), seed=1)
+    plain.run()
+    assert plain.best_route is None
+    polishing = HABCGA(prob, config.replace(polish=True), Budget(generations=20), seed=1)
+    result = polishing.run()
+    assert route_score(prob, polishing.best_route) <= route_score(prob, polishing.best)
+    assert result.polish["polished"] in ("best", "route")
+    assert result.objective <= BandPolish()(prob, polishing.best, None)[0].objective + 1e-12
