@@ -18,8 +18,9 @@ class PlanResult:
     holds, after each generation (entry 0 is the initial population), the best objective found
     so far (exact, like the search's own scores), with the evaluations and seconds spent by then.
     ``polish`` is None unless the run polished its best path (``PlannerConfig.polish``); then it
-    holds the search's own best ``objective_before`` and ``vertices_before``, and the
-    ``evaluations`` and ``seconds`` the polish took (included in ``seconds``, not in
+    holds the search's own best ``objective_before`` and ``vertices_before``, which path was
+    ``polished`` into the result (``"best"`` or ``"route"``), and the ``evaluations`` and
+    ``seconds`` the polish took (included in ``seconds``, not in
     ``evaluations``, which is the search's budgeted count).
     """
 
