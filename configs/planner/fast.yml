@@ -1,4 +1,4 @@
-# HABC-GA with the paper's operators and settings, and three changes that make a generation several
+# HABC-GA with the paper's operators and settings, and changes that make a generation several
 # times cheaper (README "How we read the paper", "Performance"):
 #  - a scout restart replaces a stagnant path with ONE new path, not the best of five;
 #  - that path is a random shortest path on a medial-axis roadmap built once per problem
@@ -6,8 +6,10 @@
 #  - RRT* (the initial population) grows from the start and from the goal at once and stops when
 #    the two trees meet, and draws 80 % of its samples from the medial axis (corridor centres,
 #    doors) instead of uniformly; should every RRT* run fail (1 px corridors), the initial
-#    population comes from the roadmap before "no feasible path" is reported.
-# Measured at equal wall time it reaches a lower f than `paper` on almost every instance.
+#    population comes from the roadmap before "no feasible path" is reported;
+#  - the returned path is polished once, after the search: an elastic band that keeps its mindis
+#    and shares its turns among many vertices (habc_gym/operators/polish.py).
+# Measured at equal wall time it reaches a lower f than `paper` on every instance (README, Performance).
 pop_size: 20
 p_c: 0.6
 p_m: 0.8
