@@ -1,5 +1,5 @@
 # HABC-GA with the paper's operators and settings, and changes that make a generation several
-# times cheaper (README "How we read the paper", "Performance"):
+# times cheaper, and a polished result (README "How we read the paper", "Performance"):
 #  - a scout restart replaces a stagnant path with ONE new path, not the best of five;
 #  - that path is a random shortest path on a medial-axis roadmap built once per problem
 #    (habc_gym/init/roadmap.py), not a fresh RRT* run;
