@@ -36,14 +36,14 @@ class LowerBound:
 
 def lower_bound(problem: Problem) -> LowerBound:
     """The bound of the module docstring (``inf`` when the goal is provably unreachable)."""
-    s_cell, g_cell = problem._cell(problem.start), problem._cell(problem.goal)
+    s_cell, g_cell = problem.cell(problem.start), problem.cell(problem.goal)
     centre = problem.field.map_clearance
-    half = kernels._HALF_DIAG
+    half = kernels.HALF_DIAG
     cap = min(problem.clearance_exact(problem.start), problem.clearance_exact(problem.goal))
     widest = widest_level(centre, s_cell, g_cell) + half
     clearance = min(cap, widest)
     straight = math.dist(problem.start, problem.goal)
-    grid = geodesic16(problem._may_be_free, s_cell, g_cell)
+    grid = geodesic16(problem.may_be_free, s_cell, g_cell)
     offsets = math.dist(problem.start, s_cell[::-1]) + math.dist(problem.goal, g_cell[::-1])
     length = max(straight, grid / STRETCH16 - offsets) if math.isfinite(grid) else math.inf
     if not (math.isfinite(length) and clearance >= problem.min_clearance):

@@ -144,21 +144,21 @@ class Problem:
         return self.metrics(path, mindis)
 
     # -- reachability ---------------------------------------------------------------------------
-    def _cell(self, p: np.ndarray) -> tuple[int, int]:
+    def cell(self, p: np.ndarray) -> tuple[int, int]:
         """``(row, col)`` of the pixel containing a point on the map (edges clamped)."""
         row = min(max(int(math.floor(p[1] + 0.5)), 0), self.grid.height - 1)
         col = min(max(int(math.floor(p[0] + 0.5)), 0), self.grid.width - 1)
         return row, col
 
     @cached_property
-    def _may_be_free(self) -> np.ndarray:
+    def may_be_free(self) -> np.ndarray:
         """Cells that may hold a point with clearance >= min_clearance (their centre has >= r - 0.707)."""
-        return self.field.map_clearance >= self.min_clearance - kernels._HALF_DIAG
+        return self.field.map_clearance >= self.min_clearance - kernels.HALF_DIAG
 
     @cached_property
     def _components(self) -> np.ndarray:
         """8-connected labels of the cells that may hold a feasible point."""
-        labels, _ = ndimage.label(self._may_be_free, structure=np.ones((3, 3), dtype=int))
+        labels, _ = ndimage.label(self.may_be_free, structure=np.ones((3, 3), dtype=int))
         return labels
 
     @cached_property
@@ -166,8 +166,8 @@ class Problem:
         """``(rows, cols)`` int32 of the cells that may hold a feasible point and are connected to
         the start: RRT* samples uniformly over them."""
         labels = self._components
-        own = labels[self._cell(self.start)]
-        rows, cols = np.nonzero(labels == own) if own > 0 else np.nonzero(self._may_be_free)
+        own = labels[self.cell(self.start)]
+        rows, cols = np.nonzero(labels == own) if own > 0 else np.nonzero(self.may_be_free)
         return rows.astype(np.int32), cols.astype(np.int32)
 
     @cached_property
@@ -188,7 +188,7 @@ class Problem:
         labels = self._components
 
         def label(p: np.ndarray) -> int:
-            return int(labels[self._cell(p)])
+            return int(labels[self.cell(p)])
 
         return label(self.start) != label(self.goal)
 

@@ -15,7 +15,7 @@ from scipy import ndimage
 
 #: Moves of the 16-neighbourhood: the 8 king moves and the 8 knight moves, ``(drow, dcol)``.
 MOVES16 = np.array([(dr, dc) for dr in range(-2, 3) for dc in range(-2, 3)
-                    if (dr, dc) != (0, 0) and max(abs(dr), abs(dc)) <= 2 and math.gcd(abs(dr), abs(dc)) == 1],
+                    if (dr, dc) != (0, 0) and math.gcd(abs(dr), abs(dc)) == 1],
                    dtype=np.int64)
 
 #: Largest ratio of a 16-neighbourhood grid path to the straight line it stands for: between two

@@ -24,7 +24,8 @@ import math
 import numpy as np
 from numba import njit
 
-_HALF_DIAG = 0.7071067811865476
+#: Half a pixel's diagonal (px): a point in a cell is at most this far from the cell centre.
+HALF_DIAG = 0.7071067811865476
 #: Safety margin (px) on the free-ball skips of :func:`_closer_than` against rounding.
 _EPS = 1e-9
 

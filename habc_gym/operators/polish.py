@@ -86,7 +86,8 @@ class BandPolish(Operator):
             raise InputError(f"polish spacing={spacing!r}: expected a number > 0 (px)")
         for name, value in (("rounds", rounds), ("sweeps", sweeps), ("max_vertices", max_vertices)):
             if not isinstance(value, int) or value < (3 if name == "max_vertices" else 0):
-                raise InputError(f"polish {name}={value!r}: expected a non-negative integer")
+                least = 3 if name == "max_vertices" else 0
+                raise InputError(f"polish {name}={value!r}: expected an integer >= {least}")
         self.spacing = float(spacing)
         self.rounds = rounds
         self.sweeps = sweeps

@@ -91,8 +91,11 @@ def test_polish_respects_min_segment_and_max_vertices(maps) -> None:  # noqa: AN
 @pytest.mark.parametrize("kw", [{"spacing": 0.0}, {"spacing": float("nan")}, {"rounds": -1}, {"sweeps": 1.5},
                                 {"max_vertices": 2}])
 def test_bad_polish_settings_are_refused(kw) -> None:  # noqa: ANN001
-    with pytest.raises(InputError, match="polish"):
+    key = next(iter(kw))
+    with pytest.raises(InputError, match=f"polish {key}=") as err:
         BandPolish(**kw)
+    if key == "max_vertices":
+        assert "expected an integer >= 3" in str(err.value)
 
 
 def test_the_planner_polishes_its_best_path_only_when_asked(random_world, checker) -> None:  # noqa: ANN001
