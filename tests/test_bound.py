@@ -102,3 +102,12 @@ def test_cli_bound_bad_input_is_one_line(argv, capsys) -> None:  # noqa: ANN001
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and "\n" not in err
+
+
+def test_cli_bound_start_inside_an_obstacle_is_one_line(capsys) -> None:  # noqa: ANN001
+    from habc_gym.grid.io import load_map
+
+    ys, xs = load_map(STREET).occupied.nonzero()
+    assert main(["bound", STREET, "--start", str(xs[0]), str(ys[0]), "--goal", "445", "455"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and "\n" not in err and "start" in err
