@@ -626,3 +626,61 @@ def relax_band(occ, dist, near_y, near_x, pts, need, r, min_len, h, sweeps, alph
         now[:] = nxt
         nxt[:] = False
     return total
+
+
+@njit(cache=True)
+def widen_band(occ, dist, near_y, near_x, pts, clear, target, r, min_len, h, sweeps):  # noqa: ANN001, ANN201
+    """Push a polyline away from the obstacles, in place, towards ``target`` px of clearance.
+
+    ``clear`` holds the exact clearance of every segment and is kept up to date. Gauss-Seidel
+    sweeps over the interior vertices with a segment below ``target``: the vertex steps away from
+    the nearest obstacle feature of its lower segment (:func:`nearest_feature`) by the clearance
+    that segment misses, else by half or a quarter of it. A step is kept when the vertex itself
+    clears more than before and each of its two segments clears at least the lesser of ``target``
+    and its clearance before (exact, :func:`segment_check`), so the smallest clearance never falls
+    and no segment drops below ``target``; the endpoints never move. Stops after ``sweeps`` sweeps,
+    after one that moves nothing, or once no segment is below ``target``. Returns the smallest
+    segment clearance."""
+    n = pts.shape[0]
+    for _ in range(sweeps):
+        moved = 0
+        low = 0
+        for i in range(1, n - 1):
+            lo = min(clear[i - 1], clear[i])
+            if lo >= target:
+                continue
+            low += 1
+            j = i - 1 if clear[i - 1] <= clear[i] else i
+            _, _, qx, qy = nearest_feature(dist, near_y, near_x, pts[j, 0], pts[j, 1], pts[j + 1, 0], pts[j + 1, 1], h)
+            ux = pts[i, 0] - qx
+            uy = pts[i, 1] - qy
+            norm = math.sqrt(ux * ux + uy * uy)
+            if norm == 0.0:
+                continue
+            here = segment_mindis_exact(occ, dist, near_y, near_x, pts[i, 0], pts[i, 1], pts[i, 0], pts[i, 1], h)
+            need1 = min(target, clear[i - 1])
+            need2 = min(target, clear[i])
+            step = (target - lo) / norm
+            for _try in range(3):
+                px = pts[i, 0] + step * ux
+                py = pts[i, 1] + step * uy
+                step *= 0.5
+                c1 = segment_check(occ, dist, near_y, near_x, pts[i - 1, 0], pts[i - 1, 1], px, py,
+                                   r, min_len, h, need1)
+                if c1 < need1 or c1 < 0.0:
+                    continue
+                c2 = segment_check(occ, dist, near_y, near_x, px, py, pts[i + 1, 0], pts[i + 1, 1],
+                                   r, min_len, h, need2)
+                if c2 < need2 or c2 < 0.0:
+                    continue
+                if segment_mindis_exact(occ, dist, near_y, near_x, px, py, px, py, h) <= here:
+                    continue
+                pts[i, 0] = px
+                pts[i, 1] = py
+                clear[i - 1] = c1
+                clear[i] = c2
+                moved += 1
+                break
+        if moved == 0 or low == 0:
+            break
+    return clear.min()

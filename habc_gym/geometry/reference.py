@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from habc_gym.geometry import kernels
+from habc_gym.problem import SAMPLE_STEP
 
 
 def obstacle_points(occupied: np.ndarray) -> np.ndarray:
@@ -63,3 +68,40 @@ def relax_band(problem, pts: np.ndarray, need: float, sweeps: int, alpha: float)
         if count == 0:
             break
     return pts
+
+
+def widen_band(problem, pts: np.ndarray, target: float, sweeps: int) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
+    """The widening push in plain Python, every segment's clearance measured again after each move
+    (no cached clearances); the push direction comes from the same nearest-feature kernel. Returns
+    a pushed copy and its segment clearances."""
+    f = problem.field
+    pts = np.array(pts, dtype=np.float64)
+    for _ in range(sweeps):
+        clear = problem.path_clearances(pts)
+        if (clear >= target).all():
+            break
+        moved = 0
+        for i in range(1, len(pts) - 1):
+            before = problem.segment_check(pts[i - 1], pts[i]), problem.segment_check(pts[i], pts[i + 1])
+            if min(before) >= target:
+                continue
+            j = i - 1 if before[0] <= before[1] else i
+            q = np.array(kernels.nearest_feature(f.dist, f.near_y, f.near_x, *pts[j], *pts[j + 1], SAMPLE_STEP)[2:])
+            away = pts[i] - q
+            norm = math.sqrt(away[0] * away[0] + away[1] * away[1])
+            if norm == 0.0:
+                continue
+            here = problem.clearance_exact(pts[i])
+            step = (target - min(before)) / norm
+            for _try in range(3):
+                cand = pts[i] + step * away
+                step *= 0.5
+                c = problem.segment_check(pts[i - 1], cand), problem.segment_check(cand, pts[i + 1])
+                if all(ci >= 0.0 and ci >= min(target, bi) for ci, bi in zip(c, before, strict=True)) \
+                        and problem.clearance_exact(cand) > here:
+                    pts[i] = cand
+                    moved += 1
+                    break
+        if moved == 0:
+            break
+    return pts, problem.path_clearances(pts)

@@ -48,6 +48,40 @@ def resample(points: np.ndarray, spacing: float) -> np.ndarray:
     return out
 
 
+def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: float = 0.1, tol: float = 0.01,
+                    attempts: int = 100) -> tuple[np.ndarray, np.ndarray]:
+    """Raise the smallest clearance of a densely sampled polyline as far as pushing its vertices
+    away from the obstacles can (:func:`habc_gym.geometry.kernels.widen_band`).
+
+    Each attempt asks for ``delta`` px more than the current smallest clearance, starting at
+    ``first``: a push that gets there makes the next ask 1.5 times larger (at most 0.3 px); one
+    that falls short keeps what it gained and halves the ask; the search ends when the ask is
+    below ``tol``, at the clearance of the path's endpoints (no path clears more than they do) or
+    after ``attempts`` attempts. Small asks move only the vertices around the bottleneck, so the
+    rest of the path stays where the search put it. Returns the pushed copy and its exact segment
+    clearances (returned as they are when a piece of the path is infeasible); the endpoints do not
+    move."""
+    f = problem.field
+    best = np.array(pts, dtype=np.float64)
+    clear = problem.path_clearances(best)
+    low = float(clear.min())
+    if low < 0:  # a piece shorter than min_segment: nothing to raise
+        return best, clear
+    cap = min(problem.clearance_exact(best[0]), problem.clearance_exact(best[-1]))
+    delta = first
+    for _ in range(attempts):
+        if delta < tol or low >= cap:
+            break
+        target = min(cap, low + delta)
+        cand, cand_clear = best.copy(), clear.copy()
+        got = kernels.widen_band(f.occ, f.dist, f.near_y, f.near_x, cand, cand_clear, target, problem.min_clearance,
+                                 problem.min_segment, SAMPLE_STEP, sweeps)
+        if got > low:
+            best, clear, low = cand, cand_clear, got
+        delta = min(0.3, 1.5 * delta) if got >= target - 1e-9 else 0.5 * delta
+    return best, clear
+
+
 def route_score(problem: Problem, z: Individual) -> float:
     """``f`` without its smoothness term: what a path can still become once polished."""
     return z.objective - problem.weights.smoothness * z.smoothness
@@ -81,7 +115,8 @@ class BandPolish(Operator):
     name = "band_polish"
     deterministic = True
 
-    def __init__(self, spacing: float = 2.0, rounds: int = 10, sweeps: int = 3, max_vertices: int = 3000) -> None:
+    def __init__(self, spacing: float = 2.0, rounds: int = 10, sweeps: int = 3, max_vertices: int = 3000,
+                 widen: bool = True) -> None:
         if not (math.isfinite(spacing) and spacing > 0):
             raise InputError(f"polish spacing={spacing!r}: expected a number > 0 (px)")
         for name, value in (("rounds", rounds), ("sweeps", sweeps), ("max_vertices", max_vertices)):
@@ -92,6 +127,7 @@ class BandPolish(Operator):
         self.rounds = rounds
         self.sweeps = sweeps
         self.max_vertices = max_vertices
+        self.widen = bool(widen)
 
     def _relax(self, problem: Problem, pts: np.ndarray, need: float) -> None:
         f = problem.field
@@ -101,11 +137,14 @@ class BandPolish(Operator):
     def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
         if len(z.points) < 2 or z.mindis <= 0:
             return z, 0
-        need = z.mindis
         shortest = max(problem.min_segment, 1e-6)
         pts = resample(np.array(z.points), max(self.spacing, problem.min_segment))
         if len(pts) > self.max_vertices:
             return z, 0
+        need = z.mindis
+        if self.widen:
+            pts, clear = raise_clearance(problem, pts)
+            need = max(need, float(clear.min()))
         self._relax(problem, pts, need)
         best, evals = self._score(problem, pts, z), 1
         for _ in range(self.rounds):

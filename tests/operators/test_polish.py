@@ -14,7 +14,7 @@ from habc_gym.errors import InputError
 from habc_gym.geometry import kernels, reference
 from habc_gym.individual import Individual
 from habc_gym.init import RRTStar, initial_population
-from habc_gym.operators.polish import BandPolish, polish_returned, resample, route_score
+from habc_gym.operators.polish import BandPolish, polish_returned, raise_clearance, resample, route_score
 from habc_gym.planner import HABCGA
 from habc_gym.problem import SAMPLE_STEP
 
@@ -40,6 +40,54 @@ def test_relax_band_matches_the_plain_reference(random_world) -> None:  # noqa: 
             assert moves > 0
             assert (fast[0] == pts[0]).all() and (fast[-1] == pts[-1]).all()
             assert prob.path_clearances(fast).min() >= z.mindis
+
+
+def test_widen_band_matches_the_plain_reference(random_world) -> None:  # noqa: ANN001
+    prob, _, pop = random_world
+    f = prob.field
+    for z in pop:
+        pts = resample(np.array(z.points), 2.0)
+        before = prob.path_clearances(pts)
+        for extra, sweeps in ((0.3, 1), (0.3, 30), (3.0, 30)):
+            target = z.mindis + extra
+            fast, clear = pts.copy(), before.copy()
+            low = kernels.widen_band(f.occ, f.dist, f.near_y, f.near_x, fast, clear, target, prob.min_clearance,
+                                     prob.min_segment, SAMPLE_STEP, sweeps)
+            slow, slow_clear = reference.widen_band(prob, pts, target, sweeps)
+            np.testing.assert_array_equal(fast, slow)
+            np.testing.assert_array_equal(clear, slow_clear)  # the cached clearances are the exact ones
+            assert low == clear.min() > z.mindis
+            assert (fast[0] == pts[0]).all() and (fast[-1] == pts[-1]).all()
+            # no segment got worse unless it stays at or above the target
+            assert (clear >= np.minimum(before, target)).all()
+
+
+def test_raise_clearance_centres_a_path_that_hugs_a_corridor_wall(maps, checker) -> None:  # noqa: ANN001
+    # free rows 11..19 between walls whose cell centres lie on y=10 and y=20: the centre line y=15
+    # clears 5 px, and so do the endpoints
+    occ = np.ones((30, 100), dtype=bool)
+    occ[11:20, :] = False
+    prob = maps.make_problem_fn(occ, (10.0, 15.0), (90.0, 15.0))
+    hug = np.array([[10.0, 15.0], [20.0, 12.5], [80.0, 12.5], [90.0, 15.0]])
+    z = Individual.build(prob, hug)
+    assert z.mindis == pytest.approx(2.5)
+    pts, clear = raise_clearance(prob, resample(hug, 2.0))
+    assert clear.min() > 4.9 and (pts[0] == hug[0]).all() and (pts[-1] == hug[-1]).all()
+    np.testing.assert_array_equal(clear, prob.path_clearances(pts))
+    report = checker.check(occ, {"path": pts.tolist()})
+    assert report["feasible"] and report["mindis"] == pytest.approx(clear.min(), abs=1e-9)
+    # the polish widens the same way, then pulls the path straight along the centre line
+    out, _ = BandPolish()(prob, z, None)
+    assert out.mindis > 4.9 and out.objective < z.objective - 7.65 * (1 / 2.5 - 1 / 4.9)
+    assert BandPolish(widen=False)(prob, z, None)[0].mindis < 2.6  # the band alone keeps the wall it hugs
+
+
+def test_raise_clearance_stops_at_the_endpoints_clearance(maps) -> None:  # noqa: ANN001
+    occ = np.ones((30, 100), dtype=bool)
+    occ[11:20, :] = False
+    prob = maps.make_problem_fn(occ, (10.0, 13.0), (90.0, 15.0))  # the start clears 3 px only
+    pts, clear = raise_clearance(prob, resample(np.array([[10.0, 13.0], [50.0, 12.0], [90.0, 15.0]]), 2.0))
+    assert 2.9 < clear.min() <= prob.clearance_exact((10.0, 13.0)) + 1e-12
 
 
 def test_resample_keeps_the_polyline_and_bounds_the_spacing() -> None:
