@@ -1,20 +1,27 @@
-"""A final refinement of the returned path: an elastic band that keeps the path's clearance.
+"""A final refinement of the returned path: widen it, then an elastic band that keeps its clearance.
 
-Not the paper's (the ``fast`` preset turns it on with ``polish: true``). The objective charges
-the sharpest turn of the path, and a turn can be spread over more vertices at almost no cost in
-length, so a path the search leaves with a few tens of vertices still has a lot of ``f`` to give
-(README, "How we read the paper"). :class:`BandPolish` takes the best path once, at the end:
+Not the paper's (the ``fast`` preset turns it on with ``polish: true``). Two terms of the
+objective still have a lot to give once the search has found its route (README, "How we read the
+paper"). The safety term is set by one bottleneck, and the search's paths, a few tens of
+vertices each, pass their doors and corners off centre: a vertex moved to a door's centre
+shortens the next segment's clear span, so the search's operators, which move one vertex at a
+time, rarely gain there. And the objective charges the sharpest turn, which can be spread over
+more vertices at almost no cost in length. :class:`BandPolish` takes the best path once, at the
+end:
 
-1. resample it every ``spacing`` px and relax it like an elastic band
-   (:func:`habc_gym.geometry.kernels.relax_band`: each interior vertex moves towards the midpoint
-   of its neighbours while both of its segments keep the path's ``mindis``), which pulls it taut
-   and rounds its corners;
-2. ``rounds`` times: halve the two segments at every vertex that turns by more than half the
+1. resample it every ``spacing`` px and raise its smallest clearance (:func:`raise_clearance`:
+   the vertices around the bottleneck step away from the obstacles, in small asks of 0.1-0.3 px,
+   until no push gains; :func:`habc_gym.geometry.kernels.widen_band`), which centres the path in
+   every door it passes, up to what its endpoints clear;
+2. relax it like an elastic band (:func:`habc_gym.geometry.kernels.relax_band`: each interior
+   vertex moves towards the midpoint of its neighbours while both of its segments keep that
+   clearance), which pulls it taut and rounds its corners;
+3. ``rounds`` times: halve the two segments at every vertex that turns by more than half the
    sharpest turn, and relax again, so the turning is shared by ever more vertices.
 
-Every move keeps each segment's clearance at or above the input's ``mindis`` (exactly checked), so
-the safety term never worsens and the output is feasible; the path of lowest ``f`` among the
-rounds is returned when it beats the input, else the input itself. No random numbers are drawn.
+No move lowers the smallest clearance and every move is exactly checked, so the safety term
+never worsens and the output is feasible; the path of lowest ``f`` among the rounds is returned
+when it beats the input, else the input itself. No random numbers are drawn.
 
 The planner polishes two candidates (:func:`polish_returned`): its best path, and its best route,
 the path of lowest ``f`` less the smoothness term seen so far. Polishing takes most of the turn
@@ -22,7 +29,6 @@ away, so a path whose length and clearance are better can end lower even though 
 it lose in the search's ranking; polishing the best path alone made a longer run return a worse
 path now and then (D_VA: 3.57 after 1 s, 3.72 after 50 s).
 """
-
 from __future__ import annotations
 
 import math
@@ -110,6 +116,8 @@ class BandPolish(Operator):
         rounds: subdivide-and-relax rounds after it.
         sweeps: relaxation sweeps per round (at most; a sweep that moves nothing ends it).
         max_vertices: no round starts that would take the path past this many vertices.
+        widen: raise the path's clearance before the first relaxation (step 1; off: the band
+            keeps the input's ``mindis``).
     """
 
     name = "band_polish"
