@@ -7,8 +7,9 @@
 #    the two trees meet, and draws 80 % of its samples from the medial axis (corridor centres,
 #    doors) instead of uniformly; should every RRT* run fail (1 px corridors), the initial
 #    population comes from the roadmap before "no feasible path" is reported;
-#  - the returned path is polished once, after the search: an elastic band that keeps its mindis
-#    and shares its turns among many vertices (habc_gym/operators/polish.py).
+#  - the returned path is polished once, after the search: centred in the doors it passes (a
+#    higher mindis), then relaxed as an elastic band that keeps that clearance and shares its
+#    turns among many vertices (habc_gym/operators/polish.py).
 # Measured at equal wall time it reaches a lower f than `paper` on every instance (README, Performance).
 pop_size: 20
 p_c: 0.6
