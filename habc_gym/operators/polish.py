@@ -29,6 +29,7 @@ away, so a path whose length and clearance are better can end lower even though 
 it lose in the search's ranking; polishing the best path alone made a longer run return a worse
 path now and then (D_VA: 3.57 after 1 s, 3.72 after 50 s).
 """
+
 from __future__ import annotations
 
 import math
