@@ -7,10 +7,12 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig, preset
-from habc_gym.errors import InputError
+from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.geometry import kernels, reference
 from habc_gym.individual import Individual
 from habc_gym.init import RRTStar, initial_population
@@ -60,6 +62,32 @@ def test_widen_band_matches_the_plain_reference(random_world) -> None:  # noqa: 
             assert (fast[0] == pts[0]).all() and (fast[-1] == pts[-1]).all()
             # no segment got worse unless it stays at or above the target
             assert (clear >= np.minimum(before, target)).all()
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(seed=st.integers(0, 10_000), density=st.sampled_from([0.03, 0.08, 0.15]), extra=st.floats(0.05, 4.0))
+def test_hypothesis_widening_keeps_every_promise(seed, density, extra, maps) -> None:  # noqa: ANN001
+    occ = maps.random_map(seed=seed, density=density)
+    prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL)
+    try:
+        path = initial_population(prob, RRTStar(iterations=1500), 1, np.random.default_rng(seed))[0]
+    except NoFeasiblePath:
+        return  # a map with no path (dense maps block the corners): nothing to widen
+    pts = resample(path, 2.0)
+    before = prob.path_clearances(pts)
+    f = prob.field
+    out, clear = pts.copy(), before.copy()
+    target = before.min() + extra
+    low = kernels.widen_band(f.occ, f.dist, f.near_y, f.near_x, out, clear, target, prob.min_clearance,
+                             prob.min_segment, SAMPLE_STEP, 30)
+    # judged by the brute-force distance to every obstacle centre, not by the kernels
+    assert reference.path_mindis(out, occ) == pytest.approx(low, abs=1e-9)
+    assert low >= before.min() and low >= prob.min_clearance
+    assert (clear >= np.minimum(before, target)).all()
+    assert (out[0] == pts[0]).all() and (out[-1] == pts[-1]).all()
+    raised, raised_clear = raise_clearance(prob, pts)
+    assert reference.path_mindis(raised, occ) == pytest.approx(raised_clear.min(), abs=1e-9)
+    assert raised_clear.min() >= before.min()
 
 
 def test_raise_clearance_centres_a_path_that_hugs_a_corridor_wall(maps, checker) -> None:  # noqa: ANN001
