@@ -116,7 +116,8 @@ class BandPolish(Operator):
         spacing: resampling step (px) before the first relaxation; raised to ``min_segment``.
         rounds: subdivide-and-relax rounds after it.
         sweeps: relaxation sweeps per round (at most; a sweep that moves nothing ends it).
-        max_vertices: no round starts that would take the path past this many vertices.
+        max_vertices: no round starts that would take the path past this many vertices; a path
+            too long to resample every ``spacing`` px within it is resampled more coarsely.
         widen: raise the path's clearance before the first relaxation (step 1; off: the band
             keeps the input's ``mindis``).
     """
@@ -138,6 +139,19 @@ class BandPolish(Operator):
         self.max_vertices = max_vertices
         self.widen = bool(widen)
 
+    def _resample(self, problem: Problem, points: np.ndarray) -> np.ndarray | None:
+        """The path resampled every ``spacing`` px, or more coarsely where that would exceed
+        ``max_vertices`` (a long route on a large map); None when even one piece per segment would."""
+        spacing = max(self.spacing, problem.min_segment)
+        pts = resample(points, spacing)
+        if len(pts) <= self.max_vertices:
+            return pts
+        room = self.max_vertices - len(points)  # ceil(l / s) <= l / s + 1 for every segment
+        if room <= 0:
+            return None
+        pts = resample(points, max(spacing, float(np.hypot(*np.diff(points, axis=0).T).sum()) / room))
+        return pts if len(pts) <= self.max_vertices else None
+
     def _relax(self, problem: Problem, pts: np.ndarray, need: float) -> None:
         f = problem.field
         kernels.relax_band(f.occ, f.dist, f.near_y, f.near_x, pts, need, problem.min_clearance,
@@ -147,8 +161,8 @@ class BandPolish(Operator):
         if len(z.points) < 2 or z.mindis <= 0:
             return z, 0
         shortest = max(problem.min_segment, 1e-6)
-        pts = resample(np.array(z.points), max(self.spacing, problem.min_segment))
-        if len(pts) > self.max_vertices:
+        pts = self._resample(problem, np.array(z.points))
+        if pts is None:
             return z, 0
         need = z.mindis
         if self.widen:

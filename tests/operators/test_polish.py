@@ -164,6 +164,18 @@ def test_polish_respects_min_segment_and_max_vertices(maps) -> None:  # noqa: AN
         assert len(capped.points) <= max(60, len(z.points))
 
 
+def test_a_path_too_long_for_the_vertex_cap_is_polished_more_coarsely(maps) -> None:  # noqa: ANN001
+    occ = np.zeros((60, 2000), dtype=bool)
+    prob = maps.make_problem_fn(occ, (10.0, 10.0), (1990.0, 50.0))
+    steps = np.array([[10.0, 10.0], [1000.0, 10.0], [1000.0, 50.0], [1990.0, 50.0]])  # 2020 px
+    z = Individual.build(prob, steps)
+    assert len(resample(steps, 2.0)) > 1000
+    out, _ = BandPolish(max_vertices=1000)(prob, z, None)
+    assert out is not z and len(out.points) <= 1000
+    assert out.smoothness < 0.5 * z.smoothness and out.mindis >= z.mindis  # the corners are rounded
+    assert BandPolish(max_vertices=3)(prob, z, None)[0] is z  # not even one piece per segment fits
+
+
 @pytest.mark.parametrize("kw", [{"spacing": 0.0}, {"spacing": float("nan")}, {"rounds": -1}, {"sweeps": 1.5},
                                 {"max_vertices": 2}])
 def test_bad_polish_settings_are_refused(kw) -> None:  # noqa: ANN001
