@@ -54,9 +54,10 @@ class PlannerConfig:
             (the paper's Problem 1); ``"roadmap"`` first tries the restart roadmap, whose
             grid-chain bridges follow 1 px corridors that sampling cannot (the ``fast`` preset).
         rrt_time_cap: optional wall-clock cap per RRT* run (s); None keeps runs seed-deterministic.
-        polish: refine the returned path once, at the end, with an elastic band that keeps its
-            ``mindis`` and shares its turns among more vertices (:mod:`habc_gym.operators.polish`;
-            the ``fast`` preset). False returns the search's best path as it is (the paper).
+        polish: refine the returned path once, at the end: centre it in the doors it passes (a
+            higher ``mindis``), then relax it as an elastic band that keeps that clearance and
+            shares its turns among more vertices (:mod:`habc_gym.operators.polish`; the ``fast``
+            preset). False returns the search's best path as it is (the paper).
     """
 
     pop_size: int = 20

@@ -187,7 +187,6 @@ class HABCGA:
             if self.best_route is None or score(route) < score(self.best_route):
                 self.best_route = route.copy()
 
-
     def _log(self) -> None:
         assert self.best is not None
         self.history.append({"generation": self.generation, "evaluations": self.evaluations,

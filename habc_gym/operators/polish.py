@@ -130,8 +130,8 @@ class BandPolish(Operator):
         if not (math.isfinite(spacing) and spacing > 0):
             raise InputError(f"polish spacing={spacing!r}: expected a number > 0 (px)")
         for name, value in (("rounds", rounds), ("sweeps", sweeps), ("max_vertices", max_vertices)):
-            if not isinstance(value, int) or value < (3 if name == "max_vertices" else 0):
-                least = 3 if name == "max_vertices" else 0
+            least = 3 if name == "max_vertices" else 0
+            if not isinstance(value, int) or value < least:
                 raise InputError(f"polish {name}={value!r}: expected an integer >= {least}")
         self.spacing = float(spacing)
         self.rounds = rounds
@@ -139,9 +139,10 @@ class BandPolish(Operator):
         self.max_vertices = max_vertices
         self.widen = bool(widen)
 
-    def _resample(self, problem: Problem, points: np.ndarray) -> np.ndarray | None:
+    def _resample(self, problem: Problem, z: Individual) -> np.ndarray | None:
         """The path resampled every ``spacing`` px, or more coarsely where that would exceed
         ``max_vertices`` (a long route on a large map); None when even one piece per segment would."""
+        points = np.array(z.points)
         spacing = max(self.spacing, problem.min_segment)
         pts = resample(points, spacing)
         if len(pts) <= self.max_vertices:
@@ -149,7 +150,7 @@ class BandPolish(Operator):
         room = self.max_vertices - len(points)  # ceil(l / s) <= l / s + 1 for every segment
         if room <= 0:
             return None
-        pts = resample(points, max(spacing, float(np.hypot(*np.diff(points, axis=0).T).sum()) / room))
+        pts = resample(points, max(spacing, z.length / room))
         return pts if len(pts) <= self.max_vertices else None
 
     def _relax(self, problem: Problem, pts: np.ndarray, need: float) -> None:
@@ -161,7 +162,7 @@ class BandPolish(Operator):
         if len(z.points) < 2 or z.mindis <= 0:
             return z, 0
         shortest = max(problem.min_segment, 1e-6)
-        pts = self._resample(problem, np.array(z.points))
+        pts = self._resample(problem, z)
         if pts is None:
             return z, 0
         need = z.mindis
