@@ -63,7 +63,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
             ``"paper"`` (default: the preset's fixed settings, no environment involved),
             ``"learned"`` (the shipped trained controller ``agents/policies/ppo_habcga.zip``), a path
             to a ``.zip`` saved by ``agents/train.py`` (PPO, A2C or SAC, detected), or an object with
-            SB3's ``predict`` (an SB3 model, ``habc_gym.control.StaticPolicy``...). Any policy but
+            SB3's ``predict`` (an SB3 model, ``habc_gym.envs.control.StaticPolicy``...). Any policy but
             ``"paper"`` runs through ``HABCGA-v0`` on this one problem (the same observations it was
             trained on, deterministic actions) and needs a generation budget; the result's
             ``settings`` then hold ``policy`` (its label) and ``schedule`` (the settings applied at

@@ -18,7 +18,7 @@ from numba import njit
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
-from habc_gym.control import action_params, action_to_settings, settings_to_action
+from habc_gym.envs.control import action_params, action_to_settings, settings_to_action
 from habc_gym.envs.spaces import (
     INSTANCE_FEATURES,
     POPULATION_FEATURES,
@@ -258,7 +258,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ``Box(-1, 1, (k,), float32)``; entry ``i`` maps linearly onto parameter ``i``'s declared range
     (``-1 -> low``, ``+1 -> high``; integers rounded half up, continuous values rounded to 1e-6;
-    see ``habc_gym.control``):
+    see ``habc_gym.envs.control``):
 
     | Index | Parameter         | Range       | Action sets      | Meaning |
     |-------|-------------------|-------------|------------------|---------|

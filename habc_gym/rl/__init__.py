@@ -122,7 +122,7 @@ def resolve_policy(policy: Any) -> tuple[Any, str]:
     Args:
         policy: ``"learned"`` (:data:`SHIPPED_MODEL`), a path to a ``.zip`` saved by
             ``agents/train.py``, or an object with SB3's ``predict(obs, state, episode_start,
-            deterministic)`` (an SB3 model, a ``habc_gym.control`` policy). ``"paper"`` is handled
+            deterministic)`` (an SB3 model, a ``habc_gym.envs.control`` policy). ``"paper"`` is handled
             by ``plan`` itself, without an env.
 
     Returns:

@@ -100,12 +100,12 @@ def _int_at_least(low: int) -> Any:
 
 
 def policy_action_set(policy: Any) -> str:
-    """The env action set a policy drives, from an SB3 model's action space or a ``habc_gym.control`` policy.
+    """The env action set a policy drives, from an SB3 model's action space or a ``habc_gym.envs.control`` policy.
 
     ``"basic"`` when its action size matches no action set (the env's space check then names the
     mismatch) or when it declares nothing.
     """
-    from habc_gym.control import ACTION_SETS, action_params
+    from habc_gym.envs.control import ACTION_SETS, action_params
 
     sizes = {len(action_params(name)): name for name in ACTION_SETS}
     params = getattr(policy, "params", None)
@@ -260,7 +260,7 @@ def evaluate(argv: list[str]) -> Path:
     Raises:
         InputError: bad arguments, a missing or mismatched model, an unknown split or instance.
     """
-    from habc_gym.control import PaperPolicy, RandomPolicy, StaticPolicy
+    from habc_gym.envs.control import PaperPolicy, RandomPolicy, StaticPolicy
     from habc_gym.envs.habcga_env import DEFAULT_GENERATIONS
     from habc_gym.envs.splits import get_split
     from habc_gym.instances import get_instance

@@ -15,7 +15,7 @@ from stable_baselines3 import PPO
 
 import habc_gym  # noqa: F401 - registers HABCGA-v0
 from habc_gym.api import plan
-from habc_gym.control import PaperPolicy
+from habc_gym.envs.control import PaperPolicy
 from habc_gym.errors import InputError
 from habc_gym.rl import SHIPPED_MODEL, detect_algo, load_model
 

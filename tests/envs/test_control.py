@@ -1,4 +1,4 @@
-"""``habc_gym.control``: the action <-> settings mapping and the fixed policies."""
+"""``habc_gym.envs.control``: the action <-> settings mapping and the fixed policies."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from habc_gym.api import plan
 from habc_gym.budget import Budget
 from habc_gym.config import preset
-from habc_gym.control import (
+from habc_gym.envs.control import (
     PaperPolicy,
     RandomPolicy,
     StaticPolicy,

@@ -25,8 +25,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 import habc_gym
 from habc_gym.api import plan
-from habc_gym.control import PaperPolicy, settings_to_action
 from habc_gym.envs import ENV_ID, register_envs
+from habc_gym.envs.control import PaperPolicy, settings_to_action
 from habc_gym.envs.habcga_env import HABCGAEnv
 from habc_gym.envs.spaces import observation_features
 from habc_gym.errors import ActionError, InputError, NoFeasiblePath
