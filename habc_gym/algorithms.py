@@ -108,11 +108,14 @@ def _static_runner(problem: Problem, budget: Budget, seed: int | None, arg: str)
 
 
 def _policy_runner(problem: Problem, budget: Budget, seed: int | None, arg: str) -> PlanResult:
-    from habc_gym.api import _plan_with_policy
+    from habc_gym.envs.rollout import plan_with_policy, require_generation_budget
+    from habc_gym.rl import resolve_policy
 
+    require_generation_budget(budget, arg)
+    controller, label = resolve_policy(arg)
     cfg = preset("paper").replace(weights=problem.weights, min_clearance=problem.min_clearance,
                                   min_segment=problem.min_segment)
-    return _plan_with_policy(arg, problem.grid, problem.start, problem.goal, None, cfg, budget, seed)
+    return plan_with_policy(controller, problem.grid, problem.start, problem.goal, cfg, budget, seed, label=label)
 
 
 register("HABC-GA", _preset_runner, "HABC-GA with the paper's settings, or under a named preset: HABC-GA:fast",

@@ -13,25 +13,13 @@ from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
 from habc_gym.errors import InputError
 from habc_gym.grid.gridmap import GridMap
+from habc_gym.grid.io import resolve_map
 from habc_gym.objective import Weights
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
 
 #: Budget used when none is given.
 DEFAULT_GENERATIONS = 500
-
-
-def resolve_map(map: str | os.PathLike | GridMap | np.ndarray, unknown: str = "occupied") -> GridMap:
-    """A GridMap from a file path, a GridMap, or a 2D boolean array (True = obstacle)."""
-    if isinstance(map, GridMap):
-        return map
-    if isinstance(map, np.ndarray):
-        return GridMap(map.astype(bool))
-    if isinstance(map, (str, os.PathLike)):
-        from habc_gym.grid.io import load_map
-
-        return load_map(map, unknown=unknown)
-    raise InputError(f"map {map!r}: expected a file path, a GridMap or a 2D boolean array")
 
 
 def make_budget(generations: int | None = None, evaluations: int | None = None,
@@ -98,56 +86,16 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         settings["weights"] = weights
     if settings:
         cfg = cfg.replace(**settings)
+    budget = make_budget(generations, evaluations, seconds)
     if not (isinstance(policy, str) and policy == "paper"):
-        return _plan_with_policy(policy, grid, start, goal, name, cfg, make_budget(generations, evaluations, seconds),
-                                 seed)
+        from habc_gym.envs.rollout import plan_with_policy, require_generation_budget
+        from habc_gym.rl import resolve_policy
+
+        require_generation_budget(budget, policy)
+        controller, label = resolve_policy(policy)
+        return plan_with_policy(controller, grid, start, goal, cfg, budget, seed, label=label, name=name)
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
                       min_segment=cfg.min_segment)
-    planner = HABCGA(problem, cfg, make_budget(generations, evaluations, seconds), seed=seed)
-    result = planner.run()
+    result = HABCGA(problem, cfg, budget, seed=seed).run()
     result.instance = name
     return result
-
-
-def _plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: Sequence[float], name: str | None,
-                      cfg: PlannerConfig, budget: Budget, seed: int | None) -> PlanResult:
-    """``plan`` under a controller: ``HABCGA-v0`` on this one problem, one ``predict`` per generation."""
-    from habc_gym.envs.habcga_env import HABCGAEnv
-    from habc_gym.rl import check_spaces, resolve_policy
-    from habc_gym.rl.evaluate import policy_action_set
-
-    if budget.generations is None:
-        given = f"seconds={budget.seconds:g}" if budget.seconds is not None else f"evaluations={budget.evaluations}"
-        raise InputError(f"policy {_label(policy)}: only a generation budget is supported with a learned "
-                         f"controller (got {given}); give generations=N")
-    controller, label = resolve_policy(policy)
-    action_set = policy_action_set(controller)
-    target = {"map": grid, "start": tuple(start), "goal": tuple(goal)}
-    if name is not None:
-        target["name"] = name
-    env = HABCGAEnv(instances=[target], generations=budget.generations, action_set=action_set, config=cfg)
-    try:
-        if hasattr(controller, "observation_space"):
-            check_spaces(controller, env, label)
-        obs, _ = env.reset(seed=seed)
-        names = [p.name for p in env.action_params]
-        schedule = []
-        done = False
-        while not done:
-            action, _ = controller.predict(obs, deterministic=True)
-            obs, _, terminated, truncated, info = env.step(action)
-            done = terminated or truncated
-            schedule.append({n: info["settings"][n] for n in names})
-        planner = env.planner
-        assert planner is not None
-        result = planner.result()
-    finally:
-        env.close()
-    result.instance = name
-    result.settings["policy"] = label
-    result.settings["schedule"] = schedule
-    return result
-
-
-def _label(policy: Any) -> str:
-    return repr(str(policy)) if isinstance(policy, (str, os.PathLike)) else type(policy).__name__

@@ -162,7 +162,7 @@ def _plan(args: argparse.Namespace) -> int:
 
 def _grid_for(args: argparse.Namespace) -> GridMap:
     """The map the command plans on: the MAP file, or the instance's map."""
-    from habc_gym.api import resolve_map
+    from habc_gym.grid.io import resolve_map
     from habc_gym.instances import instance_grid
 
     if args.map is None:
@@ -180,8 +180,8 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
 
 
 def _bound(args: argparse.Namespace) -> int:
-    from habc_gym.api import resolve_map
     from habc_gym.bound import lower_bound
+    from habc_gym.grid.io import resolve_map
     from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid
     from habc_gym.problem import Problem
 

@@ -52,6 +52,7 @@ __all__ = [
     "action_to_settings",
     "declared_tunables",
     "paper_settings",
+    "policy_action_set",
     "resolve_params",
     "settings_to_action",
 ]
@@ -124,6 +125,25 @@ def resolve_params(source: ParamSource = None) -> tuple[Param, ...]:
     if callable(get_attr):
         return tuple(get_attr("action_params")[0])
     raise InputError(f"{source!r}: expected an action-set name, a sequence of Param or an HABCGA-v0 env")
+
+
+def policy_action_set(policy: Any) -> str:
+    """The action set a policy drives, from an SB3 model's ``action_space`` or a :class:`Policy`'s ``params``.
+
+    ``"basic"`` when its action size matches no action set (the env's space check then names the
+    mismatch) or when it declares neither.
+    """
+    sizes = {len(action_params(name)): name for name in ACTION_SETS}
+    params = getattr(policy, "params", None)
+    space = getattr(policy, "action_space", None)
+    if space is not None:
+        shape = getattr(space, "shape", None)
+        size = int(shape[0]) if shape is not None and len(shape) == 1 else -1
+    elif params is not None:
+        size = len(params)
+    else:
+        size = -1
+    return sizes.get(size, "basic")
 
 
 def action_to_settings(source: ParamSource, action: Any) -> dict[str, float | int]:

@@ -10,10 +10,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
 
+from habc_gym.errors import InputError
 from habc_gym.operators.base import Param
 
 __all__ = [
@@ -21,6 +23,7 @@ __all__ = [
     "POPULATION_FEATURES",
     "Feature",
     "action_space",
+    "check_spaces",
     "observation_features",
     "observation_space",
 ]
@@ -85,3 +88,20 @@ def observation_space(params: Sequence[Param]) -> spaces.Box:
 def action_space(params: Sequence[Param]) -> spaces.Box:
     """``Box(-1, 1, (k,), float32)``: one normalised entry per controlled parameter."""
     return spaces.Box(-1.0, 1.0, (len(params),), dtype=np.float32)
+
+
+def check_spaces(model: Any, env: Any, where: Any) -> None:
+    """Raise :class:`InputError` unless ``model``'s observation and action spaces equal ``env``'s.
+
+    ``where`` names the model in the one-line message (its file, usually)."""
+    for kind in ("observation_space", "action_space"):
+        got, expected = getattr(model, kind), getattr(env, kind)
+        if got != expected:
+            detail = " (same shape, other bounds or dtype)" if _describe(got) == _describe(expected) else ""
+            raise InputError(f"{where}: {kind.replace('_', ' ')} {_describe(got)} does not match the env's "
+                             f"{_describe(expected)}{detail}")
+
+
+def _describe(space: Any) -> str:
+    shape = getattr(space, "shape", None)
+    return f"{type(space).__name__}{tuple(shape) if shape is not None else ''}"

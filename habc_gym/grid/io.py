@@ -53,6 +53,7 @@ __all__ = [
     "Scenario",
     "load_map",
     "load_scen",
+    "resolve_map",
     "save_map_png",
 ]
 
@@ -240,6 +241,23 @@ def load_map(
     if unknown_occupied:
         occupied = occupied | unknown_mask
     return GridMap(occupied, resolution=resolution, origin=origin, source=str(path), unknown=unknown_mask)
+
+
+def resolve_map(map: str | os.PathLike[str] | GridMap | np.ndarray, unknown: str = "occupied") -> GridMap:
+    """A GridMap from a map file (read by :func:`load_map`), a GridMap (returned as it is) or a 2D
+    boolean array (True = obstacle).
+
+    Raises:
+        InputError: ``map`` is none of these.
+        MapError: the file cannot be read (see :func:`load_map`).
+    """
+    if isinstance(map, GridMap):
+        return map
+    if isinstance(map, np.ndarray):
+        return GridMap(map.astype(bool))
+    if isinstance(map, (str, os.PathLike)):
+        return load_map(map, unknown=unknown)
+    raise InputError(f"map {map!r}: expected a file path, a GridMap or a 2D boolean array")
 
 
 def save_map_png(grid: GridMap, path: str | os.PathLike[str]) -> None:

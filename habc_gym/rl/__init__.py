@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from habc_gym import _paths
+from habc_gym.envs.spaces import check_spaces
 from habc_gym.errors import HabcError, InputError
 
 __all__ = ["SHIPPED_MODEL", "ArgParser", "check_spaces", "detect_algo", "load_model", "resolve_policy", "run_main"]
@@ -99,21 +100,6 @@ def load_model(path: str | os.PathLike, env: Any = None, algo: str | None = None
     if env is not None:
         check_spaces(model, env, file)
     return model
-
-
-def check_spaces(model: Any, env: Any, where: Any) -> None:
-    """Raise :class:`InputError` unless ``model``'s observation and action spaces equal ``env``'s."""
-    for kind in ("observation_space", "action_space"):
-        got, expected = getattr(model, kind), getattr(env, kind)
-        if got != expected:
-            detail = " (same shape, other bounds or dtype)" if _space(got) == _space(expected) else ""
-            raise InputError(f"{where}: {kind.replace('_', ' ')} {_space(got)} does not match the env's "
-                             f"{_space(expected)}{detail}")
-
-
-def _space(space: Any) -> str:
-    shape = getattr(space, "shape", None)
-    return f"{type(space).__name__}{tuple(shape) if shape is not None else ''}"
 
 
 def resolve_policy(policy: Any) -> tuple[Any, str]:

@@ -36,11 +36,12 @@ from typing import Any
 
 import numpy as np
 
+from habc_gym.envs.control import policy_action_set
+from habc_gym.envs.rollout import Episode, run_episode
 from habc_gym.errors import InputError
 from habc_gym.rl import SHIPPED_MODEL, ArgParser, check_spaces, load_model, run_main
 
-__all__ = ["POLICIES", "SEARCH_GRID", "SEARCH_SEED", "build_parser", "evaluate", "main", "markdown_table",
-           "policy_action_set", "run_episode"]
+__all__ = ["POLICIES", "SEARCH_GRID", "SEARCH_SEED", "build_parser", "evaluate", "main", "markdown_table"]
 
 POLICIES = ("learned", "paper", "random", "static")
 """The compared policies, in table order."""
@@ -99,57 +100,20 @@ def _int_at_least(low: int) -> Any:
     return parse
 
 
-def policy_action_set(policy: Any) -> str:
-    """The env action set a policy drives, from an SB3 model's action space or a ``habc_gym.envs.control`` policy.
-
-    ``"basic"`` when its action size matches no action set (the env's space check then names the
-    mismatch) or when it declares nothing.
-    """
-    from habc_gym.envs.control import ACTION_SETS, action_params
-
-    sizes = {len(action_params(name)): name for name in ACTION_SETS}
-    params = getattr(policy, "params", None)
-    space = getattr(policy, "action_space", None)
-    if space is not None:
-        shape = getattr(space, "shape", None)
-        size = int(shape[0]) if shape is not None and len(shape) == 1 else -1
-    elif params is not None:
-        size = len(params)
-    else:
-        size = -1
-    return sizes.get(size, "basic")
-
-
-def run_episode(env: Any, policy: Any, seed: int, instance: str | None = None) -> dict[str, Any]:
-    """One deterministic episode of ``policy`` on ``env`` (an ``HABCGAEnv``) from ``reset(seed=seed)``.
-
-    Returns:
-        A record: ``f0`` and the final ``objective`` (exact, from ``planner.result()``), ``length``,
-        ``mindis``, ``smoothness``, ``vertices``, ``evaluations``, ``seconds`` (planner wall time),
-        ``curve`` (exact best ``f`` / ``f0`` after each generation, entry 0 = 1) and ``settings``
-        (the settings applied at each generation, as lists in action order).
-    """
-    options = {"instance": instance} if instance is not None else None
-    obs, info = env.reset(seed=seed, options=options)
-    f0 = float(info["best_objective"])
-    curve, settings = [1.0], []
-    names = [p.name for p in env.unwrapped.action_params]
-    done = False
-    while not done:
-        action, _ = policy.predict(obs, deterministic=True)
-        obs, _, terminated, truncated, info = env.step(action)
-        done = terminated or truncated
-        curve.append(float(info["best_objective"]) / f0)
-        settings.append([info["settings"][n] for n in names])
-    result = env.unwrapped.planner.result()
-    return {"instance": info["instance"], "seed": seed, "f0": f0, "objective": result.objective,
+def _record(episode: Episode) -> dict[str, Any]:
+    """An episode as a ``results.json`` run: ``f0``, the final exact ``objective`` and path metrics,
+    counters, ``curve`` and ``settings`` (the settings applied at each generation, as lists in
+    action order)."""
+    result = episode.result
+    return {"instance": episode.instance, "seed": episode.seed, "f0": episode.f0, "objective": result.objective,
             "length": result.length, "mindis": result.mindis, "smoothness": result.smoothness,
             "vertices": result.vertices, "generations": result.generations, "evaluations": result.evaluations,
-            "seconds": result.seconds, "curve": curve, "settings": settings}
+            "seconds": result.seconds, "curve": episode.curve,
+            "settings": [list(step.values()) for step in episode.schedule]}
 
 
 def _episodes(envs: dict[str, Any], make_policy: Any, seeds: Sequence[int]) -> list[dict[str, Any]]:
-    return [run_episode(env, make_policy(seed), seed) for name, env in envs.items() for seed in seeds]
+    return [_record(run_episode(env, make_policy(seed), seed)) for env in envs.values() for seed in seeds]
 
 
 def _make_envs(names: Sequence[str], generations: int, action_set: str, env_kwargs: dict) -> dict[str, Any]:
