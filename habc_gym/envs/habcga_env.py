@@ -1,24 +1,26 @@
-"""``HABCGA-v0``: learn to control HABC-GA's parameters, one generation per step."""
+"""``HABCGA-v0``: learn to control HABC-GA's parameters, one generation per step.
+
+The env class alone; beside it in :mod:`habc_gym.envs`: the action mapping (``control``), the
+spaces (``spaces``), the observation features (``features``), the ``instances`` argument
+(``targets``) and the process-wide problem cache (``cache``).
+"""
 
 from __future__ import annotations
 
 import math
-import os
-from collections import OrderedDict
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
 from gymnasium.error import ResetNeeded
-from numba import njit
 
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
+from habc_gym.envs.cache import PreparedProblem, prepare
 from habc_gym.envs.control import action_params, action_to_settings, settings_to_action
+from habc_gym.envs.features import population_features
 from habc_gym.envs.spaces import (
     INSTANCE_FEATURES,
     POPULATION_FEATURES,
@@ -26,10 +28,9 @@ from habc_gym.envs.spaces import (
     observation_features,
     observation_space,
 )
+from habc_gym.envs.targets import Target, repo_target, resolve_targets
 from habc_gym.errors import InputError, NoFeasiblePath
-from habc_gym.grid.gridmap import GridMap
 from habc_gym.planner import HABCGA
-from habc_gym.problem import Problem
 
 __all__ = ["CONTROLLERS", "DEFAULT_GENERATIONS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv"]
 
@@ -48,195 +49,6 @@ _N_INST = len(INSTANCE_FEATURES)
 _OPERATORS = ("crossover", "mutation", "onlooker", "restart")
 
 
-@njit(cache=True)
-def _population_features(data, stag_max):  # noqa: ANN001, ANN202
-    """Observation features 2, 3 and 6-11 (see ``spaces.POPULATION_FEATURES``) from one row per
-    path: objective, length, vertices, stagnation, centroid x and y of the inner vertices (NaN
-    for a path without any). Objective values are returned raw (the caller scales them)."""
-    n = data.shape[0]
-    sums = np.zeros(3)
-    for i in range(n):
-        for c in range(3):
-            sums[c] += data[i, c]
-    means = sums / n
-    sq = np.zeros(3)
-    for i in range(n):
-        for c in range(3):
-            d = data[i, c] - means[c]
-            sq[c] += d * d
-    stds = np.sqrt(sq / n)
-    f_min = np.inf
-    stag_sum = 0.0
-    stagnant = 0
-    m = 0
-    cx = 0.0
-    cy = 0.0
-    for i in range(n):
-        f_min = min(f_min, data[i, 0])
-        stag_sum += min(data[i, 3], stag_max)
-        if data[i, 3] > 0.5 * stag_max:
-            stagnant += 1
-        if data[i, 4] == data[i, 4]:
-            m += 1
-            cx += data[i, 4]
-            cy += data[i, 5]
-    spread = 0.0
-    if m > 1:
-        cx /= m
-        cy /= m
-        for i in range(n):
-            if data[i, 4] == data[i, 4]:
-                spread += (data[i, 4] - cx) ** 2 + (data[i, 5] - cy) ** 2
-        spread = math.sqrt(spread / m)
-    near_best = 0
-    for i in range(n):
-        if data[i, 0] <= f_min * 1.01:
-            near_best += 1
-    out = np.empty(8)
-    out[0] = means[0]
-    out[1] = stds[0]
-    out[2] = stag_sum / (stag_max * n)
-    out[3] = stagnant / n
-    out[4] = stds[1] / means[1] if means[1] > 0 else 0.0
-    out[5] = stds[2] / means[2] if means[2] > 0 else 0.0
-    out[6] = spread
-    out[7] = near_best / n
-    return out
-
-
-# -- instances ----------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class _Target:
-    """One configured instance: a repository instance (``instance``) or a map with start and goal."""
-
-    name: str
-    instance: str | None = None
-    map: Any = None
-    start: tuple[float, float] | None = None
-    goal: tuple[float, float] | None = None
-
-    @property
-    def key(self) -> tuple | None:
-        """Hashable identity for the shared cache (None for in-memory maps)."""
-        if self.instance is not None:
-            return ("instance", self.instance)
-        if isinstance(self.map, (str, os.PathLike)):
-            return ("file", str(Path(self.map).resolve()), self.start, self.goal)
-        return None
-
-
-@dataclass
-class _Prepared:
-    """A target's problem with its cached descriptors and map picture."""
-
-    problem: Problem
-    descriptors: np.ndarray
-    base: np.ndarray | None = field(default=None, repr=False)
-
-    @property
-    def straight(self) -> float:
-        """Start-goal distance (px), at least 1."""
-        return max(1.0, math.dist(self.problem.start, self.problem.goal))
-
-    def map_rgb(self) -> np.ndarray:
-        if self.base is None:
-            from habc_gym.render import map_rgb
-
-            self.base = map_rgb(self.problem.grid)
-        return self.base
-
-
-#: Problems shared by every env of the process (building one costs ~20 ms and ~5 MB on 500 x 500).
-_SHARED: OrderedDict[tuple, _Prepared] = OrderedDict()
-_SHARED_MAX = 48
-
-
-def _describe(problem: Problem) -> np.ndarray:
-    grid = problem.grid
-    start, goal = problem.start, problem.goal
-    diagonal = math.hypot(grid.width - 1, grid.height - 1) or 1.0
-    widest = float(problem.field.map_clearance.max()) or 1.0
-    values = (
-        1.0 - float(grid.occupied.mean()),
-        math.dist(start, goal) / diagonal,
-        1.0 if problem.segment_feasible(start, goal) else 0.0,
-        problem.clearance_exact(start) / widest,
-        problem.clearance_exact(goal) / widest,
-    )
-    return np.clip(np.array(values, dtype=np.float32), 0.0, 1.0)
-
-
-def _point(value: Any, what: str) -> tuple[float, float]:
-    ok = (isinstance(value, (list, tuple, np.ndarray)) and len(value) == 2
-          and all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) and math.isfinite(v)
-                  for v in value))
-    if not ok:
-        raise InputError(f"{what} {value!r}: expected (x, y), two finite numbers")
-    return float(value[0]), float(value[1])
-
-
-def _custom(index: int, item: Any) -> _Target:
-    where = f"instances[{index}]"
-    if isinstance(item, Mapping):
-        unknown = sorted(set(item) - {"map", "start", "goal", "name"})
-        if unknown or not {"map", "start", "goal"} <= set(item):
-            raise InputError(f"{where}: keys {sorted(item)}, expected map, start, goal (and optional name)")
-        map_, start, goal, name = item["map"], item["start"], item["goal"], item.get("name")
-    elif isinstance(item, (tuple, list)) and len(item) == 3:
-        (map_, start, goal), name = item, None
-    else:
-        raise InputError(f"{where} = {item!r}: expected an instance name, {{'map', 'start', 'goal'}} or "
-                         "(map, start, goal)")
-    if not isinstance(map_, (str, os.PathLike, GridMap, np.ndarray)):
-        raise InputError(f"{where}: map {map_!r}, expected a map file path, a GridMap or a boolean array")
-    start, goal = _point(start, f"{where}: start"), _point(goal, f"{where}: goal")
-    if name is None:
-        stem = Path(map_).stem if isinstance(map_, (str, os.PathLike)) else "map"
-        name = f"{stem}:{start[0]:g},{start[1]:g}->{goal[0]:g},{goal[1]:g}"
-    if not isinstance(name, str) or not name:
-        raise InputError(f"{where}: name {name!r}, expected a non-empty string")
-    return _Target(name, map=map_, start=start, goal=goal)
-
-
-def _repo_target(name: str) -> _Target:
-    from habc_gym.instances import get_instance
-
-    return _Target(get_instance(name).name, instance=name)
-
-
-def _resolve_instances(instances: Any) -> tuple[_Target, ...]:
-    from habc_gym.envs.splits import load_splits
-    from habc_gym.instances import INSTANCE_NAMES
-
-    if instances is None:
-        targets = [_repo_target(name) for name in INSTANCE_NAMES]
-    elif isinstance(instances, str):
-        splits = load_splits()
-        if instances in splits:
-            targets = [_repo_target(name) for name in splits[instances]]
-        elif instances in INSTANCE_NAMES:
-            targets = [_repo_target(instances)]
-        else:
-            raise InputError(f"instances={instances!r}: expected a split name ({', '.join(splits)}), an instance "
-                             f"name ({INSTANCE_NAMES[0]} ... {INSTANCE_NAMES[-1]}) or a list of them")
-    elif isinstance(instances, Mapping):
-        targets = [_custom(0, instances)]
-    elif isinstance(instances, (list, tuple)):
-        if not instances:
-            raise InputError("instances=[]: expected at least one instance")
-        targets = [_repo_target(item) if isinstance(item, str) else _custom(i, item)
-                   for i, item in enumerate(instances)]
-    else:
-        raise InputError(f"instances={instances!r}: expected None, a split name, or a list of instance names, "
-                         "{'map', 'start', 'goal'} dicts or (map, start, goal) tuples")
-    names = [t.name for t in targets]
-    twice = sorted({n for n in names if names.count(n) > 1})
-    if twice:
-        raise InputError(f"instances: {twice[0]!r} is listed twice (give custom maps distinct 'name's)")
-    return tuple(targets)
-
-
-# -- the environment ----------------------------------------------------------------------------
 class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     """Learned parameter control of HABC-GA: one step is one planner generation.
 
@@ -420,10 +232,10 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self.preset = preset
         self.render_mode = render_mode
         self.render_size = render_size
-        self.targets = _resolve_instances(instances)
+        self.targets = resolve_targets(instances)
         self._by_name = {t.name: t for t in self.targets}
         self.instance_names: tuple[str, ...] = tuple(self._by_name)
-        self._local: dict[str, _Prepared] = {}
+        self._local: dict[str, PreparedProblem] = {}
         for target in self.targets:  # in-memory and file maps: load now, so a bad map fails here
             if target.instance is None:
                 self._prepare(target)
@@ -437,50 +249,23 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._reset_episode_state()
 
     # -- instances -------------------------------------------------------------------------------
-    def _prepare(self, target: _Target) -> _Prepared:
-        key = target.key
-        if key is not None:
-            key = (*key, self.config.weights, self.config.min_clearance, self.config.min_segment)
-            prepared = _SHARED.get(key)
-            if prepared is not None:
-                _SHARED.move_to_end(key)
-                return prepared
-        elif target.name in self._local:
-            return self._local[target.name]
-        if target.instance is not None:
-            from habc_gym.instances import get_instance, instance_grid
+    def _prepare(self, target: Target) -> PreparedProblem:
+        return prepare(target, self.config, self._local)
 
-            inst = get_instance(target.instance)
-            grid, start, goal = instance_grid(inst.name), inst.start, inst.goal
-        else:
-            from habc_gym.api import resolve_map
-
-            grid, start, goal = resolve_map(target.map), target.start, target.goal
-        problem = Problem(grid, start, goal, weights=self.config.weights, min_clearance=self.config.min_clearance,
-                          min_segment=self.config.min_segment)
-        prepared = _Prepared(problem, _describe(problem))
-        if key is not None:
-            _SHARED[key] = prepared
-            while len(_SHARED) > _SHARED_MAX:
-                _SHARED.popitem(last=False)
-        else:
-            self._local[target.name] = prepared
-        return prepared
-
-    def _target(self, name: Any) -> _Target:
+    def _target(self, name: Any) -> Target:
         if isinstance(name, str) and name in self._by_name:
             return self._by_name[name]
         from habc_gym.instances import INSTANCE_NAMES
 
         if isinstance(name, str) and name in INSTANCE_NAMES:
-            return _repo_target(name)
+            return repo_target(name)
         raise InputError(f"options['instance']={name!r}: expected one of the configured instances "
                          f"({', '.join(self.instance_names)}) or a repository instance name")
 
     # -- episode ---------------------------------------------------------------------------------
     def _reset_episode_state(self) -> None:
         self._name: str | None = None
-        self._prepared: _Prepared | None = None
+        self._prepared: PreparedProblem | None = None
         self._scale = 1.0
         self._best_hist: list[float] = []
         self._rates = np.zeros(5, dtype=np.float64)
@@ -489,7 +274,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._settings: dict[str, float] = {}
         self._done = False
 
-    def _start(self, target: _Target, seed: int | None) -> HABCGA:
+    def _start(self, target: Target, seed: int | None) -> HABCGA:
         prepared = self._prepare(target)
         planner = HABCGA(prepared.problem, self.config, Budget(generations=self.generations), seed=seed,
                          rng=self.np_random)
@@ -610,7 +395,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         data = np.array([(ind.objective, ind.length, ind.points.shape[0], ind.stagnation, *ind.centroid())
                          for ind in planner.population])
         stag_max = max(float(self._settings.get("stag_max", 1)), 1.0)
-        pop = _population_features(data, stag_max)
+        pop = population_features(data, stag_max)
         hist, scale = self._best_hist, self._scale
         out = np.empty(len(self._low), dtype=np.float64)
         out[0] = planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds)

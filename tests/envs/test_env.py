@@ -455,7 +455,7 @@ def test_paper_action_round_trip_exact() -> None:
 @pytest.mark.parametrize("seed", range(4))
 def test_population_features_match_a_plain_numpy_computation(seed: int) -> None:
     """The numba kernel behind features 2, 3 and 6-11 against the textbook formulas."""
-    from habc_gym.envs.habcga_env import _population_features
+    from habc_gym.envs.features import population_features
 
     rng = np.random.default_rng(seed)
     n = int(rng.integers(2, 30))
@@ -464,7 +464,7 @@ def test_population_features_match_a_plain_numpy_computation(seed: int) -> None:
     data[rng.random(n) < 0.3, 4:] = np.nan  # paths without inner vertices
     data[0, 0] = data[:, 0].min() * 1.005  # a second path within 1 % of the best
     stag_max = float(rng.integers(1, 20))
-    got = _population_features(data, stag_max)
+    got = population_features(data, stag_max)
     f, length, verts, stag = data[:, 0], data[:, 1], data[:, 2], data[:, 3]
     c = data[~np.isnan(data[:, 4]), 4:]
     spread = math.sqrt(c.var(axis=0).sum()) if len(c) > 1 else 0.0
