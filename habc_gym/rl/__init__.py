@@ -4,6 +4,7 @@
 - :mod:`habc_gym.rl.evaluate` (``agents/evaluate.py``, ``habc-gym evaluate``): learned vs paper,
   random and the best static setting on held-out instances.
 - :mod:`habc_gym.rl.hyperparams`: ``configs/<algo>.yml`` reading.
+- :mod:`habc_gym.rl.args`: the scripts' shared argument types and error handling.
 - :func:`load_model`: a saved ``.zip`` as a policy for ``habc_gym.plan(..., policy=...)``.
 
 Importing this package does not import torch or SB3; the functions do.
@@ -11,44 +12,21 @@ Importing this package does not import torch or SB3; the functions do.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
-import sys
 import zipfile
-from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
 from habc_gym import _paths
 from habc_gym.envs.spaces import check_spaces
-from habc_gym.errors import HabcError, InputError
+from habc_gym.errors import InputError
+from habc_gym.rl.args import ArgParser, run_main
 
 __all__ = ["SHIPPED_MODEL", "ArgParser", "check_spaces", "detect_algo", "load_model", "resolve_policy", "run_main"]
 
 SHIPPED_MODEL = _paths.REPO_ROOT / "agents" / "policies" / "ppo_habcga.zip"
 """The trained controller shipped with the repository (``policy="learned"``)."""
-
-
-class ArgParser(argparse.ArgumentParser):
-    """argparse whose errors raise :class:`InputError` (one line, exit 2 through :func:`run_main`)."""
-
-    def error(self, message: str) -> NoReturn:
-        """Raise instead of printing usage and exiting."""
-        raise InputError(f"{self.prog}: {message}")
-
-
-def run_main(body: Callable[[list[str]], int], argv: Sequence[str] | None) -> int:
-    """Run a script body; a user error prints one line ``error: ...`` to stderr and returns 2."""
-    args = list(sys.argv[1:] if argv is None else argv)
-    try:
-        return body(args)
-    except HabcError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("error: interrupted", file=sys.stderr)
-        return 130
 
 
 def detect_algo(path: str | os.PathLike) -> str:

@@ -31,6 +31,7 @@ import sys
 import time
 import warnings
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -39,7 +40,8 @@ import numpy as np
 from habc_gym.envs.control import policy_action_set
 from habc_gym.envs.rollout import Episode, run_episode
 from habc_gym.errors import InputError
-from habc_gym.rl import SHIPPED_MODEL, ArgParser, check_spaces, load_model, run_main
+from habc_gym.rl import SHIPPED_MODEL, check_spaces, load_model
+from habc_gym.rl.args import ArgParser, int_at_least, next_folder, parse_kwargs_tokens, run_main
 
 __all__ = ["POLICIES", "SEARCH_GRID", "SEARCH_SEED", "build_parser", "evaluate", "main", "markdown_table"]
 
@@ -70,34 +72,21 @@ def build_parser() -> argparse.ArgumentParser:
     where = p.add_mutually_exclusive_group()
     where.add_argument("--split", default="test", help="instance split of configs/splits.yml (default test)")
     where.add_argument("--instances", nargs="+", help="instance names (instead of --split)")
-    p.add_argument("--seeds", type=_int_at_least(1), default=5, help="seeds per instance (default 5)")
-    p.add_argument("--first-seed", type=_int_at_least(0), default=0, help="first seed (default 0)")
-    p.add_argument("--generations", type=_int_at_least(1), help="generation budget (default: the env's, 100)")
+    p.add_argument("--seeds", type=int_at_least(1), default=5, help="seeds per instance (default 5)")
+    p.add_argument("--first-seed", type=int_at_least(0), default=0, help="first seed (default 0)")
+    p.add_argument("--generations", type=int_at_least(1), help="generation budget (default: the env's, 100)")
     p.add_argument("--static", nargs=3, type=float, metavar=("P_C", "P_M", "STAG_MAX"),
                    help="the static setting to compare (skips the search)")
     p.add_argument("--search-split", default="train", help="split searched for the static setting (default train)")
-    p.add_argument("--search-seeds", type=_int_at_least(1), default=2, help="seeds per instance in the search (2)")
+    p.add_argument("--search-seeds", type=int_at_least(1), default=2, help="seeds per instance in the search (2)")
     p.add_argument("--policies", nargs="+", choices=POLICIES, default=list(POLICIES),
                    help="policies to compare (default all)")
     p.add_argument("--env-kwargs", nargs="+", metavar="YAML",
                    help="other HABCGA-v0 keyword arguments (preset, config); instances and generations are set here")
     p.add_argument("--out", type=Path, help="output folder (default logs/eval/<n>)")
-    p.add_argument("--torch-threads", type=_int_at_least(1), default=1, help="torch CPU threads (default 1)")
+    p.add_argument("--torch-threads", type=int_at_least(1), default=1, help="torch CPU threads (default 1)")
     p.add_argument("--quiet", action="store_true", help="print only the table")
     return p
-
-
-def _int_at_least(low: int) -> Any:
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= {low}") from None
-        if value < low:
-            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= {low}")
-        return value
-
-    return parse
 
 
 def _record(episode: Episode) -> dict[str, Any]:
@@ -201,87 +190,96 @@ def _plot(runs: dict[str, list[dict]], labels: dict[str, str], path: Path, title
     plt.close(fig)
 
 
-def _next_folder(root: Path) -> Path:
-    root.mkdir(parents=True, exist_ok=True)
-    n = max((int(p.name) for p in root.iterdir() if p.is_dir() and p.name.isdigit()), default=0) + 1
-    while True:
-        folder = root / str(n)
-        try:
-            folder.mkdir()
-            return folder
-        except FileExistsError:
-            n += 1
-
-
 def _say(quiet: bool, text: str) -> None:
     if not quiet:
         print(text, file=sys.stderr, flush=True)
 
 
-def evaluate(argv: list[str]) -> Path:
-    """Parse ``argv``, run every policy on every (instance, seed), write the outputs; returns the folder.
+@dataclass
+class _Setup:
+    """An evaluation, resolved from the command line."""
+
+    args: argparse.Namespace
+    instances: tuple[str, ...]
+    generations: int
+    seeds: list[int]
+    env_kwargs: dict[str, Any]
+    policies: list[str]
+
+
+def _resolve_setup(args: argparse.Namespace) -> _Setup:
+    """Instances, generation budget, seeds, env kwargs and policies from the arguments.
 
     Raises:
-        InputError: bad arguments, a missing or mismatched model, an unknown split or instance.
+        InputError: an unknown split or instance, bad ``--env-kwargs`` or a non-integer ``--static`` stag_max.
     """
-    from habc_gym.envs.control import PaperPolicy, RandomPolicy, StaticPolicy
     from habc_gym.envs.habcga_env import DEFAULT_GENERATIONS
     from habc_gym.envs.splits import get_split
     from habc_gym.instances import get_instance
-    from habc_gym.rl.train import parse_kwargs_tokens
 
-    args = build_parser().parse_args(argv)
     instances = tuple(get_instance(n).name for n in args.instances) if args.instances else get_split(args.split)
-    generations = args.generations or DEFAULT_GENERATIONS
-    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     env_kwargs = parse_kwargs_tokens(args.env_kwargs, "--env-kwargs")
     for key in ("instances", "generations", "action_set", "controller"):
         if key in env_kwargs:
             raise InputError(f"--env-kwargs: {key!r} is set by evaluate (use --instances/--split, --generations)")
-    wanted = [p for p in POLICIES if p in args.policies]
+    if args.static is not None and not float(args.static[2]).is_integer():
+        raise InputError(f"--static: stag_max {args.static[2]!r}, expected an integer")
+    return _Setup(args, instances, args.generations or DEFAULT_GENERATIONS,
+                  list(range(args.first_seed, args.first_seed + args.seeds)), env_kwargs,
+                  [p for p in POLICIES if p in args.policies])
 
-    import torch
 
-    torch.set_num_threads(args.torch_threads)
-    model = load_model(args.model, algo=args.algo) if "learned" in wanted else None
-    action_set = policy_action_set(model) if model is not None else "basic"
-    envs = _make_envs(instances, generations, action_set, env_kwargs)
-    if model is not None:
-        check_spaces(model, next(iter(envs.values())), args.model)
-    out = args.out if args.out is not None else _next_folder(Path("logs") / "eval")
-    out.mkdir(parents=True, exist_ok=True)
-    started = time.perf_counter()
+def _search_static(setup: _Setup, action_set: str) -> tuple[Any, list[dict[str, Any]]]:
+    """The best :data:`SEARCH_GRID` setting by mean relative improvement on the search split, and
+    every setting's scores."""
+    from habc_gym.envs.control import StaticPolicy
+    from habc_gym.envs.splits import get_split
 
+    args = setup.args
+    train_names = get_split(args.search_split)
+    overlap = sorted(set(train_names) & set(setup.instances))
+    if overlap:
+        _say(args.quiet, f"warning: the static search split shares {', '.join(overlap)} with the evaluation")
+    search_envs = _make_envs(train_names, setup.generations, action_set, setup.env_kwargs)
+    search_seeds = list(range(SEARCH_SEED, SEARCH_SEED + args.search_seeds))
+    _say(args.quiet, f"static search: {len(SEARCH_GRID)} settings x {len(train_names)} {args.search_split} "
+                     f"instances x {len(search_seeds)} seeds, {setup.generations} generations")
     search: list[dict[str, Any]] = []
-    static = None
-    if "static" in wanted:
-        if args.static is not None:
-            p_c, p_m, stag = args.static
-            if not float(stag).is_integer():
-                raise InputError(f"--static: stag_max {stag!r}, expected an integer")
-            static = StaticPolicy(p_c, p_m, int(stag), source=action_set)
-        else:
-            train_names = get_split(args.search_split)
-            overlap = sorted(set(train_names) & set(instances))
-            if overlap:
-                _say(args.quiet, f"warning: the static search split shares {', '.join(overlap)} with the evaluation")
-            search_envs = _make_envs(train_names, generations, action_set, env_kwargs)
-            search_seeds = list(range(SEARCH_SEED, SEARCH_SEED + args.search_seeds))
-            _say(args.quiet, f"static search: {len(SEARCH_GRID)} settings x {len(train_names)} {args.search_split} "
-                             f"instances x {len(search_seeds)} seeds, {generations} generations")
-            for p_c, p_m, stag in SEARCH_GRID:
-                candidate = StaticPolicy(p_c, p_m, stag, source=action_set)
-                records = _episodes(search_envs, lambda _s, c=candidate: c, search_seeds)
-                score = float(np.mean([(r["f0"] - r["objective"]) / r["f0"] for r in records]))
-                search.append({"p_c": p_c, "p_m": p_m, "stag_max": stag, "relative_improvement": score,
-                               "mean_f": float(np.mean([r["objective"] for r in records])),
-                               "seconds": float(sum(r["seconds"] for r in records))})
-                _say(args.quiet, f"  p_c={p_c:g} p_m={p_m:g} stag_max={stag}: mean relative improvement {score:.4f}")
-            best = max(search, key=lambda s: s["relative_improvement"])
-            static = StaticPolicy(best["p_c"], best["p_m"], best["stag_max"], source=action_set)
-        print(f"static setting: p_c={static.values['p_c']:g} p_m={static.values['p_m']:g} "
-              f"stag_max={static.values['stag_max']}" + (" (given)" if args.static is not None else
-                                                          f" (best of {len(SEARCH_GRID)} on {args.search_split})"))
+    try:
+        for p_c, p_m, stag in SEARCH_GRID:
+            candidate = StaticPolicy(p_c, p_m, stag, source=action_set)
+            records = _episodes(search_envs, lambda _s, c=candidate: c, search_seeds)
+            score = float(np.mean([(r["f0"] - r["objective"]) / r["f0"] for r in records]))
+            search.append({"p_c": p_c, "p_m": p_m, "stag_max": stag, "relative_improvement": score,
+                           "mean_f": float(np.mean([r["objective"] for r in records])),
+                           "seconds": float(sum(r["seconds"] for r in records))})
+            _say(args.quiet, f"  p_c={p_c:g} p_m={p_m:g} stag_max={stag}: mean relative improvement {score:.4f}")
+    finally:
+        for env in search_envs.values():
+            env.close()
+    best = max(search, key=lambda s: s["relative_improvement"])
+    return StaticPolicy(best["p_c"], best["p_m"], best["stag_max"], source=action_set), search
+
+
+def _static_policy(setup: _Setup, action_set: str) -> tuple[Any, list[dict[str, Any]]]:
+    """The ``static`` policy (``--static``, or the search's best) and the search's scores (none if given)."""
+    from habc_gym.envs.control import StaticPolicy
+
+    args = setup.args
+    if args.static is not None:
+        p_c, p_m, stag = args.static
+        static, search = StaticPolicy(p_c, p_m, int(stag), source=action_set), []
+    else:
+        static, search = _search_static(setup, action_set)
+    print(f"static setting: p_c={static.values['p_c']:g} p_m={static.values['p_m']:g} "
+          f"stag_max={static.values['stag_max']}" + (" (given)" if args.static is not None else
+                                                      f" (best of {len(SEARCH_GRID)} on {args.search_split})"))
+    return static, search
+
+
+def _play(setup: _Setup, envs: dict[str, Any], model: Any, static: Any, action_set: str) -> dict[str, list[dict]]:
+    """Every wanted policy on every (instance, seed) of the evaluation: the runs by policy."""
+    from habc_gym.envs.control import PaperPolicy, RandomPolicy
 
     makers = {
         "learned": lambda _s: model,
@@ -290,33 +288,46 @@ def evaluate(argv: list[str]) -> Path:
         "static": lambda _s: static,
     }
     runs: dict[str, list[dict[str, Any]]] = {}
-    for name in wanted:
+    for name in setup.policies:
         t0 = time.perf_counter()
-        runs[name] = _episodes(envs, makers[name], seeds)
-        _say(args.quiet, f"{name}: {len(runs[name])} runs in {time.perf_counter() - t0:.0f} s")
+        runs[name] = _episodes(envs, makers[name], setup.seeds)
+        _say(setup.args.quiet, f"{name}: {len(runs[name])} runs in {time.perf_counter() - t0:.0f} s")
+    return runs
 
-    table, numbers = markdown_table(runs, instances)
-    labels = {n: n for n in runs}
-    if static is not None:
-        labels["static"] = (f"static (p_c={static.values['p_c']:g}, p_m={static.values['p_m']:g}, "
-                            f"stag_max={static.values['stag_max']})")
-    notes = [f"{len(instances)} instances x {len(seeds)} seeds (seeds {seeds[0]}..{seeds[-1]}), "
-             f"{generations} generations; final f exact; RPI by Eq. 12 against the best mean per instance."]
-    if model is not None:
-        notes.append(f"learned: {args.model}")
-    if static is not None:
+
+def _notes(setup: _Setup, runs: dict[str, list[dict]], labels: dict[str, str], params: Sequence[str],
+           has_model: bool) -> tuple[list[str], dict[str, Any]]:
+    """The lines printed under the table, and the statistical tests (learned vs paper and static)."""
+    seeds = setup.seeds
+    notes = [f"{len(setup.instances)} instances x {len(seeds)} seeds (seeds {seeds[0]}..{seeds[-1]}), "
+             f"{setup.generations} generations; final f exact; RPI by Eq. 12 against the best mean per instance."]
+    if has_model:
+        notes.append(f"learned: {setup.args.model}")
+    if "static" in labels:
         notes.append(f"{labels['static']}")
     if "learned" in runs:
         chosen = np.array([step for r in runs["learned"] for step in r["settings"]], dtype=float)
-        names = [p.name for p in next(iter(envs.values())).action_params]
         notes.append("learned settings over all its generations: " + ", ".join(
             f"{n} mean {chosen[:, i].mean():.3g} (range {chosen[:, i].min():.3g}..{chosen[:, i].max():.3g})"
-            for i, n in enumerate(names)))
+            for i, n in enumerate(params)))
     tests = {}
     for other in ("paper", "static"):
         if "learned" in runs and other in runs:
             text, tests[f"learned_vs_{other}"] = _comparison(runs, "learned", other)
             notes.append(text)
+    return notes, tests
+
+
+def _write_outputs(setup: _Setup, out: Path, runs: dict[str, list[dict]], static: Any, search: list[dict],
+                   model: Any, action_set: str, params: Sequence[str], started: float) -> None:
+    """Print the table and write ``table.md``, ``convergence.png`` and ``results.json``."""
+    args, instances, seeds = setup.args, setup.instances, setup.seeds
+    table, numbers = markdown_table(runs, instances)
+    labels = {n: n for n in runs}
+    if static is not None:
+        labels["static"] = (f"static (p_c={static.values['p_c']:g}, p_m={static.values['p_m']:g}, "
+                            f"stag_max={static.values['stag_max']})")
+    notes, tests = _notes(setup, runs, labels, params, model is not None)
     seconds = {n: float(np.mean([r["seconds"] for r in rs])) for n, rs in runs.items()}
     evaluations = {n: float(np.mean([r["evaluations"] for r in rs])) for n, rs in runs.items()}
     notes.append("cost per run (planner seconds incl. RRT* initialisation; objective evaluations): "
@@ -326,18 +337,49 @@ def evaluate(argv: list[str]) -> Path:
     (out / "table.md").write_text(text, encoding="utf-8")
     _plot(runs, labels, out / "convergence.png",
           f"{args.split if not args.instances else ', '.join(instances)}: {len(instances)} instances x "
-          f"{len(seeds)} seeds, {generations} generations")
+          f"{len(seeds)} seeds, {setup.generations} generations")
     data = {
         "model": str(args.model) if model is not None else None, "instances": list(instances), "seeds": seeds,
-        "generations": generations, "action_set": action_set, "env_kwargs": env_kwargs,
+        "generations": setup.generations, "action_set": action_set, "env_kwargs": setup.env_kwargs,
         "static": dict(static.values) if static is not None else None, "static_search": search,
         "table": numbers, "tests": tests, "mean_seconds": seconds, "mean_evaluations": evaluations,
         "wall_seconds": time.perf_counter() - started, "runs": runs,
     }
     (out / "results.json").write_text(json.dumps(data, indent=1, allow_nan=False) + "\n", encoding="utf-8")
     _say(args.quiet, f"wrote {out / 'table.md'}, {out / 'results.json'}, {out / 'convergence.png'}")
-    for env in envs.values():
-        env.close()
+
+
+def evaluate(argv: list[str]) -> Path:
+    """Parse ``argv``, run every policy on every (instance, seed), write the outputs; returns the folder.
+
+    Steps: resolve the setup, load the model and build one env per instance, find the static
+    setting, play every policy, write the table, figure and results.
+
+    Raises:
+        InputError: bad arguments, a missing or mismatched model, an unknown split or instance.
+    """
+    args = build_parser().parse_args(argv)
+    setup = _resolve_setup(args)
+
+    import torch
+
+    torch.set_num_threads(args.torch_threads)
+    model = load_model(args.model, algo=args.algo) if "learned" in setup.policies else None
+    action_set = policy_action_set(model) if model is not None else "basic"
+    envs = _make_envs(setup.instances, setup.generations, action_set, setup.env_kwargs)
+    try:
+        params = [p.name for p in next(iter(envs.values())).action_params]
+        if model is not None:
+            check_spaces(model, next(iter(envs.values())), args.model)
+        out = args.out if args.out is not None else next_folder(Path("logs") / "eval")
+        out.mkdir(parents=True, exist_ok=True)
+        started = time.perf_counter()
+        static, search = _static_policy(setup, action_set) if "static" in setup.policies else (None, [])
+        runs = _play(setup, envs, model, static, action_set)
+        _write_outputs(setup, out, runs, static, search, model, action_set, params, started)
+    finally:
+        for env in envs.values():
+            env.close()
     return out
 
 

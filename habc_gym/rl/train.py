@@ -29,16 +29,18 @@ import sys
 import time
 import warnings
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 from habc_gym.errors import HabcError, InputError
-from habc_gym.rl import ArgParser, check_spaces, run_main
+from habc_gym.rl import check_spaces
+from habc_gym.rl.args import ArgParser, int_at_least, next_folder, parse_kwargs_tokens, run_main
 from habc_gym.rl.hyperparams import ALGOS, algo_class, read_hyperparams, split_hyperparams
 
-__all__ = ["EVAL_SEED_OFFSET", "build_parser", "main", "make_env", "parse_kwargs_tokens", "train"]
+__all__ = ["EVAL_SEED_OFFSET", "build_parser", "main", "make_env", "train"]
 
 EVAL_SEED_OFFSET = 100_000
 """The evaluation env's seed is the run's seed plus this."""
@@ -50,12 +52,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = ArgParser(prog="train", description="Train an SB3 agent on HABCGA-v0 (rl-zoo style).")
     p.add_argument("--algo", default="ppo", choices=ALGOS, help="RL algorithm (default ppo)")
     p.add_argument("--env", default=DEFAULT_ENV, help=f"environment id (default {DEFAULT_ENV})")
-    p.add_argument("-n", "--n-timesteps", type=_int_at_least(1), help="overrides n_timesteps of the config")
-    p.add_argument("--seed", type=_int_at_least(0), help="random seed (default: drawn and recorded in args.yml)")
+    p.add_argument("-n", "--n-timesteps", type=int_at_least(1), help="overrides n_timesteps of the config")
+    p.add_argument("--seed", type=int_at_least(0), help="random seed (default: drawn and recorded in args.yml)")
     p.add_argument("-f", "--log-folder", type=Path, default=Path("logs"), help="log folder (default logs)")
     p.add_argument("--eval-freq", type=int, default=10_000,
                    help="evaluate every this many timesteps (all envs together; <= 0 disables; default 10000)")
-    p.add_argument("--eval-episodes", type=_int_at_least(1), default=16,
+    p.add_argument("--eval-episodes", type=int_at_least(1), default=16,
                    help="episodes per evaluation (default 16)")
     p.add_argument("--save-freq", type=int, default=-1,
                    help="checkpoint every this many timesteps (all envs together; <= 0 disables; default)")
@@ -65,60 +67,15 @@ def build_parser() -> argparse.ArgumentParser:
                         "or key:value tokens (override the config's env_kwargs)")
     p.add_argument("-params", "--hyperparams", nargs="+", metavar="KEY:VALUE",
                    help="override hyperparameters, e.g. -params learning_rate:1e-3 n_steps:64")
-    p.add_argument("--n-envs", type=_int_at_least(1), help="number of envs (overrides n_envs of the config)")
+    p.add_argument("--n-envs", type=int_at_least(1), help="number of envs (overrides n_envs of the config)")
     p.add_argument("--vec-env", choices=("dummy", "subproc"), default="dummy", help="VecEnv class (default dummy)")
     p.add_argument("-i", "--trained-agent", type=Path, help="continue training this .zip (keeps its timestep count)")
     p.add_argument("--progress", action="store_true", help="show a progress bar (tqdm/rich)")
     p.add_argument("--device", default="cpu", help="torch device (default cpu)")
     p.add_argument("--tensorboard-log", type=Path, help="TensorBoard folder (default: the run folder)")
-    p.add_argument("--torch-threads", type=_int_at_least(1), default=1, help="torch CPU threads (default 1)")
+    p.add_argument("--torch-threads", type=int_at_least(1), default=1, help="torch CPU threads (default 1)")
     p.add_argument("--verbose", type=int, choices=(0, 1, 2), default=1, help="verbosity (default 1)")
     return p
-
-
-def _int_at_least(low: int) -> Any:
-    def parse(text: str) -> int:
-        try:
-            value = int(float(text)) if "e" in text.lower() and float(text).is_integer() else int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= {low}") from None
-        if value < low:
-            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= {low}")
-        return value
-
-    return parse
-
-
-def parse_kwargs_tokens(tokens: Sequence[str] | None, what: str) -> dict[str, Any]:
-    """Merge tokens that are YAML mappings (``"{a: 1, b: [x]}"``) or ``key:value`` pairs (value read as YAML).
-
-    Parsed with ``yaml.safe_load``, never evaluated.
-
-    Raises:
-        InputError: a token that is neither.
-    """
-    out: dict[str, Any] = {}
-    for token in tokens or ():
-        try:
-            value = yaml.safe_load(token)
-        except yaml.YAMLError as exc:
-            raise InputError(f"{what} {token!r}: not valid YAML ({' '.join(str(exc).split())[:120]})") from None
-        if isinstance(value, dict):
-            bad = [k for k in value if not isinstance(k, str)]
-            if bad:
-                raise InputError(f"{what} {token!r}: key {bad[0]!r} is not a name")
-            out.update(value)
-            continue
-        if isinstance(token, str) and ":" in token and not token.lstrip().startswith(("{", "[")):
-            key, text = token.split(":", 1)
-            if key.strip().isidentifier():
-                try:
-                    out[key.strip()] = yaml.safe_load(text) if text.strip() else None
-                except yaml.YAMLError:
-                    raise InputError(f"{what} {token!r}: the value is not valid YAML") from None
-                continue
-        raise InputError(f"{what} {token!r}: expected a YAML mapping such as \"{{generations: 10}}\" or key:value")
-    return out
 
 
 def make_env(env_id: str, **kwargs: Any) -> Any:
@@ -144,21 +101,6 @@ def _check_env(env_id: str, env_kwargs: Mapping[str, Any]) -> Any:
         raise InputError(f"env_kwargs {dict(env_kwargs)!r}: {' '.join(str(exc).split())[:200]}") from None
 
 
-def _next_run_folder(root: Path, env_id: str) -> Path:
-    root.mkdir(parents=True, exist_ok=True)
-    prefix = f"{env_id}_"
-    taken = [int(p.name[len(prefix):]) for p in root.iterdir()
-             if p.is_dir() and p.name.startswith(prefix) and p.name[len(prefix):].isdigit()]
-    n = max(taken, default=0) + 1
-    while True:
-        folder = root / f"{prefix}{n}"
-        try:
-            folder.mkdir()
-            return folder
-        except FileExistsError:
-            n += 1
-
-
 def _dump_yaml(path: Path, data: Any, flow: bool | None = None) -> None:
     path.write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=flow), encoding="utf-8")
 
@@ -174,14 +116,29 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def train(argv: list[str]) -> Path:
-    """Parse ``argv``, train, save; returns the run folder.
+@dataclass
+class _Setup:
+    """What a training run is made of, resolved from the command line and the config file."""
+
+    args: argparse.Namespace
+    conf_file: Path
+    conf_key: str
+    raw: dict[str, Any]
+    meta: dict[str, Any]
+    algo_kwargs: dict[str, Any]
+
+    @property
+    def env_kwargs(self) -> dict[str, Any]:
+        """The env keyword arguments (the config's, updated by ``--env-kwargs``)."""
+        return self.meta["env_kwargs"]
+
+
+def _resolve_setup(args: argparse.Namespace) -> _Setup:
+    """Read ``configs/<algo>.yml`` (or ``-conf``) and apply the command line's overrides.
 
     Raises:
-        InputError: bad arguments, config or env kwargs.
+        InputError: an unreadable config, a bad key or value, or a missing ``--trained-agent``.
     """
-    args = build_parser().parse_args(argv)
-    cls = algo_class(args.algo)
     conf_file = args.conf_file
     if conf_file is None:
         from habc_gym import _paths
@@ -200,52 +157,66 @@ def train(argv: list[str]) -> Path:
             raise InputError(f"{conf_file}: env_kwargs {base!r}, expected a mapping")
         raw["env_kwargs"] = {**base, **cli_env_kwargs}
     meta, algo_kwargs = split_hyperparams(args.algo, raw, where=f"{conf_file} [{conf_key}]")
-    env_kwargs = meta["env_kwargs"]
     if args.trained_agent is not None:
         if not args.trained_agent.is_file() or args.trained_agent.suffix != ".zip":
             raise InputError(f"--trained-agent {args.trained_agent}: expected an existing .zip file")
+    return _Setup(args, conf_file, conf_key, raw, meta, algo_kwargs)
 
-    probe = _check_env(args.env, env_kwargs)
-    params = tuple(p.name for p in getattr(probe.unwrapped, "action_params", ()))
-    probe.close()
 
-    seed = args.seed
-    if seed is None:
-        import numpy as np
+def _controlled_params(env_id: str, env_kwargs: Mapping[str, Any]) -> tuple[str, ...]:
+    """Make one env to check the id and kwargs; the names of the parameters its actions set."""
+    probe = _check_env(env_id, env_kwargs)
+    try:
+        return tuple(p.name for p in getattr(probe.unwrapped, "action_params", ()))
+    finally:
+        probe.close()
 
-        seed = int(np.random.SeedSequence().entropy % (2**31))
 
-    import torch
+def _draw_seed(seed: int | None) -> int:
+    """The run's seed: the given one, or a fresh one (recorded in ``args.yml``)."""
+    if seed is not None:
+        return seed
+    import numpy as np
 
-    torch.set_num_threads(args.torch_threads)
-    from stable_baselines3.common.callbacks import CheckpointCallback
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.logger import configure
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+    return int(np.random.SeedSequence().entropy % (2**31))
 
-    from habc_gym.rl.callbacks import PlannerLogCallback, SeededEvalCallback
 
-    run = _next_run_folder(args.log_folder / args.algo, args.env)
-    resolved = {**raw, "n_timesteps": meta["n_timesteps"], "n_envs": meta["n_envs"], "policy": meta["policy"],
-                "env_kwargs": env_kwargs}
+def _open_run_folder(setup: _Setup, seed: int, argv: list[str]) -> tuple[Path, dict[str, Any]]:
+    """Create the run folder and write ``config.yml``, ``args.yml`` and ``command.txt``; returns the
+    folder and the ``args.yml`` record (completed after training)."""
+    args, meta = setup.args, setup.meta
+    run = next_folder(args.log_folder / args.algo, prefix=f"{args.env}_")
+    resolved = {**setup.raw, "n_timesteps": meta["n_timesteps"], "n_envs": meta["n_envs"], "policy": meta["policy"],
+                "env_kwargs": setup.env_kwargs}
     _dump_yaml(run / "config.yml", {args.env: _plain(resolved)})
     record = {k: _plain(v) for k, v in vars(args).items()}
-    record.update(seed=seed, conf_file=str(conf_file), conf_key=conf_key, run_folder=str(run))
+    record.update(seed=seed, conf_file=str(setup.conf_file), conf_key=setup.conf_key, run_folder=str(run))
     _dump_yaml(run / "args.yml", record, flow=False)
     command = ("python " + shlex.join(sys.argv)) if argv == sys.argv[1:] else \
         ("python -m habc_gym.rl.train " + shlex.join(argv))
     (run / "command.txt").write_text(f"{command}\n# cwd: {os.getcwd()}\n", encoding="utf-8")
+    return run, record
 
-    n_envs = meta["n_envs"]
+
+def _make_vec_envs(setup: _Setup, seed: int, run: Path, params: tuple[str, ...]) -> tuple[Any, Any, list[Any]]:
+    """The training VecEnv (with monitor files), the evaluation VecEnv (None without ``--eval-freq``)
+    and the callbacks: planner logging, the seeded evaluation, checkpoints."""
+    from stable_baselines3.common.callbacks import CheckpointCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from habc_gym.rl.callbacks import PlannerLogCallback, SeededEvalCallback
+
+    args, n_envs = setup.args, setup.meta["n_envs"]
     vec_cls = SubprocVecEnv if args.vec_env == "subproc" else DummyVecEnv
     make = functools.partial(make_env, args.env)
     info_keywords = ("instance", "best_objective") if params else ()
-    env = make_vec_env(make, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs, vec_env_cls=vec_cls,
+    env = make_vec_env(make, n_envs=n_envs, seed=seed, env_kwargs=setup.env_kwargs, vec_env_cls=vec_cls,
                        monitor_dir=str(run / "monitor"), monitor_kwargs={"info_keywords": info_keywords})
     eval_env = None
     callbacks: list[Any] = [PlannerLogCallback(params=params)]
     if args.eval_freq > 0:
-        eval_env = make_vec_env(make, n_envs=1, seed=seed + EVAL_SEED_OFFSET, env_kwargs=env_kwargs,
+        eval_env = make_vec_env(make, n_envs=1, seed=seed + EVAL_SEED_OFFSET, env_kwargs=setup.env_kwargs,
                                 vec_env_cls=DummyVecEnv)
         callbacks.append(SeededEvalCallback(eval_env, eval_seed=seed + EVAL_SEED_OFFSET,
                                             n_eval_episodes=args.eval_episodes,
@@ -255,35 +226,77 @@ def train(argv: list[str]) -> Path:
     if args.save_freq > 0:
         callbacks.append(CheckpointCallback(save_freq=max(args.save_freq // n_envs, 1), save_path=str(run),
                                             name_prefix="rl_model", verbose=args.verbose))
+    return env, eval_env, callbacks
 
+
+def _make_model(cls: Any, setup: _Setup, env: Any, seed: int, run: Path) -> Any:
+    """A new model on ``env``, or the ``--trained-agent`` one to continue, logging to the run folder.
+
+    Raises:
+        InputError: the algorithm rejects the hyperparameters, or the trained agent cannot be loaded
+            or does not match the env's spaces.
+    """
+    from stable_baselines3.common.logger import configure
+
+    args = setup.args
+    if args.trained_agent is not None:
+        kwargs = {k: v for k, v in setup.algo_kwargs.items() if k != "policy_kwargs"}
+        try:
+            model = cls.load(args.trained_agent, env=env, device=args.device, verbose=args.verbose, **kwargs)
+        except (ValueError, KeyError, TypeError) as exc:
+            raise InputError(f"--trained-agent {args.trained_agent}: {' '.join(str(exc).split())[:200]}") from None
+        check_spaces(model, env, args.trained_agent)
+        model.set_random_seed(seed)
+    else:
+        try:
+            model = cls(setup.meta["policy"], env, seed=seed, device=args.device, verbose=args.verbose,
+                        **setup.algo_kwargs)
+        except (TypeError, ValueError, AssertionError) as exc:
+            raise InputError(f"{setup.conf_file} [{setup.conf_key}]: {cls.__name__} rejects the hyperparameters "
+                             f"({' '.join(str(exc).split())[:200]})") from None
+    formats = (["stdout"] if args.verbose else []) + ["csv", "tensorboard"]
+    tb_folder = run if args.tensorboard_log is None else args.tensorboard_log / run.name
+    model.set_logger(configure(str(tb_folder), formats))
+    return model
+
+
+def _learn(model: Any, setup: _Setup, callbacks: list[Any]) -> float:
+    """Train for ``n_timesteps`` (an interrupt stops early and keeps the model); returns the seconds."""
+    args = setup.args
+    started = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Training and eval env are not of the same type")
+        try:
+            model.learn(total_timesteps=setup.meta["n_timesteps"], callback=callbacks, progress_bar=args.progress,
+                        reset_num_timesteps=args.trained_agent is None)
+        except KeyboardInterrupt:
+            print("interrupted: saving the model", file=sys.stderr)
+    return time.perf_counter() - started
+
+
+def train(argv: list[str]) -> Path:
+    """Parse ``argv``, train, save; returns the run folder.
+
+    Steps: resolve the configuration, check the env, draw the seed, open the run folder, build the
+    envs and the model, learn, save the model and complete ``args.yml``.
+
+    Raises:
+        InputError: bad arguments, config or env kwargs.
+    """
+    args = build_parser().parse_args(argv)
+    cls = algo_class(args.algo)
+    setup = _resolve_setup(args)
+    params = _controlled_params(args.env, setup.env_kwargs)
+    seed = _draw_seed(args.seed)
+
+    import torch
+
+    torch.set_num_threads(args.torch_threads)
+    run, record = _open_run_folder(setup, seed, argv)
+    env, eval_env, callbacks = _make_vec_envs(setup, seed, run, params)
     try:
-        if args.trained_agent is not None:
-            kwargs = {k: v for k, v in algo_kwargs.items() if k != "policy_kwargs"}
-            try:
-                model = cls.load(args.trained_agent, env=env, device=args.device, verbose=args.verbose, **kwargs)
-            except (ValueError, KeyError, TypeError) as exc:
-                raise InputError(f"--trained-agent {args.trained_agent}: {' '.join(str(exc).split())[:200]}") from None
-            check_spaces(model, env, args.trained_agent)
-            model.set_random_seed(seed)
-        else:
-            try:
-                model = cls(meta["policy"], env, seed=seed, device=args.device, verbose=args.verbose,
-                            **algo_kwargs)
-            except (TypeError, ValueError, AssertionError) as exc:
-                raise InputError(f"{conf_file} [{conf_key}]: {cls.__name__} rejects the hyperparameters "
-                                 f"({' '.join(str(exc).split())[:200]})") from None
-        formats = (["stdout"] if args.verbose else []) + ["csv", "tensorboard"]
-        tb_folder = run if args.tensorboard_log is None else args.tensorboard_log / run.name
-        model.set_logger(configure(str(tb_folder), formats))
-        started = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message="Training and eval env are not of the same type")
-            try:
-                model.learn(total_timesteps=meta["n_timesteps"], callback=callbacks, progress_bar=args.progress,
-                            reset_num_timesteps=args.trained_agent is None)
-            except KeyboardInterrupt:
-                print("interrupted: saving the model", file=sys.stderr)
-        seconds = time.perf_counter() - started
+        model = _make_model(cls, setup, env, seed, run)
+        seconds = _learn(model, setup, callbacks)
         model.save(run / f"{args.env}.zip")
         if args.verbose:
             print(f"saved {run / (args.env + '.zip')} ({model.num_timesteps} timesteps, {seconds:.0f} s)")
