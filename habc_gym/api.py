@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from habc_gym.budget import Budget
+from habc_gym.budget import DEFAULT_GENERATIONS, Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
 from habc_gym.errors import InputError
@@ -16,9 +16,6 @@ from habc_gym.grid.gridmap import GridMap
 from habc_gym.objective import Weights
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
-
-#: Budget used when none is given.
-DEFAULT_GENERATIONS = 500
 
 
 def resolve_map(map: str | os.PathLike | GridMap | np.ndarray, unknown: str = "occupied") -> GridMap:
@@ -55,7 +52,8 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         instance: a built-in instance name (``"A_MD"`` ... ``"F_VA"``) giving map, start and goal.
         preset: planner preset name (``configs/planner/<name>.yml``); ignored when ``config`` is given.
         config: explicit settings.
-        generations, evaluations, seconds: the budget (at most one; default 500 generations).
+        generations, evaluations, seconds: the budget (at most one; default
+            :data:`~habc_gym.budget.DEFAULT_GENERATIONS` generations).
         seed: seed of the run (same seed and generation/evaluation budget: same result, bit for bit).
         weights: objective weights (Eq. 9), overriding the preset's.
         unknown: ``"occupied"`` (default) or ``"free"``: how unknown cells of ROS maps count.

@@ -16,6 +16,7 @@ from typing import Any, NoReturn
 
 import yaml
 
+from habc_gym.budget import DEFAULT_GENERATIONS
 from habc_gym.errors import HabcError, InputError, NoFeasiblePath
 from habc_gym.grid.gridmap import GridMap
 
@@ -72,7 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"), help="goal pixel")
     budget = p.add_mutually_exclusive_group()
     budget.add_argument("--seconds", type=_positive_float, help="wall-clock budget (not reproducible)")
-    budget.add_argument("--generations", type=_positive_int, help="generation budget (default 500)")
+    budget.add_argument("--generations", type=_positive_int, help=f"generation budget (default {DEFAULT_GENERATIONS})")
     budget.add_argument("--evaluations", type=_positive_int, help="objective-evaluation budget")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--preset", default="paper", help="planner preset in configs/planner (default paper)")

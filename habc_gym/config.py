@@ -1,196 +1,206 @@
-"""Planner settings: one frozen dataclass, presets from ``configs/planner/*.yml``, strict keys."""
+"""Planner settings: one frozen dataclass derived from the components' declared knobs, presets
+from ``configs/planner/*.yml`` as deltas from the paper's settings, strict keys.
+
+Every knob is declared once, as a :class:`~habc_gym.params.Param` in the ``params`` of the
+component that reads it (:data:`OWNERS`; the planner's own settings are :data:`PLANNER_PARAMS`).
+:class:`PlannerConfig` has one field per declared knob, in the order of :data:`OWNERS`, with the
+declared default (the paper's value) and the declared validation. A knob added to a component's
+``params`` is at once a config key, settable from a preset, ``--set`` or ``plan(**settings)``,
+recorded in a result's ``settings``, and, when marked ``control``, part of ``HABCGA.tunables`` and
+of the environment's extended action set.
+"""
 
 from __future__ import annotations
 
 import dataclasses
-import math
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from habc_gym._checks import is_integer, is_number
 from habc_gym._yaml import read_yaml
 from habc_gym.errors import InputError
+from habc_gym.init.roadmap import RoadmapRestart
+from habc_gym.init.rrt_star import RRTStar
 from habc_gym.objective import Weights
+from habc_gym.operators.metric import SafetyPush, SmoothnessCut
+from habc_gym.operators.mutation import ObstacleAwareMutation
+from habc_gym.operators.polish import BandPolish
+from habc_gym.params import Param, plain
+from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker
 
-ONLOOKER_METRIC_RULES = ("worst", "literal")
-RESTART_SOURCES = ("rrt", "roadmap")
-INIT_FALLBACKS = ("none", "roadmap")
-VARIANTS = ("HABC-GA",)
+__all__ = ["OWNERS", "PLANNER_PARAMS", "TUNABLES", "PlannerConfig", "declared", "owner_of", "preset"]
+
+PLANNER_PARAMS: tuple[Param, ...] = (
+    Param("pop_size", 2, 10_000, 20, integer=True, doc="population size p_size"),
+    Param("weights", default=Weights(), kind="weights", doc="(w1, w2, w3) of Eq. 9: length, safety, smoothness"),
+    Param("min_clearance", 0.0, default=1.0, open_low=True, doc="feasibility threshold on mindis (px)"),
+    Param("min_segment", 0.0, default=0.0, doc="shortest allowed segment (px); 0 is the paper's model"),
+    Param("restart_source", default="rrt", choices=("rrt", "roadmap"),
+          doc="where the scout's new paths come from: fresh RRT* runs (the paper) or a medial-axis roadmap "
+              "built once per problem (habc_gym.init.roadmap)"),
+    Param("rrt_max_iterations", 1, 1_000_000, 64000, integer=True, optional=True, at_least="rrt_iterations",
+          doc="each failed initial RRT* run doubles the next run's budget up to this; the scout keeps the "
+              "level reached (null: never escalate)"),
+    Param("init_attempts", 1, 10_000_000, None, integer=True, optional=True,
+          doc="RRT* runs allowed for the initial population (null: 5 x pop_size)"),
+    Param("init_fallback", default="none", choices=("none", "roadmap"),
+          doc="when every initial RRT* run fails: report no feasible path (the paper) or try the roadmap first"),
+    Param("polish", default=False, kind="bool",
+          doc="refine the returned path once at the end (habc_gym.operators.polish; false: the paper)"),
+)
+"""The planner's own knobs: population, objective, feasibility, initialisation, assembly."""
+
+OWNERS: dict[str, Any] = {
+    "planner": PLANNER_PARAMS,
+    "employed": GeneticEmployed,
+    "mutation": ObstacleAwareMutation,
+    "onlooker": ObjectiveGuidedOnlooker,
+    "safety_push": SafetyPush,
+    "smoothness_cut": SmoothnessCut,
+    "scout": DualRestartScout,
+    "rrt": RRTStar,
+    "roadmap": RoadmapRestart,
+    "polish": BandPolish,
+}
+"""Every declaring component by short name (the planner's own knobs as a tuple), in key order."""
 
 
-@dataclass(frozen=True)
-class PlannerConfig:
-    """Every setting of HABC-GA. Defaults are the paper's (Section 5.3, Table 2).
-
-    Attributes:
-        pop_size: population size ``p_size``.
-        p_c: probability that an employed bee crosses its path (else it is copied).
-        p_m: probability that a crossover child is mutated.
-        stag_max: restart threshold of the scout phase (a path restarts when its counter exceeds
-            it), in [1, 50]: the range the scout phase declares for control.
-        weights: ``(w1, w2, w3)`` of Eq. 9.
-        min_clearance: feasibility threshold on ``mindis`` (px).
-        min_segment: shortest allowed segment (px); 0 is the paper's model.
-        onlooker_metric: ``"worst"`` repairs each path's worst normalised metric (argmax, the
-            reading SPEC.md adopts); ``"literal"`` the printed argmin.
-        restart_candidates: new paths drawn per scout restart; the best replaces the path.
-        restart_source: where the scout's new paths come from: ``"rrt"`` (fresh RRT* runs, the
-            paper) or ``"roadmap"`` (random shortest paths on a medial-axis roadmap built once per
-            problem, RRT* where it cannot join start and goal; the ``fast`` preset;
-            :mod:`habc_gym.init.roadmap`).
-        rrt_iterations: iteration budget of one RRT* run (the first; see rrt_max_iterations).
-        rrt_max_iterations: during initialisation each failed run doubles the next run's budget,
-            up to this; the scout phase keeps the level reached (None: never escalate).
-        rrt_step: RRT* steering length in px (None: 4% of the larger map side).
-        rrt_goal_bias: probability of sampling the goal.
-        rrt_bidirectional: grow RRT* from the start and the goal at once and stop when the trees
-            meet (bidirectional RRT*; the ``fast`` preset). False is the paper's RRT*.
-        rrt_medial_share: share of RRT* samples drawn from the medial axis of free space
-            (corridor centres, doors) instead of uniformly, in [0, 1); 0 is the paper's uniform
-            sampling, the ``fast`` preset uses 0.8.
-        init_attempts: RRT* runs allowed for the initial population (None: 5 x pop_size).
-        init_fallback: what happens when they all fail: ``"none"`` reports "no feasible path"
-            (the paper's Problem 1); ``"roadmap"`` first tries the restart roadmap, whose
-            grid-chain bridges follow 1 px corridors that sampling cannot (the ``fast`` preset).
-        rrt_time_cap: optional wall-clock cap per RRT* run (s); None keeps runs seed-deterministic.
-        polish: refine the returned path once, at the end: centre it in the doors it passes (a
-            higher ``mindis``), then relax it as an elastic band that keeps that clearance and
-            shares its turns among more vertices (:mod:`habc_gym.operators.polish`; the ``fast``
-            preset). False returns the search's best path as it is (the paper).
-    """
-
-    pop_size: int = 20
-    p_c: float = 0.6
-    p_m: float = 0.8
-    stag_max: int = 15
-    weights: Weights = field(default_factory=Weights)
-    min_clearance: float = 1.0
-    min_segment: float = 0.0
-    onlooker_metric: str = "worst"
-    restart_candidates: int = 5
-    restart_source: str = "rrt"
-    rrt_iterations: int = 4000
-    rrt_max_iterations: int | None = 64000
-    rrt_step: float | None = None
-    rrt_goal_bias: float = 0.05
-    rrt_bidirectional: bool = False
-    rrt_medial_share: float = 0.0
-    init_attempts: int | None = None
-    init_fallback: str = "none"
-    rrt_time_cap: float | None = None
-    polish: bool = False
+class _Settings:
+    """Methods of :class:`PlannerConfig` (its fields come from the declarations)."""
 
     def __post_init__(self) -> None:
-        _check_int("pop_size", self.pop_size, 2, 10_000)
-        _check_prob("p_c", self.p_c)
-        _check_prob("p_m", self.p_m)
-        _check_int("stag_max", self.stag_max, 1, 50)
-        _check_num("min_clearance", self.min_clearance, low=0.0, strict=True)
-        _check_num("min_segment", self.min_segment, low=0.0)
-        if self.onlooker_metric not in ONLOOKER_METRIC_RULES:
-            raise InputError(f"onlooker_metric={self.onlooker_metric!r}: expected one of {ONLOOKER_METRIC_RULES}")
-        _check_int("restart_candidates", self.restart_candidates, 1, 1000)
-        if self.restart_source not in RESTART_SOURCES:
-            raise InputError(f"restart_source={self.restart_source!r}: expected one of {RESTART_SOURCES}")
-        _check_int("rrt_iterations", self.rrt_iterations, 1, 1_000_000)
-        if self.rrt_max_iterations is not None:
-            _check_int("rrt_max_iterations", self.rrt_max_iterations, self.rrt_iterations, 1_000_000)
-        if self.rrt_step is not None:
-            _check_num("rrt_step", self.rrt_step, low=0.0, strict=True)
-        _check_prob("rrt_goal_bias", self.rrt_goal_bias)
-        if not isinstance(self.rrt_bidirectional, bool):
-            raise InputError(f"rrt_bidirectional={self.rrt_bidirectional!r}: expected true or false")
-        _check_num("rrt_medial_share", self.rrt_medial_share, low=0.0)
-        if self.rrt_medial_share >= 1.0:
-            raise InputError(f"rrt_medial_share={self.rrt_medial_share!r}: expected a number in [0, 1)")
-        if self.init_attempts is not None:
-            _check_int("init_attempts", self.init_attempts, 1, 10_000_000)
-        if self.init_fallback not in INIT_FALLBACKS:
-            raise InputError(f"init_fallback={self.init_fallback!r}: expected one of {INIT_FALLBACKS}")
-        if self.rrt_time_cap is not None:
-            _check_num("rrt_time_cap", self.rrt_time_cap, low=0.0, strict=True)
-        if not isinstance(self.polish, bool):
-            raise InputError(f"polish={self.polish!r}: expected true or false")
-        if not isinstance(self.weights, Weights):
-            raise InputError(f"weights={self.weights!r}: expected a Weights or a mapping length/safety/smoothness")
+        for p in _BY_NAME.values():
+            object.__setattr__(self, p.name, p.validate(getattr(self, p.name)))
+        for p in _BY_NAME.values():
+            value = getattr(self, p.name)
+            if p.at_least and value is not None and value < getattr(self, p.at_least):
+                raise InputError(f"{p.name}={value!r}: expected {p.expected()}, at least "
+                                 f"{p.at_least} ({getattr(self, p.at_least)!r})")
 
     # -- construction ---------------------------------------------------------------------------
     @classmethod
+    def params(cls) -> tuple[Param, ...]:
+        """The declaration of every key, in key order."""
+        return declared()
+
+    @classmethod
     def keys(cls) -> tuple[str, ...]:
         """The valid setting names."""
-        return tuple(f.name for f in dataclasses.fields(cls))
+        return tuple(_BY_NAME)
 
     @classmethod
-    def from_dict(cls, values: dict[str, Any], *, source: str = "config") -> PlannerConfig:
-        """Build from a mapping; unknown keys and bad values raise a one-line InputError."""
+    def from_dict(cls, values: dict[str, Any], *, source: str | None = None,
+                  base: PlannerConfig | None = None) -> PlannerConfig:
+        """Build from a mapping of changes to ``base`` (default: the paper's settings); unknown keys
+        and bad values raise a one-line InputError (prefixed with ``source`` when given)."""
+        where = f"{source}: " if source else ""
         if not isinstance(values, dict):
-            raise InputError(f"{source}: expected a mapping of planner settings, got {type(values).__name__}")
-        unknown = sorted(set(values) - set(cls.keys()))
+            raise InputError(f"{where or 'config: '}expected a mapping of planner settings, got "
+                             f"{type(values).__name__}")
+        unknown = sorted(set(values) - set(_BY_NAME))
         if unknown:
-            raise InputError(f"{source}: unknown planner setting {unknown[0]!r}; valid keys: {', '.join(cls.keys())}")
-        values = dict(values)
-        if "weights" in values and not isinstance(values["weights"], Weights):
-            weights = values["weights"]
-            if isinstance(weights, (list, tuple)) and len(weights) == 3:
-                weights = dict(zip(("length", "safety", "smoothness"), weights, strict=True))
-            if not isinstance(weights, dict) or set(weights) - {"length", "safety", "smoothness"}:
-                raise InputError(
-                    f"{source}: weights={weights!r}: expected a mapping with keys length, safety, smoothness")
-            values["weights"] = Weights(**weights)
+            raise InputError(f"{where}unknown planner setting {unknown[0]!r}; valid keys: {', '.join(_BY_NAME)}")
+        merged = base.values() if base is not None else {}
+        merged.update(values)
         try:
-            return cls(**values)
-        except TypeError as exc:  # a wrong type that the checks above did not name
-            raise InputError(f"{source}: {exc}") from None
+            return PlannerConfig(**merged)
+        except InputError as exc:
+            if not where:
+                raise
+            raise InputError(f"{where}{exc}") from None
 
     @classmethod
-    def from_yaml(cls, path: str | Path) -> PlannerConfig:
-        """Load a preset file (``yaml.safe_load``; a mapping of settings)."""
+    def from_yaml(cls, path: str | Path, *, base: PlannerConfig | None = None) -> PlannerConfig:
+        """Load a settings file (``yaml.safe_load``; a mapping of changes to ``base``, default the paper's)."""
         path = Path(path)
-        return cls.from_dict(read_yaml(path, "planner config") or {}, source=str(path))
+        return cls.from_dict(read_yaml(path, "planner config") or {}, source=str(path), base=base)
 
     def replace(self, **changes: Any) -> PlannerConfig:
         """A copy with some settings changed (validated, unknown keys rejected)."""
-        merged = dataclasses.asdict(self)
-        merged["weights"] = self.weights
-        unknown = sorted(set(changes) - set(self.keys()))
-        if unknown:
-            raise InputError(f"unknown planner setting {unknown[0]!r}; valid keys: {', '.join(self.keys())}")
-        merged.update(changes)
-        return PlannerConfig.from_dict(merged)
+        return PlannerConfig.from_dict(changes, base=self)  # type: ignore[arg-type]
+
+    def values(self) -> dict[str, Any]:
+        """``{key: value}`` in key order (Weights and tuples as they are)."""
+        return {name: getattr(self, name) for name in _BY_NAME}
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain-data form, as written into result files."""
-        return dataclasses.asdict(self)
+        """Plain-data form (mappings, lists), as written into result files; ``from_dict`` reads it back."""
+        return {name: plain(value) for name, value in self.values().items()}
+
+    def delta(self, base: PlannerConfig | None = None) -> dict[str, Any]:
+        """The settings that differ from ``base`` (default: the paper's), as plain data: what a
+        preset file holds."""
+        ref = (base or PlannerConfig()).values()
+        return {name: plain(value) for name, value in self.values().items() if value != ref[name]}
+
+
+def _collect() -> tuple[tuple[str, Param], ...]:
+    out: list[tuple[str, Param]] = []
+    seen: dict[str, str] = {}
+    for owner, holder in OWNERS.items():
+        for p in holder if isinstance(holder, tuple) else holder.params:
+            if p.name in seen or hasattr(_Settings, p.name):
+                raise RuntimeError(f"knob {p.name!r} of {owner}: declared twice or a PlannerConfig method")
+            seen[p.name] = owner
+            out.append((owner, p))
+    return tuple(out)
+
+
+_DECLARED = _collect()
+_BY_NAME = {p.name: p for _, p in _DECLARED}
+_OWNER = {p.name: owner for owner, p in _DECLARED}
+
+TUNABLES: tuple[Param, ...] = tuple(p for _, p in _DECLARED if p.control)
+"""The knobs the default planner reads every generation (``HABCGA(problem).tunables``), in order."""
+
+
+def declared() -> tuple[Param, ...]:
+    """Every declared knob, in key order."""
+    return tuple(p for _, p in _DECLARED)
+
+
+def owner_of(name: str) -> str:
+    """The short name (a key of :data:`OWNERS`) of the component that declares ``name``."""
+    return _OWNER[name]
+
+
+def _annotation(p: Param) -> Any:
+    kind = {"float": float, "int": int, "bool": bool, "choice": str, "floats": tuple[float, ...],
+            "weights": Weights}[p.kind]
+    return kind | None if p.optional else kind
+
+
+def _doc() -> str:
+    lines = ["Every setting of HABC-GA, one field per declared knob; defaults are the paper's",
+             "(Section 5.3, Table 2) or reproduce it. Generated from the declarations (:data:`OWNERS`).",
+             "", "Attributes:"]
+    for owner, p in _DECLARED:
+        tag = ", per generation" if p.control else ""
+        lines.append(f"    {p.name}: {p.doc} [{owner}; {p.expected()}; default {plain(p.default)!r}{tag}]")
+    return "\n".join(lines)
+
+
+PlannerConfig = dataclasses.make_dataclass(
+    "PlannerConfig",
+    [(p.name, _annotation(p), dataclasses.field(default=p.default)) for _, p in _DECLARED],
+    bases=(_Settings,), frozen=True, namespace={"__doc__": _doc()})
+PlannerConfig.__module__ = __name__
 
 
 def preset(name: str) -> PlannerConfig:
-    """A named preset from ``configs/planner/<name>.yml`` (``"paper"`` built in as a fallback)."""
+    """A named preset: the changes of ``configs/planner/<name>.yml`` to the ``paper`` preset, itself
+    ``configs/planner/paper.yml`` applied to the declared defaults (that file holds no settings, so
+    ``preset("paper") == PlannerConfig()``)."""
     from habc_gym._paths import configs_dir
 
     if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
         raise InputError(f"preset {name!r}: expected a preset name such as 'paper'")
-    path = configs_dir() / "planner" / f"{name}.yml"
-    if path.is_file():
-        return PlannerConfig.from_yaml(path)
+    folder = configs_dir() / "planner"
+    paper_file = folder / "paper.yml"
+    paper = PlannerConfig.from_yaml(paper_file) if paper_file.is_file() else PlannerConfig()
     if name == "paper":
-        return PlannerConfig()
-    available = sorted(p.stem for p in (configs_dir() / "planner").glob("*.yml"))
-    raise InputError(f"preset {name!r} not found in {path.parent}: expected one of {available or ['paper']}")
-
-
-def _check_int(name: str, value: Any, low: int, high: int) -> None:
-    if not is_integer(value) or not low <= value <= high:
-        raise InputError(f"{name}={value!r}: expected an integer in [{low}, {high}]")
-
-
-def _check_prob(name: str, value: Any) -> None:
-    if not is_number(value) or not 0.0 <= value <= 1.0:
-        raise InputError(f"{name}={value!r}: expected a probability in [0, 1]")
-
-
-def _check_num(name: str, value: Any, *, low: float, strict: bool = False) -> None:
-    ok = is_number(value) and math.isfinite(value)
-    ok = ok and (value > low if strict else value >= low)
-    if not ok:
-        raise InputError(f"{name}={value!r}: expected a finite number {'>' if strict else '>='} {low:g}")
+        return paper
+    path = folder / f"{name}.yml"
+    if path.is_file():
+        return PlannerConfig.from_yaml(path, base=paper)
+    available = sorted(p.stem for p in folder.glob("*.yml"))
+    raise InputError(f"preset {name!r} not found in {folder}: expected one of {available or ['paper']}")

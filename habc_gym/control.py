@@ -73,14 +73,15 @@ vector env of such envs (``get_attr("action_params")``)."""
 
 # -- the action layout ------------------------------------------------------------------------
 def declared_tunables() -> tuple[Param, ...]:
-    """Every tunable the default HABC-GA phases declare, in the planner's order.
+    """Every knob the default HABC-GA phases declare ``control``, in the planner's order
+    (:data:`habc_gym.config.TUNABLES`).
 
     This is what ``HABCGA(problem).tunables`` returns for the default phases, available without
     building a problem (the environment needs its action space before any map is loaded).
     """
-    from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker
+    from habc_gym.config import TUNABLES
 
-    return tuple(p for phase in (GeneticEmployed, ObjectiveGuidedOnlooker, DualRestartScout) for p in phase.params)
+    return TUNABLES
 
 
 def action_params(action_set: str = "basic", tunables: Sequence[Param] | None = None) -> tuple[Param, ...]:
@@ -193,16 +194,11 @@ def settings_to_action(source: ParamSource, settings: Mapping[str, float]) -> np
 
 
 def paper_settings(source: ParamSource = None, preset: str = "paper") -> dict[str, float]:
-    """The settings of a preset (the paper's by default) for the parameters of an action layout.
-
-    ``p_c``, ``p_m``, ``stag_max`` come from the preset; the extended knobs take their declared
-    defaults, which reproduce the paper.
-    """
+    """The settings of a preset (the paper's by default) for the parameters of an action layout."""
     from habc_gym.config import preset as load_preset
 
     cfg = load_preset(preset)
-    values = {"p_c": cfg.p_c, "p_m": cfg.p_m, "stag_max": cfg.stag_max}
-    return {p.name: values.get(p.name, p.default) for p in resolve_params(source)}
+    return {p.name: getattr(cfg, p.name, p.default) for p in resolve_params(source)}
 
 
 def _short(value: Any) -> str:
@@ -252,7 +248,7 @@ class StaticPolicy(Policy):
     """The same settings at every step.
 
     Args:
-        p_c, p_m, stag_max: the basic settings (the paper's by default).
+        p_c, p_m, stag_max: the basic settings (None: the declared default, the paper's).
         source: the action layout (see :class:`Policy`).
         **others: settings of extended parameters (``elite_power=2.0``); left out: declared default.
 
@@ -260,11 +256,12 @@ class StaticPolicy(Policy):
         InputError: a setting outside its parameter's bounds, or one the layout does not control.
     """
 
-    def __init__(self, p_c: float = 0.6, p_m: float = 0.8, stag_max: int = 15, *, source: ParamSource = None,
-                 **others: float) -> None:
+    def __init__(self, p_c: float | None = None, p_m: float | None = None, stag_max: int | None = None, *,
+                 source: ParamSource = None, **others: float) -> None:
         """Validate the settings and precompute their action."""
         super().__init__(source)
-        values = {"p_c": p_c, "p_m": p_m, "stag_max": stag_max, **others}
+        basic = {"p_c": p_c, "p_m": p_m, "stag_max": stag_max}
+        values = {**{k: v for k, v in basic.items() if v is not None}, **others}
         by_name = {p.name: p for p in self.params}
         unknown = sorted(set(others) - set(by_name))
         if unknown:

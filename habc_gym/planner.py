@@ -15,13 +15,15 @@ from typing import Any
 
 import numpy as np
 
-from habc_gym.budget import Budget
+from habc_gym.budget import DEFAULT_GENERATIONS, Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.errors import InputError
 from habc_gym.individual import Individual
 from habc_gym.init import RoadmapRestart, RRTStar, grow_population
 from habc_gym.operators.base import Param
-from habc_gym.operators.polish import polish_returned, route_score
+from habc_gym.operators.metric import LengthShortcut, SafetyPush, SmoothnessCut
+from habc_gym.operators.mutation import ObstacleAwareMutation
+from habc_gym.operators.polish import BandPolish, polish_returned, route_score
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
@@ -33,7 +35,7 @@ class HABCGA:
     Args:
         problem: what to solve.
         config: settings (the paper preset by default).
-        budget: when :meth:`has_next` turns False (default 100 generations).
+        budget: when :meth:`has_next` turns False (default :data:`~habc_gym.budget.DEFAULT_GENERATIONS`).
         seed: seed of the planner's own generator; ignored when ``rng`` is given.
         rng: the generator every random draw comes from.
         employed, onlooker, scout: phase objects, replaceable for ablations.
@@ -55,21 +57,19 @@ class HABCGA:
                  employed: Phase | None = None, onlooker: Phase | None = None, scout: Phase | None = None) -> None:
         self.problem = problem
         self.config = config or PlannerConfig()
-        self.budget = budget or Budget(generations=100)
+        self.budget = budget or Budget(generations=DEFAULT_GENERATIONS)
         self.seed = seed
         self.rng = rng if rng is not None else np.random.default_rng(seed)
-        self.rrt = RRTStar(iterations=self.config.rrt_iterations, step=self.config.rrt_step,
-                           goal_bias=self.config.rrt_goal_bias, time_cap=self.config.rrt_time_cap,
-                           bidirectional=self.config.rrt_bidirectional, medial_share=self.config.rrt_medial_share)
-        self.employed = employed or GeneticEmployed()
-        self.onlooker = onlooker or ObjectiveGuidedOnlooker(rule=self.config.onlooker_metric)
-        self.scout = scout or DualRestartScout(self._restart_source(self.rrt),
-                                               candidates=self.config.restart_candidates)
+        cfg = self.config
+        self.rrt = RRTStar.from_config(cfg)
+        self.employed = employed or GeneticEmployed(mutation=ObstacleAwareMutation.from_config(cfg))
+        self.onlooker = onlooker or ObjectiveGuidedOnlooker.from_config(
+            cfg, operators=(LengthShortcut(), SafetyPush.from_config(cfg), SmoothnessCut.from_config(cfg)))
+        self.scout = scout or DualRestartScout.from_config(cfg, source=self._restart_source(self.rrt),
+                                                           mutation=ObstacleAwareMutation.from_config(cfg))
+        self.polisher = BandPolish.from_config(cfg)
         self.phases: tuple[Phase, ...] = (self.employed, self.onlooker, self.scout)
-        self._params = {"p_c": self.config.p_c, "p_m": self.config.p_m, "stag_max": self.config.stag_max}
-        for phase in self.phases:
-            for param in phase.params:
-                self._params.setdefault(param.name, param.default)
+        self._params = {p.name: getattr(cfg, p.name, p.default) for p in self.tunables}
         self.population: list[Individual] = []
         self.best: Individual | None = None
         self.generation = 0
@@ -84,13 +84,14 @@ class HABCGA:
 
     def _restart_source(self, rrt: RRTStar) -> RRTStar | RoadmapRestart:
         """The scout's source of new paths (``config.restart_source``)."""
-        return RoadmapRestart(rrt) if self.config.restart_source == "roadmap" else rrt
+        return RoadmapRestart.from_config(self.config, fallback=rrt) if self.config.restart_source == "roadmap" else rrt
 
     # -- control --------------------------------------------------------------------------------
     @property
     def tunables(self) -> tuple[Param, ...]:
-        """Every parameter the phases declare (the environment's action space is built from these)."""
-        return tuple(p for phase in self.phases for p in phase.params)
+        """The knobs the phases read every generation (declared ``control``; the environment's
+        action space is built from these)."""
+        return tuple(p for phase in self.phases for p in phase.params if p.control)
 
     @property
     def params(self) -> dict[str, float]:
@@ -120,7 +121,7 @@ class HABCGA:
         roadmap = source if isinstance(source, RoadmapRestart) else None
         fallback = None
         if self.config.init_fallback == "roadmap":
-            fallback = (roadmap or RoadmapRestart(self.rrt)).draw
+            fallback = (roadmap or RoadmapRestart.from_config(self.config, fallback=self.rrt)).draw
         paths, rrt = grow_population(self.problem, self.rrt, self.config.pop_size, self.rng,
                                      max_attempts=self.config.init_attempts,
                                      max_iterations=self.config.rrt_max_iterations, fallback=fallback)
@@ -221,13 +222,14 @@ class HABCGA:
             return self.best, None
         if self._polished is None or self._polished[0] is not self.best or self._polished[1] is not self.best_route:
             t0 = time.perf_counter()
-            new, source, evals = polish_returned(self.problem, self.best, self.best_route)
+            new, source, evals = polish_returned(self.problem, self.best, self.best_route, self.polisher)
             record = {"objective_before": self.best.objective, "vertices_before": len(self.best.points),
                       "polished": source, "evaluations": evals, "seconds": time.perf_counter() - t0}
             self._polished = (self.best, self.best_route, new, record)
         return self._polished[2], dict(self._polished[3])
 
     def _settings_record(self) -> dict[str, Any]:
+        """Every knob that shaped the run: the config, with the control knobs' current values."""
         record = self.config.to_dict()
         record.update(self._params)
         return record

@@ -11,19 +11,9 @@
 #    higher mindis), then relaxed as an elastic band that keeps that clearance and shares its
 #    turns among many vertices (habc_gym/operators/polish.py).
 # Measured at equal wall time it reaches a lower f than `paper` on every instance (README, Performance).
-pop_size: 20
-p_c: 0.6
-p_m: 0.8
-stag_max: 15
-weights: {length: 0.002, safety: 7.65, smoothness: 1.0}
-min_clearance: 1.0
-min_segment: 0.0
-onlooker_metric: worst
+# Only what differs from `paper` is listed (habc_gym.config.preset applies it to `paper`).
 restart_candidates: 1
 restart_source: roadmap
-rrt_iterations: 4000
-rrt_max_iterations: 64000
-rrt_goal_bias: 0.05
 rrt_bidirectional: true
 rrt_medial_share: 0.8
 init_fallback: roadmap

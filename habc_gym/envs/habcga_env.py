@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 from numba import njit
 
-from habc_gym.budget import Budget
+from habc_gym.budget import EPISODE_GENERATIONS, Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
 from habc_gym.control import action_params, action_to_settings, settings_to_action
@@ -33,8 +33,8 @@ from habc_gym.problem import Problem
 
 __all__ = ["CONTROLLERS", "DEFAULT_GENERATIONS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv"]
 
-DEFAULT_GENERATIONS = 100
-"""Generation budget of an episode when none is given."""
+DEFAULT_GENERATIONS = EPISODE_GENERATIONS
+"""Generation budget of an episode when none is given (:data:`habc_gym.budget.EPISODE_GENERATIONS`)."""
 REWARDS = ("improvement", "log_improvement", "final")
 """Valid reward names."""
 CONTROLLERS = (None, "paper")

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Callable
 
@@ -87,7 +86,7 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
                 + ("; nor does the roadmap join them" if fallback is not None else
                    "; init_fallback=roadmap (preset fast) also tries a roadmap that follows 1 px corridors"))
         if max_iterations is not None and rrt.iterations < max_iterations:
-            rrt = dataclasses.replace(rrt, iterations=min(2 * rrt.iterations, max_iterations))
+            rrt = rrt.replace(iterations=min(2 * rrt.iterations, max_iterations))
     return paths, rrt
 
 

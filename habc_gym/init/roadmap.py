@@ -29,6 +29,7 @@ from __future__ import annotations
 import heapq
 import math
 import weakref
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -39,6 +40,7 @@ from scipy.spatial import cKDTree
 from habc_gym.errors import InputError
 from habc_gym.geometry.kernels import segment_feasible
 from habc_gym.init.rrt_star import RRTStar
+from habc_gym.params import Configurable, Param
 from habc_gym.problem import SAMPLE_STEP, Problem
 
 
@@ -266,7 +268,7 @@ class Roadmap:
 _ROADMAPS: weakref.WeakKeyDictionary[Problem, dict[tuple[float, float], Roadmap]] = weakref.WeakKeyDictionary()
 
 
-class RoadmapRestart:
+class RoadmapRestart(Configurable):
     """A restart path source for the scout phase: draws from the problem's :class:`Roadmap`,
     built on first use, or runs ``fallback`` (RRT*) when the roadmap does not join start and goal.
 
@@ -274,19 +276,27 @@ class RoadmapRestart:
 
     Args:
         fallback: the RRT* configuration used where the roadmap cannot serve.
-        spacing: bucket size (px) of the node selection; None: half the RRT* step on the problem.
-        radius: longest edge (px); None: 2.5 x ``spacing``.
-        noise: standard deviation of the log-normal edge noise (0: always the shortest path).
+        **settings: ``spacing``, ``radius``, ``noise`` (``params``; keys ``roadmap_<name>``):
+            the bucket size (px) of the node selection (None: half the RRT* step on the
+            problem), the longest edge (px; None: 2.5 x ``spacing``) and the standard deviation
+            of the log-normal edge noise (0: always the shortest path).
     """
 
-    def __init__(self, fallback: RRTStar, spacing: float | None = None, radius: float | None = None,
-                 noise: float = 0.5) -> None:
-        if not (math.isfinite(noise) and noise >= 0):
-            raise InputError(f"roadmap noise={noise!r}: expected a number >= 0")
+    params = (
+        Param("roadmap_spacing", 0.0, default=None, open_low=True, optional=True, attr="spacing",
+              doc="bucket size (px) of the roadmap's node selection (null: half the RRT* step)"),
+        Param("roadmap_radius", 0.0, default=None, open_low=True, optional=True, attr="radius",
+              doc="longest roadmap edge in px (null: 2.5 x roadmap_spacing)"),
+        Param("roadmap_noise", 0.0, default=0.5, attr="noise",
+              doc="standard deviation of the log-normal edge noise of a roadmap draw (0: the shortest path)"),
+    )
+    spacing: float | None
+    radius: float | None
+    noise: float
+
+    def __init__(self, fallback: RRTStar, **settings: Any) -> None:
         self.fallback = fallback
-        self.spacing = spacing
-        self.radius = radius
-        self.noise = float(noise)
+        self.configure(settings)
 
     def roadmap(self, problem: Problem) -> Roadmap:
         """The roadmap of ``problem``, built once per problem and settings and shared by every

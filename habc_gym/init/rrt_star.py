@@ -26,13 +26,13 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any
 
 import numpy as np
 from numba import njit
 
-from habc_gym.errors import InputError
 from habc_gym.geometry.kernels import segment_feasible
+from habc_gym.params import Configurable, Param
 from habc_gym.problem import SAMPLE_STEP, Problem
 
 #: Iterations per kernel call when a wall-clock cap is set (the cap is checked between chunks).
@@ -447,11 +447,11 @@ class Tree:
     bridge: int = -1
 
 
-@dataclass(frozen=True)
-class RRTStar:
+class RRTStar(Configurable):
     """One RRT* run per call; stops at the first feasible connection to the goal.
 
-    Attributes:
+    Settings (``params``; the key of each in :class:`~habc_gym.config.PlannerConfig` is
+    ``rrt_<name>``), immutable once built; :meth:`replace` makes a changed copy:
         iterations: samples drawn per run (the deterministic budget).
         step: steering length (px); None means ``max(0.04 * max(width, height),
             2 * min_clearance, min_segment)``.
@@ -479,41 +479,50 @@ class RRTStar:
             samples, so fewer iterations are needed to pass them (medial-axis-biased RRT).
     """
 
-    iterations: int = 4000
-    step: float | None = None
-    goal_bias: float = 0.05
-    rewire_factor: float = 1.5
-    max_nodes: int | None = None
-    time_cap: float | None = None
-    sample_free: bool = True
-    shrink: int = 3
-    bidirectional: bool = False
-    medial_share: float = 0.0
+    params = (
+        Param("rrt_iterations", 1, 1_000_000, 4000, integer=True, attr="iterations",
+              doc="iteration budget of one RRT* run (the first; see rrt_max_iterations)"),
+        Param("rrt_step", 0.0, default=None, open_low=True, optional=True, attr="step",
+              doc="RRT* steering length in px (null: 4% of the larger map side)"),
+        Param("rrt_goal_bias", 0.0, 1.0, 0.05, attr="goal_bias", doc="probability of sampling the goal"),
+        Param("rrt_rewire_factor", 0.0, default=1.5, attr="rewire_factor",
+              doc="multiplier of gamma* in the RRT* near radius (0: plain RRT, no rewiring)"),
+        Param("rrt_max_nodes", 2, default=None, integer=True, optional=True, attr="max_nodes",
+              doc="node capacity of an RRT* tree; a run whose tree fills up fails (null: never binding)"),
+        Param("rrt_time_cap", 0.0, default=None, open_low=True, optional=True, attr="time_cap",
+              doc="wall-clock cap per RRT* run in s (null: none, runs stay seed-deterministic)"),
+        Param("rrt_sample_free", default=True, kind="bool", attr="sample_free",
+              doc="sample RRT* points over the cells that can hold a feasible point, not the whole map"),
+        Param("rrt_shrink", 0, 64, 3, integer=True, attr="shrink",
+              doc="times a colliding steered RRT* edge is halved and retried (0: the textbook extend)"),
+        Param("rrt_bidirectional", default=False, kind="bool", attr="bidirectional",
+              doc="grow RRT* from start and goal at once, stop when the trees meet (false: the paper's)"),
+        Param("rrt_medial_share", 0.0, 1.0, 0.0, open_high=True, attr="medial_share",
+              doc="share of RRT* samples drawn from the medial axis of free space (0: uniform, the paper)"),
+    )
+    iterations: int
+    step: float | None
+    goal_bias: float
+    rewire_factor: float
+    max_nodes: int | None
+    time_cap: float | None
+    sample_free: bool
+    shrink: int
+    bidirectional: bool
+    medial_share: float
 
-    #: Tunable parameters: name -> (type, low, high).
-    params: ClassVar[dict[str, tuple[type, float, float]]] = {
-        "iterations": (int, 100, 100000),
-        "step": (float, 1.0, 100.0),
-        "goal_bias": (float, 0.0, 0.5),
-        "rewire_factor": (float, 0.0, 5.0),
-    }
+    def __init__(self, **settings: Any) -> None:
+        """Validate and store the settings (by name, e.g. ``RRTStar(iterations=1500, step=6.0)``)."""
+        self.configure(settings)
 
-    def __post_init__(self) -> None:
-        if isinstance(self.iterations, bool) or not isinstance(self.iterations, (int, np.integer)) \
-                or self.iterations < 1:
-            raise InputError(f"rrt iterations={self.iterations!r}: expected an integer >= 1")
-        if self.step is not None and not (math.isfinite(self.step) and self.step > 0):
-            raise InputError(f"rrt step={self.step!r}: expected a number > 0 (px) or None")
-        if not (math.isfinite(self.goal_bias) and 0.0 <= self.goal_bias <= 1.0):
-            raise InputError(f"rrt goal_bias={self.goal_bias!r}: expected a number in [0, 1]")
-        if not (math.isfinite(self.rewire_factor) and self.rewire_factor >= 0):
-            raise InputError(f"rrt rewire_factor={self.rewire_factor!r}: expected a number >= 0")
-        if self.max_nodes is not None and (isinstance(self.max_nodes, bool) or self.max_nodes < 2):
-            raise InputError(f"rrt max_nodes={self.max_nodes!r}: expected an integer >= 2 or None")
-        if not (math.isfinite(self.medial_share) and 0.0 <= self.medial_share < 1.0):
-            raise InputError(f"rrt medial_share={self.medial_share!r}: expected a number in [0, 1)")
-        if self.time_cap is not None and not (math.isfinite(self.time_cap) and self.time_cap > 0):
-            raise InputError(f"rrt time_cap={self.time_cap!r}: expected a number > 0 (s) or None")
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"RRTStar is immutable: use rrt.replace({name}=...)")
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and other._values() == self._values()  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash(self._values())
 
     def step_for(self, problem: Problem) -> float:
         """The steering length used on ``problem`` (px)."""

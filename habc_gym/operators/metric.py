@@ -14,7 +14,7 @@ import numpy as np
 
 from habc_gym.geometry import kernels
 from habc_gym.individual import Individual
-from habc_gym.operators.base import Operator
+from habc_gym.operators.base import Operator, Param
 from habc_gym.problem import SAMPLE_STEP, Problem
 
 
@@ -43,10 +43,15 @@ class SafetyPush(Operator):
 
     name = "safety_push"
     deterministic = True
-
-    def __init__(self, steps: tuple[float, ...] = (1.0, 0.5, 0.25), snap: float = 1.0) -> None:
-        self.steps = steps
-        self.snap = snap
+    params = (
+        Param("safety_steps", 0.0, 10.0, (1.0, 0.5, 0.25), kind="floats", open_low=True, attr="steps",
+              doc="push lengths tried in turn, as multiples of the path's mindis"),
+        Param("safety_snap", 0.0, default=1.0, attr="snap",
+              doc="push an existing vertex when it lies within this many px (at least mindis) of the closest "
+                  "approach, else insert one there"),
+    )
+    steps: tuple[float, ...]
+    snap: float
 
     def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
         pts, clear = z.points, z.clear
@@ -102,9 +107,9 @@ class SmoothnessCut(Operator):
 
     name = "smoothness_cut"
     deterministic = True
-
-    def __init__(self, lams: tuple[float, ...] = (0.25, 0.125)) -> None:
-        self.lams = lams
+    params = (Param("smoothness_lams", 0.0, 0.5, (0.25, 0.125), kind="floats", open_low=True, attr="lams",
+                    doc="corner cut depths tried in turn, as fractions of the shorter adjacent segment"),)
+    lams: tuple[float, ...]
 
     def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
         pts = z.points

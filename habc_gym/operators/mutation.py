@@ -8,7 +8,7 @@ import numpy as np
 
 from habc_gym.geometry import kernels
 from habc_gym.individual import Individual
-from habc_gym.operators.base import Operator
+from habc_gym.operators.base import Operator, Param
 from habc_gym.problem import SAMPLE_STEP, Problem
 
 
@@ -21,9 +21,9 @@ class ObstacleAwareMutation(Operator):
     """
 
     name = "obstacle_aware_mutation"
-
-    def __init__(self, ratio: float = 0.5) -> None:
-        self.ratio = ratio
+    params = (Param("mutation_ratio", 0.0, 1.0, 0.5, open_low=True, attr="ratio",
+                    doc="a mutated node moves by this fraction of its clearance (Algorithm 4: one half)"),)
+    ratio: float
 
     def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
         pts = z.points

@@ -32,14 +32,11 @@ path now and then (D_VA: 3.57 after 1 s, 3.72 after 50 s).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from habc_gym.errors import InputError
 from habc_gym.geometry import kernels
 from habc_gym.individual import Individual
-from habc_gym.operators.base import Operator
+from habc_gym.operators.base import Operator, Param
 from habc_gym.problem import SAMPLE_STEP, Problem
 
 
@@ -94,11 +91,12 @@ def route_score(problem: Problem, z: Individual) -> float:
     return z.objective - problem.weights.smoothness * z.smoothness
 
 
-def polish_returned(problem: Problem, best: Individual,
-                    route: Individual | None = None) -> tuple[Individual, str, int]:
+def polish_returned(problem: Problem, best: Individual, route: Individual | None = None,
+                    polish: BandPolish | None = None) -> tuple[Individual, str, int]:
     """The path a polishing run returns: ``best`` polished, or ``route`` polished when it scores a
-    better route than ``best`` and ends lower. Returns ``(path, "best" or "route", evaluations)``."""
-    polish = BandPolish()
+    better route than ``best`` and ends lower (by ``polish``, default settings when None).
+    Returns ``(path, "best" or "route", evaluations)``."""
+    polish = polish or BandPolish()
     out, evals = polish(problem, best, None)
     source = "best"
     if route is not None and route_score(problem, route) < route_score(problem, best):
@@ -110,34 +108,39 @@ def polish_returned(problem: Problem, best: Individual,
 
 
 class BandPolish(Operator):
-    """Elastic-band refinement of one path (see the module docstring).
+    """Elastic-band refinement of one path (see the module docstring). Its settings (``params``):
 
-    Args:
-        spacing: resampling step (px) before the first relaxation; raised to ``min_segment``.
-        rounds: subdivide-and-relax rounds after it.
-        sweeps: relaxation sweeps per round (at most; a sweep that moves nothing ends it).
-        max_vertices: no round starts that would take the path past this many vertices; a path
-            too long to resample every ``spacing`` px within it is resampled more coarsely.
-        widen: raise the path's clearance before the first relaxation (step 1; off: the band
-            keeps the input's ``mindis``).
+    - ``spacing`` (``polish_spacing``): resampling step (px) before the first relaxation; raised
+      to ``min_segment``.
+    - ``rounds`` (``polish_rounds``): subdivide-and-relax rounds after it.
+    - ``sweeps`` (``polish_sweeps``): relaxation sweeps per round (at most; a sweep that moves
+      nothing ends it).
+    - ``max_vertices`` (``polish_max_vertices``): no round starts that would take the path past
+      this many vertices; a path too long to resample every ``spacing`` px within it is
+      resampled more coarsely.
+    - ``widen`` (``polish_widen``): raise the path's clearance before the first relaxation
+      (step 1; off: the band keeps the input's ``mindis``).
     """
 
     name = "band_polish"
     deterministic = True
-
-    def __init__(self, spacing: float = 2.0, rounds: int = 10, sweeps: int = 3, max_vertices: int = 3000,
-                 widen: bool = True) -> None:
-        if not (math.isfinite(spacing) and spacing > 0):
-            raise InputError(f"polish spacing={spacing!r}: expected a number > 0 (px)")
-        for name, value in (("rounds", rounds), ("sweeps", sweeps), ("max_vertices", max_vertices)):
-            least = 3 if name == "max_vertices" else 0
-            if not isinstance(value, int) or value < least:
-                raise InputError(f"polish {name}={value!r}: expected an integer >= {least}")
-        self.spacing = float(spacing)
-        self.rounds = rounds
-        self.sweeps = sweeps
-        self.max_vertices = max_vertices
-        self.widen = bool(widen)
+    params = (
+        Param("polish_spacing", 0.0, default=2.0, open_low=True, attr="spacing",
+              doc="resampling step (px) of the polished path before the first relaxation"),
+        Param("polish_rounds", 0, default=10, integer=True, attr="rounds",
+              doc="subdivide-and-relax rounds after the first relaxation"),
+        Param("polish_sweeps", 0, default=3, integer=True, attr="sweeps",
+              doc="relaxation sweeps per round (at most)"),
+        Param("polish_max_vertices", 3, default=3000, integer=True, attr="max_vertices",
+              doc="no polishing round takes the path past this many vertices"),
+        Param("polish_widen", default=True, kind="bool", attr="widen",
+              doc="raise the path's clearance before relaxing it (off: keep the input's mindis)"),
+    )
+    spacing: float
+    rounds: int
+    sweeps: int
+    max_vertices: int
+    widen: bool
 
     def _resample(self, problem: Problem, z: Individual) -> np.ndarray | None:
         """The path resampled every ``spacing`` px, or more coarsely where that would exceed

@@ -9,7 +9,7 @@ from typing import ClassVar
 import numpy as np
 
 from habc_gym.individual import Individual
-from habc_gym.operators.base import Param
+from habc_gym.params import Configurable, Param
 from habc_gym.problem import Problem
 
 
@@ -18,7 +18,7 @@ class PhaseContext:
     """Per-generation inputs and outputs shared by the phases.
 
     Attributes:
-        settings: current values of every declared :class:`Param` (``p_c``, ``p_m``, ``stag_max`` ...).
+        settings: current values of every control knob (``p_c``, ``p_m``, ``stag_max`` ...).
         epsilon: fraction of the budget used, for the dynamic elite selection.
         evaluations: objective evaluations spent in this generation (phases add to it).
         stats: attempts and successes of each operator in this generation.
@@ -46,8 +46,10 @@ class PhaseContext:
 _KEYS: dict[str, tuple[str, str]] = {}
 
 
-class Phase:
-    """A phase maps a population to a population; it declares the parameters it reads."""
+class Phase(Configurable):
+    """A phase maps a population to a population; it declares the knobs it reads: its settings,
+    fixed when it is built, and its ``control`` knobs, read from ``ctx.settings`` every generation
+    (:class:`~habc_gym.params.Configurable`)."""
 
     name: ClassVar[str] = "phase"
     params: ClassVar[tuple[Param, ...]] = ()

@@ -11,6 +11,9 @@ from habc_gym.operators.mutation import ObstacleAwareMutation
 from habc_gym.operators.selection import DynamicEliteSelection
 from habc_gym.phases.base import Phase, PhaseContext
 
+ELITE_POWER = Param("elite_power", 0.25, 4.0, 1.0, control=True,
+                    doc="elite schedule: the selection uses epsilon**elite_power (1: the paper's linear schedule)")
+
 
 class GeneticEmployed(Phase):
     """Path crossover with probability ``p_c`` (partner from the top half by objective, never the
@@ -22,14 +25,14 @@ class GeneticEmployed(Phase):
 
     name = "genetic_employed"
     params = (
-        Param("p_c", 0.0, 1.0, 0.6, doc="probability that a path is crossed (else copied)"),
-        Param("p_m", 0.0, 1.0, 0.8, doc="probability that a crossover child is mutated"),
-        Param("elite_power", 0.25, 4.0, 1.0,
-              doc="elite schedule: the selection uses epsilon**elite_power (1 = the paper's linear schedule)"),
+        Param("p_c", 0.0, 1.0, 0.6, control=True, doc="probability that a path is crossed (else copied)"),
+        Param("p_m", 0.0, 1.0, 0.8, control=True, doc="probability that a crossover child is mutated"),
+        ELITE_POWER,
     )
 
     def __init__(self, crossover: PathCrossover | None = None, mutation: ObstacleAwareMutation | None = None,
                  selection: DynamicEliteSelection | None = None) -> None:
+        self.configure({})
         self.crossover = crossover or PathCrossover()
         self.mutation = mutation or ObstacleAwareMutation()
         self.selection = selection or DynamicEliteSelection()
@@ -59,6 +62,6 @@ class GeneticEmployed(Phase):
             else:
                 new = child
             mutated.append(new)
-        power = ctx.settings.get("elite_power", 1.0)
+        power = ctx.settings.get("elite_power", ELITE_POWER.default)
         epsilon = ctx.epsilon if power == 1.0 else ctx.epsilon ** power
         return self.selection(pop + crossed + mutated, ctx.pop_size, epsilon, rng)

@@ -17,6 +17,9 @@ def normalised_metrics(pop: list[Individual]) -> np.ndarray:
     span = np.where(high > low, high - low, 1.0)
     return np.where(high > low, (values - low) / span, 0.0)
 
+GREEDY = Param("onlooker_greedy", 0.0, 1.0, 1.0, control=True,
+               doc="probability of repairing the worst metric (else a random metric; 1: the paper)")
+
 
 class ObjectiveGuidedOnlooker(Phase):
     """For each path, apply the operator of the metric where it is worst relative to the population
@@ -28,17 +31,21 @@ class ObjectiveGuidedOnlooker(Phase):
     At 1 no random number is drawn, so the paper's run is reproduced exactly."""
 
     name = "objective_guided_onlooker"
-    params = (Param("onlooker_greedy", 0.0, 1.0, 1.0,
-                    doc="probability of repairing the worst metric (else a random metric)"),)
+    params = (
+        Param("onlooker_metric", default="worst", choices=("worst", "literal"), attr="rule",
+              doc="repair each path's worst normalised metric (argmax, SPEC.md) or the printed argmin"),
+        GREEDY,
+    )
+    rule: str
 
-    def __init__(self, operators: tuple[Operator, Operator, Operator] | None = None, rule: str = "worst") -> None:
+    def __init__(self, operators: tuple[Operator, Operator, Operator] | None = None, **settings: object) -> None:
         self.operators = operators or (LengthShortcut(), SafetyPush(), SmoothnessCut())
-        self.rule = rule
+        self.configure(settings)
 
     def __call__(self, pop: list[Individual], ctx: PhaseContext) -> list[Individual]:
         norm = normalised_metrics(pop)
         choice = norm.argmin(axis=1) if self.rule == "literal" else norm.argmax(axis=1)
-        greedy = ctx.settings.get("onlooker_greedy", 1.0)
+        greedy = ctx.settings.get("onlooker_greedy", GREEDY.default)
         out: list[Individual] = []
         for ind, which in zip(pop, choice, strict=True):
             if greedy < 1.0 and ctx.rng.random() >= greedy:

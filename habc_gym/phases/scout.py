@@ -17,12 +17,18 @@ class DualRestartScout(Phase):
     fail). Restarted counters reset to 0."""
 
     name = "dual_restart_scout"
-    params = (Param("stag_max", 1, 50, 15, integer=True, doc="restart threshold (generations without improvement)"),)
+    params = (
+        Param("stag_max", 1, 50, 15, integer=True, control=True,
+              doc="restart threshold: a path restarts when its stagnation counter exceeds it"),
+        Param("restart_candidates", 1, 1000, 5, integer=True, attr="candidates",
+              doc="new paths drawn per scout restart; the best replaces the path"),
+    )
+    candidates: int
 
-    def __init__(self, source: PathSource, candidates: int = 5, mutation: ObstacleAwareMutation | None = None) -> None:
+    def __init__(self, source: PathSource, mutation: ObstacleAwareMutation | None = None, **settings: object) -> None:
         self.source = source
-        self.candidates = candidates
         self.mutation = mutation or ObstacleAwareMutation()
+        self.configure(settings)
 
     def __call__(self, pop: list[Individual], ctx: PhaseContext) -> list[Individual]:
         stag_max = ctx.settings["stag_max"]

@@ -36,6 +36,8 @@ from typing import Any
 
 import numpy as np
 
+from habc_gym.budget import EPISODE_GENERATIONS
+from habc_gym.control import action_params
 from habc_gym.errors import InputError
 from habc_gym.rl import SHIPPED_MODEL, ArgParser, check_spaces, load_model, run_main
 
@@ -44,19 +46,21 @@ __all__ = ["POLICIES", "SEARCH_GRID", "SEARCH_SEED", "build_parser", "evaluate",
 
 POLICIES = ("learned", "paper", "random", "static")
 """The compared policies, in table order."""
+_PC, _PM, _STAG = (_p.default for _p in action_params("basic"))  # the paper's, as declared
 SEARCH_GRID: tuple[tuple[float, float, int], ...] = (
-    (0.6, 0.8, 15),   # the paper's
-    (0.3, 0.8, 15),
-    (1.0, 0.8, 15),
-    (0.6, 0.3, 15),
-    (0.6, 1.0, 15),
-    (0.6, 0.8, 10),
-    (0.6, 0.8, 30),
+    (_PC, _PM, _STAG),   # the paper's
+    (0.3, _PM, _STAG),
+    (1.0, _PM, _STAG),
+    (_PC, 0.3, _STAG),
+    (_PC, 1.0, _STAG),
+    (_PC, _PM, 10),
+    (_PC, _PM, 30),
     (0.3, 0.5, 30),
     (1.0, 1.0, 10),
     (0.2, 0.2, 50),
 )
-"""``(p_c, p_m, stag_max)`` settings tried by the static search (the paper's first)."""
+"""``(p_c, p_m, stag_max)`` settings tried by the static search: the paper's (the declared
+defaults) first, then each changed alone, then three far corners."""
 SEARCH_SEED = 1000
 """First seed of the static search (the test seeds start at ``--first-seed``, 0 by default)."""
 
@@ -71,7 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--instances", nargs="+", help="instance names (instead of --split)")
     p.add_argument("--seeds", type=_int_at_least(1), default=5, help="seeds per instance (default 5)")
     p.add_argument("--first-seed", type=_int_at_least(0), default=0, help="first seed (default 0)")
-    p.add_argument("--generations", type=_int_at_least(1), help="generation budget (default: the env's, 100)")
+    p.add_argument("--generations", type=_int_at_least(1),
+                   help=f"generation budget (default: the env's, {EPISODE_GENERATIONS})")
     p.add_argument("--static", nargs=3, type=float, metavar=("P_C", "P_M", "STAG_MAX"),
                    help="the static setting to compare (skips the search)")
     p.add_argument("--search-split", default="train", help="split searched for the static setting (default train)")

@@ -289,11 +289,13 @@ def test_parameters_are_validated_and_declared() -> None:
         with pytest.raises(InputError):
             RRTStar(**bad)
     defaults = RRTStar()
-    for name, (kind, low, high) in RRTStar.params.items():
-        assert kind in (int, float) and low < high and hasattr(defaults, name)
-        value = getattr(defaults, name)
-        if value is not None:
-            assert low <= value <= high
+    for param in RRTStar.params:
+        assert param.name == f"rrt_{param.attr}" and getattr(defaults, param.attr) == param.default
+        assert param.validate(param.default) == param.default
+    assert RRTStar(shrink=0) != defaults and RRTStar(shrink=3) == defaults
+    assert defaults.replace(iterations=10).iterations == 10 and defaults.iterations == 4000
+    with pytest.raises(AttributeError):
+        defaults.iterations = 10
     p = gap_problem()
     assert defaults.step_for(p) == pytest.approx(2.4)
     assert RRTStar(step=5.0).step_for(p) == 5.0

@@ -180,7 +180,7 @@ def test_a_path_too_long_for_the_vertex_cap_is_polished_more_coarsely(maps) -> N
                                 {"max_vertices": 2}])
 def test_bad_polish_settings_are_refused(kw) -> None:  # noqa: ANN001
     key = next(iter(kw))
-    with pytest.raises(InputError, match=f"polish {key}=") as err:
+    with pytest.raises(InputError, match=f"polish_{key}=") as err:
         BandPolish(**kw)
     if key == "max_vertices":
         assert "expected an integer >= 3" in str(err.value)
