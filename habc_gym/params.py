@@ -103,12 +103,13 @@ class Param:
 
     def _range(self) -> str:
         lo, hi = math.isfinite(self.low), math.isfinite(self.high)
+        low, high = _number_text(self.low), _number_text(self.high)
         if lo and hi:
-            return f" in {'(' if self.open_low else '['}{self.low:g}, {self.high:g}{')' if self.open_high else ']'}"
+            return f" in {'(' if self.open_low else '['}{low}, {high}{')' if self.open_high else ']'}"
         if lo:
-            return f" {'>' if self.open_low else '>='} {self.low:g}"
+            return f" {'>' if self.open_low else '>='} {low}"
         if hi:
-            return f" {'<' if self.open_high else '<='} {self.high:g}"
+            return f" {'<' if self.open_high else '<='} {high}"
         return ""
 
     def _fail(self, value: Any) -> InputError:
@@ -162,6 +163,11 @@ class Param:
             except InputError:
                 raise self._fail(value) from None
         return _weights(self, value)  # kind == "weights"
+
+
+def _number_text(x: float) -> str:
+    """``x`` for a message: integers in full (``1000000``), others as ``:g``."""
+    return str(int(x)) if math.isfinite(x) and x == int(x) and abs(x) < 1e15 else f"{x:g}"
 
 
 def _weights(param: Param, value: Any) -> Weights:
