@@ -13,6 +13,7 @@ of the environment's extended action set.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 from pathlib import Path
 from typing import Any
 
@@ -98,7 +99,9 @@ class _Settings:
                              f"{type(values).__name__}")
         unknown = sorted(set(values) - set(_BY_NAME))
         if unknown:
-            raise InputError(f"{where}unknown planner setting {unknown[0]!r}; valid keys: {', '.join(_BY_NAME)}")
+            close = difflib.get_close_matches(str(unknown[0]), list(_BY_NAME), n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise InputError(f"{where}unknown planner setting {unknown[0]!r}{hint}; valid keys: {', '.join(_BY_NAME)}")
         merged = base.values() if base is not None else {}
         merged.update(values)
         try:

@@ -164,7 +164,8 @@ def test_cross_key_bound_and_unknown_keys() -> None:
         PlannerConfig(rrt_iterations=200, rrt_max_iterations=100)
     with pytest.raises(InputError) as info:
         PlannerConfig.from_dict({"rrt_rewire": 1.0}, source="my.yml")
-    assert str(info.value).startswith("my.yml: unknown planner setting 'rrt_rewire'")
+    assert str(info.value).startswith("my.yml: unknown planner setting 'rrt_rewire' (did you mean "
+                                      "'rrt_rewire_factor'?)")
     with pytest.raises(InputError, match="SafetyPush: unknown setting 'step'"):
         SafetyPush(step=(1.0,))
     with pytest.raises(InputError, match="safety_snap=-1"):

@@ -17,6 +17,7 @@ def normalised_metrics(pop: list[Individual]) -> np.ndarray:
     span = np.where(high > low, high - low, 1.0)
     return np.where(high > low, (values - low) / span, 0.0)
 
+
 GREEDY = Param("onlooker_greedy", 0.0, 1.0, 1.0, control=True,
                doc="probability of repairing the worst metric (else a random metric; 1: the paper)")
 
