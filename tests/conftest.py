@@ -12,6 +12,7 @@ from types import ModuleType
 
 import numpy as np
 import pytest
+import reference_geometry
 
 from habc_gym.grid.gridmap import GridMap
 from habc_gym.individual import Individual
@@ -169,7 +170,7 @@ def make_population() -> Callable[..., list[Individual]]:
 
 
 def load_checker() -> ModuleType | None:
-    """The independent checker module, or None when the shared tools are absent."""
+    """The shared tree's ``tools/check_path.py``, or None where it is absent (a plain clone)."""
     if not CHECKER_PATH.is_file():
         return None
     spec = importlib.util.spec_from_file_location("habc_check_path", CHECKER_PATH)
@@ -181,10 +182,18 @@ def load_checker() -> ModuleType | None:
 
 @pytest.fixture(scope="session")
 def checker() -> ModuleType:
-    """``tools/check_path.py`` (``check``, ``exact_mindis``, ``max_turn``, ``obstacle_points``)."""
+    """The independent judge of paths: the suite's own brute-force reference, ``tests/reference_geometry.py``
+    (``check``, ``exact_mindis``, ``max_turn``, ``obstacle_points``, ``load_grid``); present in every clone."""
+    return reference_geometry
+
+
+@pytest.fixture(scope="session")
+def shared_checker() -> ModuleType:
+    """The shared tree's ``tools/check_path.py``, for the tests that compare the reference with it; they
+    skip where the shared tree is not beside the repository."""
     module = load_checker()
     if module is None:
-        pytest.skip(f"independent checker not found at {CHECKER_PATH} (needs the shared/ tree beside the repo)")
+        pytest.skip(f"{CHECKER_PATH} is absent (the shared tree is not beside the repository)")
     return module
 
 

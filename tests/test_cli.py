@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import pytest
@@ -13,7 +14,6 @@ import pytest
 from habc_gym.cli import main
 
 REPO = Path(__file__).resolve().parents[1]
-CHECKER = REPO.parent / "shared" / "tools" / "check_path.py"
 
 
 def run_cli(*args: str) -> subprocess.CompletedProcess:
@@ -31,7 +31,7 @@ def gap_map(tmp_path: Path) -> Path:
     return path
 
 
-def test_plan_writes_result_and_figure(tmp_path: Path, gap_map: Path) -> None:
+def test_plan_writes_result_and_figure(tmp_path: Path, gap_map: Path, checker: ModuleType) -> None:
     out, fig = tmp_path / "r.json", tmp_path / "p.png"
     proc = run_cli("plan", str(gap_map), "--start", "5", "5", "--goal", "55", "50", "--generations", "30",
                    "--seed", "3", "--out", str(out), "--figure", str(fig))
@@ -44,9 +44,8 @@ def test_plan_writes_result_and_figure(tmp_path: Path, gap_map: Path) -> None:
     assert data["path"][0] == [5.0, 5.0] and data["path"][-1] == [55.0, 50.0]
     assert len(data["history"]) == 31 and all("evaluations" in h and "seconds" in h for h in data["history"])
     assert fig.stat().st_size > 1000 and fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    if CHECKER.is_file():
-        check = subprocess.run([sys.executable, str(CHECKER), str(gap_map), str(out)], capture_output=True, text=True)
-        assert check.returncode == 0, check.stdout
+    report = checker.check(checker.load_grid(gap_map), data)
+    assert report["ok"], report["problems"]
 
 
 def test_same_seed_same_json(tmp_path: Path, gap_map: Path) -> None:

@@ -1,8 +1,8 @@
-"""Map and scenario loaders: every format, the checker's reading, and every user mistake."""
+"""Map and scenario loaders: every format, the reference's reading (``checker``, tests/reference_geometry.py),
+and every user mistake."""
 
 from __future__ import annotations
 
-import importlib.util
 import struct
 import zlib
 from pathlib import Path
@@ -19,7 +19,6 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 MAPS = REPO_ROOT / "maps"
 SHARED = REPO_ROOT.parent / "shared"
 SHARED_MAPS = SHARED / "maps"
-CHECKER = SHARED / "tools" / "check_path.py"
 LOADABLE = (".map", ".png", ".pgm", ".yaml", ".npy")
 
 needs_shared = pytest.mark.skipif(not SHARED_MAPS.is_dir(), reason=f"source maps folder {SHARED_MAPS} is absent")
@@ -30,18 +29,6 @@ def _loadable(folder: Path) -> list[Path]:
 
 
 SHIPPED = _loadable(MAPS) + _loadable(SHARED_MAPS)
-
-
-@pytest.fixture(scope="module")
-def checker() -> ModuleType:
-    """``tools/check_path.py`` imported from the shared folder."""
-    if not CHECKER.is_file():
-        pytest.skip(f"independent checker {CHECKER} is absent")
-    spec = importlib.util.spec_from_file_location("check_path", CHECKER)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def assert_map_error(exc: pytest.ExceptionInfo[MapError], path: Path, *fragments: str) -> None:
@@ -77,7 +64,7 @@ def write_movingai(
 
 
 # --------------------------------------------------------------------------------------------------
-# Agreement with the independent checker
+# Agreement with the independent reader (the suite's reference)
 
 
 @pytest.mark.parametrize("unknown", ["occupied", "free"])
