@@ -199,13 +199,14 @@ def _run(planner: HABCGA) -> HABCGA:
 
 
 def test_population_stays_feasible_and_sized(gap_problem, gap40, checker) -> None:  # noqa: ANN001
-    planner = HABCGA(gap_problem, SMALL, Budget(generations=4), seed=11)
+    planner = HABCGA(gap_problem, SMALL, Budget(generations=8), seed=11)
     while planner.has_next():
         planner.step()
         assert len(planner.population) == SMALL.pop_size
         for ind in planner.population:
             assert gap_problem.path_feasible(ind.points)
-            assert ind.stagnation >= 0
+            assert ind.stagnation <= SMALL.stag_max  # the scout restarted every path above stag_max
+    assert planner.counters["restart.attempts"] > 0  # ... and there were some
     report = checker.check(gap40, {"path": planner.best.points.tolist()})
     assert report["feasible"]
 

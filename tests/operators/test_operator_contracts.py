@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from types import ModuleType
 
 import numpy as np
 import pytest
@@ -72,38 +73,41 @@ def test_crossover_returns_zeta_i_itself_when_no_link_is_free() -> None:
     assert rng.calls == [(1, len(ABOVE) - 2), (1, len(BELOW) - 2)]  # k in [1, n-3]: k-1 and k+2 exist
 
 
-def expected_crossover(prob: Problem, zi: Individual, zr: Individual, k: int, l: int) -> np.ndarray | None:
-    """Algorithm 3 written out: the shortest free link of the four, both children, the better one."""
-    a, b = zi.points, zr.points
-    links = [(float(np.hypot(*(a[i] - b[j]))), i, j) for i in (k - 1, k + 2) for j in (l - 1, l + 2)
-             if prob.segment_feasible(a[i], b[j])]
-    if not links:
-        return None
-    d, i, j = min(links)
+#: Hand-made cases of Algorithm 3 on the wall problem: (partner, k, l, the child worked out by hand, the other
+#: child). Links are tried between nodes k-1, k+2 of zeta_i = ABOVE and l-1, l+2 of the partner.
+CROSSOVER_CASES = {
+    # links (1,2) 6.0, (1,5) 23.2, (4,2) 18.4, (4,5) 5.1, all free: join ABOVE[:5] to partner[5:]; the other
+    # child doubles back at (33, 9) -> (28, 10) -> (34, 12)
+    "shortest link": ([(3, 20), (5, 14), (10, 6), (18, 5), (26, 6), (33, 9), (36, 15), (37, 20)], 2, 3,
+                      [(3, 20), (10, 12), (14, 10), (20, 10), (28, 10), (33, 9), (36, 15), (37, 20)],
+                      [(3, 20), (5, 14), (10, 6), (18, 5), (26, 6), (33, 9), (28, 10), (34, 12), (37, 20)]),
+    # the shortest link (2,2) (14,10)-(14,24), 14 px, crosses the wall; (5,5) (34,12)-(34,28), 16 px, passes
+    # 2 px beside its end: the two children then share their worst turn and the first is shorter
+    "shortest free link": ([(3, 20), (10, 28), (14, 24), (20, 30), (28, 30), (34, 28), (37, 20)], 3, 3,
+                           [(3, 20), (10, 12), (14, 10), (20, 10), (28, 10), (34, 12), (34, 28), (37, 20)],
+                           [(3, 20), (10, 28), (14, 24), (20, 30), (28, 30), (34, 28), (34, 12), (37, 20)]),
+    # the partner passes through ABOVE's node 4: link (4,3) has length 0 and the node is not doubled
+    "shared node": ([(3, 20), (6, 13), (12, 7), (28, 10), (35, 14), (37, 20)], 2, 1,
+                    [(3, 20), (10, 12), (14, 10), (20, 10), (28, 10), (35, 14), (37, 20)],
+                    [(3, 20), (6, 13), (12, 7), (28, 10), (34, 12), (37, 20)]),
+}
 
-    def join(head: np.ndarray, hi: int, tail: np.ndarray, tj: int) -> np.ndarray:
-        return np.concatenate([head[:hi] if d == 0 else head[: hi + 1], tail[tj:]])
 
-    children = [join(a, i, b, j), join(b, j, a, i)]
-    scores = [prob.evaluate(c, exact=False).objective for c in children]
-    return children[int(np.argmin(scores))]
-
-
-@pytest.mark.parametrize(("k", "l"), [(1, 1), (1, 2), (2, 1), (3, 3), (4, 4), (2, 4), (4, 2), (3, 1)])
-def test_crossover_child_is_algorithm_3(k, l) -> None:  # noqa: ANN001, E741
+@pytest.mark.parametrize("case", sorted(CROSSOVER_CASES))
+def test_crossover_child_is_algorithm_3(case: str, checker: ModuleType) -> None:
+    partner, k, l, child_by_hand, other_child = CROSSOVER_CASES[case]
     prob = wall_problem()
-    # a partner that shares no intermediate node and lies on the same side, so links exist
-    above2 = [(3, 20), (5, 14), (10, 6), (18, 5), (26, 6), (33, 9), (36, 15), (37, 20)]
-    zi, zr = build(prob, ABOVE), build(prob, above2)
+    occ = np.asarray(prob.grid.occupied)
+    truth = [checker.check(occ, {"path": c}) for c in (child_by_hand, other_child)]
+    assert truth[0]["feasible"] and truth[1]["feasible"] and truth[0]["objective"] < truth[1]["objective"]
+    zi, zr = build(prob, ABOVE), build(prob, partner)
     zi.stagnation, zi.reference = 4, 99.0
-    expected = expected_crossover(prob, zi, zr, k, l)
-    assert expected is not None
+    zr.stagnation, zr.reference = 9, 1.0
     child, evals = PathCrossover()(prob, zi, zr, ScriptedRng([k, l]))
-    assert evals >= 1
-    np.testing.assert_array_equal(child.points, expected)
+    assert evals == 2  # both children are scored
+    np.testing.assert_array_equal(child.points, np.array(child_by_hand, dtype=np.float64))
+    assert child.objective == pytest.approx(truth[0]["objective"], rel=1e-12)
     assert child.stagnation == 4 and child.reference == 99.0  # continues zeta_i's lineage
-    pool = {tuple(p) for p in np.vstack([zi.points, zr.points])}
-    assert all(tuple(p) in pool for p in child.points)
 
 
 def test_crossover_children_come_from_the_parents(random_problem, make_population) -> None:  # noqa: ANN001
@@ -352,7 +356,12 @@ def test_smoothness_cut_at_a_u_turn(make_problem, empty40) -> None:  # noqa: ANN
     z = build(prob, [prob.start, (30.0, 20.0), prob.goal])
     assert z.smoothness == pytest.approx(math.pi)
     out, evals = SmoothnessCut()(prob, z, np.random.default_rng(0))
-    assert out is z or out.smoothness < z.smoothness
+    assert out is z and evals == 0  # both cut points fall on (25, 20): an exact U-turn has no corner to cut
+    bent = build(prob, [prob.start, (30.0, 20.0), (10.0, 22.0), prob.goal])  # a U-turn 2 px short of exact
+    assert bent.smoothness > 3.0
+    out, evals = SmoothnessCut()(prob, bent, np.random.default_rng(0))
+    assert evals == 1 and len(out.points) == len(bent.points) + 1 and out.smoothness < bent.smoothness
+    np.testing.assert_array_equal(out.points[[0, -1]], bent.points[[0, -1]])
 
 
 def test_smoothness_cut_sees_corners_with_duplicate_points(make_problem, empty40) -> None:  # noqa: ANN001

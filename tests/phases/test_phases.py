@@ -195,6 +195,19 @@ def test_onlooker_does_not_rerun_a_deterministic_operator_that_failed(random_pro
 
 
 # -- scout -----------------------------------------------------------------------------------------
+class RecordingSource:
+    """A path source that records each draw (None for a failed run) of the RRT* it wraps."""
+
+    def __init__(self, rrt: RRTStar | None = None) -> None:
+        self.rrt = rrt
+        self.draws: list[np.ndarray | None] = []
+
+    def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
+        path = None if self.rrt is None else self.rrt(problem, rng)
+        self.draws.append(path)
+        return path
+
+
 def test_scout_restarts_exactly_the_stagnant_paths(random_problem, pop, checker, random60) -> None:  # noqa: ANN001
     stag = [0, 3, 4, 5, 9, 0, 4, 5, 16, 2]
     for ind, s in zip(pop, stag, strict=True):
@@ -204,12 +217,16 @@ def test_scout_restarts_exactly_the_stagnant_paths(random_problem, pop, checker,
     order = sorted(range(POP), key=lambda i: pop[i].objective)
     rank = {i: r for r, i in enumerate(order)}
     ctx = context(random_problem, stag_max=4)
-    scout = DualRestartScout(RRTStar(iterations=1500), candidates=3)
-    out = scout(pop, ctx)
+    source, mutation = RecordingSource(RRTStar(iterations=1500)), RecordingMutation()
+    out = DualRestartScout(source, candidates=3, mutation=mutation)(pop, ctx)
     assert len(out) == POP
     restarted = [i for i, s in enumerate(stag) if s > 4]
     assert ctx.stats["restart.attempts"] == len(restarted)
-    rrt_restarts = 0
+    mutated = [i for i in restarted if rank[i] < POP / 2]
+    redrawn = [i for i in restarted if rank[i] >= POP / 2]
+    assert mutated and redrawn
+    assert [id(z) for z in mutation.inputs] == [id(pop[i]) for i in mutated]  # top half: one mutation each
+    assert len(source.draws) == 3 * len(redrawn)  # the rest: best of 3 new paths each, in index order
     for i, (old, pts) in enumerate(snapshot):
         new = out[i]
         np.testing.assert_array_equal(old.points, pts)
@@ -219,16 +236,34 @@ def test_scout_restarts_exactly_the_stagnant_paths(random_problem, pop, checker,
             assert new.reference == new.objective
             assert random_problem.path_feasible(new.points)
             assert checker.check(random60, {"path": new.points.tolist()})["feasible"]
-            if rank[i] < POP / 2:  # top half: one mutation (same node count, at most one node moved)
-                assert new.points.shape == old.points.shape
-                assert np.any(new.points != old.points, axis=1).sum() <= 1
-            else:
-                rrt_restarts += 1
         else:
             assert new is old
             assert new.stagnation == stag[i]
-    assert rrt_restarts >= 1
-    assert ctx.evaluations >= 3 * rrt_restarts
+    for n, i in enumerate(redrawn):
+        draws = [d for d in source.draws[3 * n:3 * n + 3] if d is not None]
+        assert draws, "every candidate run failed"
+        scores = [checker.check(random60, {"path": d.tolist()})["objective"] for d in draws]
+        np.testing.assert_array_equal(out[i].points, draws[int(np.argmin(scores))])
+    for i in mutated:
+        assert out[i].points.shape == pop[i].points.shape
+        assert np.any(out[i].points != pop[i].points, axis=1).sum() <= 1
+    # each mutation is charged what it spent, each redraw its 3 runs
+    assert ctx.evaluations == mutation.evals + 3 * len(redrawn)
+
+
+def test_scout_keeps_a_path_whose_redraws_all_fail_but_restarts_its_counter(random_problem, pop) -> None:  # noqa: ANN001
+    worst = max(range(POP), key=lambda i: pop[i].objective)
+    for i, ind in enumerate(pop):
+        ind.stagnation = 20 if i == worst else 0
+    ctx = context(random_problem, stag_max=15)
+    source = RecordingSource(None)
+    out = DualRestartScout(source, candidates=4)(pop, ctx)
+    assert len(source.draws) == 4 and ctx.evaluations == 4  # the failed runs are charged too
+    assert ctx.stats["restart.attempts"] == 1 and ctx.stats.get("restart.successes", 0) == 0
+    assert out[worst] is not pop[worst] and out[worst].stagnation == 0 and pop[worst].stagnation == 20
+    np.testing.assert_array_equal(out[worst].points, pop[worst].points)
+    assert out[worst].reference == out[worst].objective == pop[worst].objective
+    assert all(out[i] is pop[i] for i in range(POP) if i != worst)
 
 
 def test_scout_with_nothing_stagnant_changes_nothing(random_problem, pop) -> None:  # noqa: ANN001
