@@ -31,6 +31,7 @@ def gap_map(tmp_path: Path) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_plan_writes_result_and_figure(tmp_path: Path, gap_map: Path, checker: ModuleType) -> None:
     out, fig = tmp_path / "r.json", tmp_path / "p.png"
     proc = run_cli("plan", str(gap_map), "--start", "5", "5", "--goal", "55", "50", "--generations", "30",
@@ -94,6 +95,7 @@ def test_unreachable_goal_exit_3(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert data["feasible"] is False and data["path"] is None
 
 
+@pytest.mark.slow
 def test_console_entry_point_runs_without_traceback(tmp_path: Path) -> None:
     proc = run_cli("plan", str(tmp_path / "nope.map"), "--start", "1", "1", "--goal", "2", "2")
     assert proc.returncode == 2

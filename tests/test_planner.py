@@ -62,6 +62,7 @@ print(json.dumps({"path": np.asarray(result.path).tolist(), "objective": result.
 """
 
 
+@pytest.mark.slow
 def test_same_seed_is_bit_identical_across_processes(random_problem, random60, tmp_path) -> None:  # noqa: ANN001
     np.save(tmp_path / "map.npy", random60)
     (tmp_path / "run.py").write_text(SCRIPT)

@@ -26,6 +26,7 @@ def trained_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return trained_run_folder(tmp_path_factory)
 
 
+@pytest.mark.slow
 def test_evaluate_writes_table_results_and_figure(trained_run: Path, tmp_path: Path) -> None:
     out = tmp_path / "eval"
     proc = run_script("evaluate.py", "--model", str(trained_run / f"{ENV_ID}.zip"), "--instances", "B_HA", "E_VA",
@@ -52,6 +53,7 @@ def test_evaluate_writes_table_results_and_figure(trained_run: Path, tmp_path: P
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000
 
 
+@pytest.mark.slow
 def test_evaluate_errors(tmp_path: Path) -> None:
     line = one_line_error(run_script("evaluate.py", "--model", str(tmp_path / "none.zip"), "--instances", "B_HA",
                                      "--out", str(tmp_path / "o")))
@@ -59,6 +61,7 @@ def test_evaluate_errors(tmp_path: Path) -> None:
     one_line_error(run_script("evaluate.py", "--policies", "paper", "--instances", "NOPE", "--out", str(tmp_path)))
 
 
+@pytest.mark.slow
 def test_plan_with_a_trained_policy(trained_run: Path) -> None:
     model = trained_run / f"{ENV_ID}.zip"
     result = plan(instance="B_HA", generations=8, seed=5, policy=model)
@@ -106,6 +109,7 @@ def test_policy_errors(tmp_path: Path) -> None:
         plan(instance="B_HA", generations=3, policy=other)
 
 
+@pytest.mark.slow
 def test_cli_policy(trained_run: Path, tmp_path: Path) -> None:
     def cli(*args: str) -> subprocess.CompletedProcess:
         return subprocess.run([sys.executable, "-m", "habc_gym", *args], capture_output=True, text=True, cwd=REPO,

@@ -18,6 +18,7 @@ def trained_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return trained_run_folder(tmp_path_factory)
 
 
+@pytest.mark.slow
 def test_run_folder_holds_model_config_args_command(trained_run: Path) -> None:
     for name in (f"{ENV_ID}.zip", "best_model.zip", "evaluations.npz", "config.yml", "args.yml", "command.txt",
                  "progress.csv", "rl_model_128_steps.zip", "rl_model_256_steps.zip"):
@@ -38,6 +39,7 @@ def test_run_folder_holds_model_config_args_command(trained_run: Path) -> None:
         assert key in progress, key
 
 
+@pytest.mark.slow
 def test_resume_keeps_the_timestep_counter(trained_run: Path) -> None:
     """``-i`` continues the saved model in a new run folder; ``-conf`` accepts a run's config.yml."""
     logs = trained_run.parent.parent
@@ -51,6 +53,7 @@ def test_resume_keeps_the_timestep_counter(trained_run: Path) -> None:
     assert args["num_timesteps"] == 256 + 128
 
 
+@pytest.mark.slow
 def test_bad_algo_is_a_one_line_error(tmp_path: Path) -> None:
     line = one_line_error(run_script("train.py", "--algo", "dqn", "-f", str(tmp_path)))
     assert "dqn" in line and "ppo" in line
@@ -71,6 +74,7 @@ def test_bad_env_kwargs(tmp_path: Path, capsys: pytest.CaptureFixture, env_kwarg
     assert not (tmp_path / "ppo").exists()
 
 
+@pytest.mark.slow
 def test_bad_env_kwargs_through_the_script(tmp_path: Path) -> None:
     one_line_error(run_script("train.py", "-n", "64", "-f", str(tmp_path), "--env-kwargs", "{reward: nope}"))
 

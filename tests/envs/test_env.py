@@ -158,6 +158,7 @@ def digest():
 """
 
 
+@pytest.mark.slow
 def test_deterministic_across_processes() -> None:
     namespace: dict = {}
     exec(_DIGEST, namespace)  # noqa: S102 - the same code as the subprocess runs
@@ -190,6 +191,7 @@ def paper_episode(seed: int, generations: int, actions: np.ndarray | None = None
     return info
 
 
+@pytest.mark.slow
 def test_paper_mode_equals_plan_and_cli(tmp_path: Path) -> None:
     seed = 4
     info = paper_episode(seed, 50, controller="paper")
@@ -220,7 +222,7 @@ def test_paper_controller_ignores_actions_and_paper_policy_matches() -> None:
 
 
 # -- vector envs and pickling ----------------------------------------------------------------------
-@pytest.mark.parametrize("mode", ["sync", "async"])
+@pytest.mark.parametrize("mode", ["sync", pytest.param("async", marks=pytest.mark.slow)])  # async: subprocesses
 def test_gym_make_vec(mode: str) -> None:
     envs = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode=mode, instances=["B_MD", "E_VA"], generations=3)
     try:
@@ -233,7 +235,7 @@ def test_gym_make_vec(mode: str) -> None:
         envs.close()
 
 
-@pytest.mark.parametrize("vec_cls", [DummyVecEnv, SubprocVecEnv])
+@pytest.mark.parametrize("vec_cls", [DummyVecEnv, pytest.param(SubprocVecEnv, marks=pytest.mark.slow)])
 def test_sb3_vec_env(vec_cls: type) -> None:
     make_one = functools.partial(gym.make, "habc_gym:HABCGA-v0", instances=["B_MD", "C_SD"], generations=3)
     venv = vec_cls([make_one, make_one])
