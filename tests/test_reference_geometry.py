@@ -135,6 +135,7 @@ def test_load_grid_reads_each_format(tmp_path: Path) -> None:
 
 
 # -- against the shared tree's checker, where it exists ------------------------------------------------------
+@pytest.mark.shared
 @pytest.mark.parametrize("name", sorted(MAPS))
 def test_reference_agrees_with_the_shared_checker_on_random_paths(name: str, shared_checker: ModuleType) -> None:
     occ = MAPS[name]
@@ -151,6 +152,7 @@ def test_reference_agrees_with_the_shared_checker_on_random_paths(name: str, sha
             assert ours["objective"] == pytest.approx(theirs["objective"], rel=1e-9), path
 
 
+@pytest.mark.shared
 def test_reference_reads_the_shipped_maps_like_the_shared_checker(shared_checker: ModuleType) -> None:
     for path in sorted((REPO_ROOT / "maps").iterdir()):
         if path.suffix in (".map", ".png", ".pgm", ".yaml", ".npy"):

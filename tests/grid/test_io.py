@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import struct
 import zlib
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 
@@ -21,7 +22,13 @@ SHARED = REPO_ROOT.parent / "shared"
 SHARED_MAPS = SHARED / "maps"
 LOADABLE = (".map", ".png", ".pgm", ".yaml", ".npy")
 
-needs_shared = pytest.mark.skipif(not SHARED_MAPS.is_dir(), reason=f"source maps folder {SHARED_MAPS} is absent")
+_skip_without_sources = pytest.mark.skipif(not SHARED_MAPS.is_dir(),
+                                           reason=f"source maps folder {SHARED_MAPS} is absent")
+
+
+def needs_shared(test: Callable) -> Callable:
+    """Mark a test that reads the source maps of the shared tree: ``shared``, skipped where they are absent."""
+    return pytest.mark.shared(_skip_without_sources(test))
 
 
 def _loadable(folder: Path) -> list[Path]:

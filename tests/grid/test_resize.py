@@ -188,6 +188,7 @@ def _make_maps() -> ModuleType:
     return module
 
 
+@pytest.mark.shared
 @pytest.mark.skipif(not SHARED_MAPS.is_dir(), reason=f"source maps folder {SHARED_MAPS} is absent")
 def test_shipped_maps_rebuild_identically() -> None:
     make_maps = _make_maps()
