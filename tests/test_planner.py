@@ -62,6 +62,7 @@ print(json.dumps({"path": np.asarray(result.path).tolist(), "objective": result.
 """
 
 
+@pytest.mark.slow
 def test_same_seed_is_bit_identical_across_processes(random_problem, random60, tmp_path) -> None:  # noqa: ANN001
     np.save(tmp_path / "map.npy", random60)
     (tmp_path / "run.py").write_text(SCRIPT)
@@ -199,13 +200,14 @@ def _run(planner: HABCGA) -> HABCGA:
 
 
 def test_population_stays_feasible_and_sized(gap_problem, gap40, checker) -> None:  # noqa: ANN001
-    planner = HABCGA(gap_problem, SMALL, Budget(generations=4), seed=11)
+    planner = HABCGA(gap_problem, SMALL, Budget(generations=8), seed=11)
     while planner.has_next():
         planner.step()
         assert len(planner.population) == SMALL.pop_size
         for ind in planner.population:
             assert gap_problem.path_feasible(ind.points)
-            assert ind.stagnation >= 0
+            assert ind.stagnation <= SMALL.stag_max  # the scout restarted every path above stag_max
+    assert planner.counters["restart.attempts"] > 0  # ... and there were some
     report = checker.check(gap40, {"path": planner.best.points.tolist()})
     assert report["feasible"]
 
