@@ -203,3 +203,27 @@ def maps() -> ModuleType:
     import sys
 
     return sys.modules[__name__]
+
+
+# -- the shared tree ------------------------------------------------------------------------------
+SHARED_DIR = REPO_ROOT.parent / "shared"
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Where the shared tree is not beside the repository (a plain clone), the ``shared`` tests
+    (extra comparisons with its checker and its source maps) are deselected, not skipped: every
+    other test, the geometry against the project's own reference included, runs in any clone."""
+    if SHARED_DIR.is_dir():
+        return
+    keep = [item for item in items if item.get_closest_marker("shared") is None]
+    dropped = [item for item in items if item.get_closest_marker("shared") is not None]
+    if dropped:
+        config.hook.pytest_deselected(items=dropped)
+        items[:] = keep
+
+
+def pytest_report_header(config: pytest.Config) -> str:
+    """Say whether the extra comparisons with the shared tree run."""
+    if SHARED_DIR.is_dir():
+        return f"shared tree: {SHARED_DIR} (the 'shared' comparisons run)"
+    return f"shared tree: absent at {SHARED_DIR} (the 'shared' comparisons are deselected)"
