@@ -1,8 +1,10 @@
 """A planning problem: map, start, goal, weights and minimum clearance, with its distance field.
 
 Every algorithm receives a :class:`Problem`. It answers the questions operators ask (is this
-segment feasible, how much clearance has it, what does this path score) through the kernels of
-:mod:`habc_gym.geometry.kernels`; nothing else walks pixels.
+segment feasible, how much clearance has it, what does this path score) through its
+:class:`~habc_gym.geometry.model.Geometry` (``problem.geometry``), the one door to the kernels of
+:mod:`habc_gym.geometry.kernels`; nothing else walks pixels. Numba code (RRT*, the roadmap, the
+operators' own moves) takes ``problem.geometry.args`` as one argument.
 """
 
 from __future__ import annotations
@@ -17,11 +19,10 @@ from scipy import ndimage
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.geometry import kernels
 from habc_gym.geometry.distance import ClearanceField
+from habc_gym.geometry.kernels import SAMPLE_STEP
+from habc_gym.geometry.model import Geometry
 from habc_gym.grid.gridmap import GridMap
 from habc_gym.objective import Metrics, Weights
-
-#: Largest sample spacing along segments (px). Any value <= 1 keeps the checks exact.
-SAMPLE_STEP = 0.5
 
 
 def as_point(value: Sequence[float], what: str) -> np.ndarray:
@@ -59,7 +60,7 @@ class Problem:
         self.min_clearance = float(min_clearance)
         self.min_segment = float(min_segment)
         self.field = ClearanceField(grid.occupied)
-        self._args = (self.field.occ, self.field.dist, self.field.near_y, self.field.near_x)
+        self.geometry = Geometry(self.field, self.min_clearance, self.min_segment, SAMPLE_STEP)
         self.start = self._check_endpoint(as_point(start, "start"), "start")
         self.goal = self._check_endpoint(as_point(goal, "goal"), "goal")
 
@@ -81,8 +82,7 @@ class Problem:
     # -- geometry -------------------------------------------------------------------------------
     def clearance_exact(self, point: Sequence[float]) -> float:
         """Exact distance from a point to the nearest obstacle centre."""
-        x, y = float(point[0]), float(point[1])
-        return float(kernels.segment_mindis_exact(*self._args, x, y, x, y, SAMPLE_STEP))
+        return self.geometry.clearance(point)
 
     def clearance(self, point: Sequence[float]) -> float:
         """Distance from a point to the nearest obstacle centre (exact; alias of clearance_exact)."""
@@ -94,9 +94,7 @@ class Problem:
         With ``need`` above ``min_clearance`` it also returns -1.0 (early) for a segment whose
         clearance is below ``need``.
         """
-        return float(kernels.segment_check(*self._args, float(a[0]), float(a[1]), float(b[0]),
-                                           float(b[1]), self.min_clearance, self.min_segment,
-                                           SAMPLE_STEP, need))
+        return self.geometry.segment_check(a, b, need)
 
     def segment_feasible(self, a: Sequence[float], b: Sequence[float]) -> bool:
         """True when every point of segment a-b has clearance >= ``min_clearance``."""
@@ -104,15 +102,13 @@ class Problem:
 
     def path_clearances(self, path: np.ndarray) -> np.ndarray:
         """Per-segment clearance of a polyline ``(n, 2)``; -1 marks infeasible segments."""
-        return kernels.path_check(*self._args, np.ascontiguousarray(path, dtype=np.float64),
-                                  self.min_clearance, self.min_segment, SAMPLE_STEP)
+        return self.geometry.path_clearances(path)
 
     def path_mindis(self, path: np.ndarray, stop: float = 0.0) -> float:
         """Exact ``mindis`` of a polyline (the minimum of :meth:`path_clearances`), -1.0 when it is
         infeasible; with ``stop > 0`` it may return early with a value below ``stop`` once the path
         is known to clear less than that."""
-        return float(kernels.path_min_clearance(*self._args, np.ascontiguousarray(path, dtype=np.float64),
-                                                self.min_clearance, self.min_segment, SAMPLE_STEP, stop))
+        return self.geometry.path_mindis(path, stop)
 
     def path_feasible(self, path: np.ndarray) -> bool:
         """True when the polyline joins start to goal and every segment is feasible."""
@@ -125,8 +121,7 @@ class Problem:
 
     def mindis_exact(self, path: np.ndarray) -> float:
         """Exact ``mindis`` (Eq. 6) of a polyline, as ``tools/check_path.py`` computes it."""
-        return float(kernels.path_mindis_exact(*self._args, np.ascontiguousarray(path, dtype=np.float64),
-                                               SAMPLE_STEP))
+        return self.geometry.mindis_exact(path)
 
     # -- objective ------------------------------------------------------------------------------
     def metrics(self, path: np.ndarray, mindis: float) -> Metrics:

@@ -1,7 +1,13 @@
 """Hot geometry kernels (numba): segment feasibility, clearance along segments, exact ``mindis``.
 
-All functions take the padded arrays of :class:`~habc_gym.geometry.distance.ClearanceField` and
-points in *map* pixel coordinates. A segment is sampled every ``h`` px or closer (both ends
+Every public kernel that looks at the map takes the *geometry argument* ``geo`` first: the tuple
+``(occ, dist, near_y, near_x, r, min_len, h)`` that :func:`pack` builds once per problem from the
+padded arrays of :class:`~habc_gym.geometry.distance.ClearanceField` and the feasibility model
+(minimum clearance ``r``, minimum segment length ``min_len``, sample step ``h``). Callers hand it
+on whole (:attr:`habc_gym.geometry.model.Geometry.args`); only this module opens it. It is a plain
+tuple, not a named one, because numba types a plain tuple's arguments in C at every call from
+Python and a named tuple's in Python (twice the call overhead). Points are in *map* pixel
+coordinates. A segment is sampled every ``h`` px or closer (both ends
 included), so every point of it lies within ``h/2`` of a sample. Two facts make the checks exact:
 
 * the clearance is 1-Lipschitz, and at a sample ``s`` whose nearest cell centre is ``c`` it is at
@@ -15,6 +21,10 @@ tries are bad), bounds the clearance from above with the nearest-obstacle featur
 around the samples, then refines that bound to the exact value with the square scan above. So every
 clearance the search caches, and every ``mindis`` it scores, is exact; feasibility is exact too.
 Slow numpy versions of each live in :mod:`habc_gym.geometry.reference` and the tests compare them.
+
+Every segment check of a run, whoever asks it, ends in :func:`segment_check` or
+:func:`segment_feasible` (the path kernels call the former per segment): a count of checks
+belongs there, in ``geo``.
 """
 
 from __future__ import annotations
@@ -28,6 +38,22 @@ from numba import njit
 HALF_DIAG = 0.7071067811865476
 #: Safety margin (px) on the free-ball skips of :func:`_closer_than` against rounding.
 _EPS = 1e-9
+#: Largest sample spacing along segments (px). Any value <= 1 keeps the checks exact.
+SAMPLE_STEP = 0.5
+
+
+def pack(field, min_clearance: float, min_segment: float, step: float = SAMPLE_STEP) -> tuple:  # noqa: ANN001
+    """The geometry argument ``geo`` of the kernels: ``(occ, dist, near_y, near_x, r, min_len, h)``
+    of a :class:`~habc_gym.geometry.distance.ClearanceField`, a minimum clearance ``r`` (px), a
+    minimum segment length (px, 0 for none) and a sample step ``h`` (px, at most 1)."""
+    return (field.occ, field.dist, field.near_y, field.near_x, float(min_clearance), float(min_segment),
+            float(step))
+
+
+@njit(cache=True, inline="always")
+def min_clearance(geo):  # noqa: ANN001, ANN201
+    """The minimum clearance ``r`` (px) of a geometry argument."""
+    return geo[4]
 
 
 @njit(cache=True, inline="always")
@@ -204,13 +230,14 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, A
 
 
 @njit(cache=True)
-def segment_check(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h, need=0.0):  # noqa: ANN001, ANN201
+def segment_check(geo, ax, ay, bx, by, need=0.0):  # noqa: ANN001, ANN201
     """Exact clearance of segment a-b, or -1.0 when it is infeasible or clears less than ``need``.
 
     Infeasible means: some point of the segment is closer than ``r`` to an obstacle (exact), or
     the segment is shorter than ``min_len`` (and not of length 0). With ``need > r`` the check
     also gives up (-1.0) as soon as it sees an obstacle closer than ``need``.
     """
+    occ, dist, near_y, near_x, r, min_len, h = geo
     dx = bx - ax
     dy = by - ay
     length = math.sqrt(dx * dx + dy * dy)
@@ -230,10 +257,11 @@ def segment_check(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h, need
 
 
 @njit(cache=True)
-def segment_feasible(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h):  # noqa: ANN001, ANN201
+def segment_feasible(geo, ax, ay, bx, by):  # noqa: ANN001, ANN201
     """Exact verdict only (no clearance value): True when every point of a-b clears ``r`` and the
     segment is not shorter than ``min_len``. Cheaper than :func:`segment_check` where the clearance
     is large, since nothing beyond ``r`` is measured; RRT* uses it."""
+    occ, dist, near_y, near_x, r, min_len, h = geo
     dx = bx - ax
     dy = by - ay
     length = math.sqrt(dx * dx + dy * dy)
@@ -245,41 +273,40 @@ def segment_feasible(occ, dist, near_y, near_x, ax, ay, bx, by, r, min_len, h): 
 
 
 @njit(cache=True)
-def segment_mindis_exact(occ, dist, near_y, near_x, ax, ay, bx, by, h):  # noqa: ANN001, ANN201
-    """Exact minimum distance from segment a-b to the obstacle centres."""
+def segment_mindis_exact(geo, ax, ay, bx, by):  # noqa: ANN001, ANN201
+    """Exact minimum distance from segment a-b to the obstacle centres (a point's clearance when
+    a = b); ``geo``'s clearance and segment limits play no part."""
+    occ, dist, near_y, near_x, _, _, h = geo
     upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, 0.0)
     return _closer_than(occ, dist, ax, ay, bx, by, upper, h, 0.0)
 
 
 @njit(cache=True)
-def path_check(occ, dist, near_y, near_x, path, r, min_len, h):  # noqa: ANN001, ANN201
+def path_check(geo, path):  # noqa: ANN001, ANN201
     """Per-segment :func:`segment_check` of a polyline ``(n, 2)``; the array holds -1 where infeasible."""
     n = path.shape[0]
     out = np.empty(max(n - 1, 0))
     for i in range(n - 1):
-        out[i] = segment_check(occ, dist, near_y, near_x, path[i, 0], path[i, 1],
-                               path[i + 1, 0], path[i + 1, 1], r, min_len, h)
+        out[i] = segment_check(geo, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1])
     return out
 
 
 @njit(cache=True)
-def path_mindis_exact(occ, dist, near_y, near_x, path, h):  # noqa: ANN001, ANN201
+def path_mindis_exact(geo, path):  # noqa: ANN001, ANN201
     """Exact ``mindis`` of a polyline (Eq. 6 over every segment); a single point gives its clearance."""
     n = path.shape[0]
     if n == 1:
-        return segment_mindis_exact(occ, dist, near_y, near_x, path[0, 0], path[0, 1],
-                                    path[0, 0], path[0, 1], h)
+        return segment_mindis_exact(geo, path[0, 0], path[0, 1], path[0, 0], path[0, 1])
     best = np.inf
     for i in range(n - 1):
-        d = segment_mindis_exact(occ, dist, near_y, near_x, path[i, 0], path[i, 1],
-                                 path[i + 1, 0], path[i + 1, 1], h)
+        d = segment_mindis_exact(geo, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1])
         if d < best:
             best = d
     return best
 
 
 @njit(cache=True)
-def path_min_clearance(occ, dist, near_y, near_x, path, r, min_len, h, stop):  # noqa: ANN001, ANN201
+def path_min_clearance(geo, path, stop):  # noqa: ANN001, ANN201
     """Exact ``mindis`` of a feasible polyline, -1.0 when it is infeasible, or (early) some value
     below ``stop`` once the path is known to clear less than ``stop``.
 
@@ -287,6 +314,7 @@ def path_min_clearance(occ, dist, near_y, near_x, path, r, min_len, h, stop):  #
     radius: a segment clearing more than the best so far costs a few lookups (the scout phase
     ranks raw RRT* paths of dozens of segments by ``f`` with it).
     """
+    occ, dist, near_y, near_x, r, min_len, h = geo
     n = path.shape[0]
     if n < 2:
         return -1.0
@@ -373,9 +401,10 @@ def turn_angles(path):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def nearest_feature(dist, near_y, near_x, ax, ay, bx, by, h):  # noqa: ANN001, ANN201
+def nearest_feature(geo, ax, ay, bx, by):  # noqa: ANN001, ANN201
     """``(clearance, t, qx, qy)``: the closest obstacle feature ``q`` seen along a-b and where on the
     segment (``a + t*(b - a)``) the distance to it is smallest. Map coordinates."""
+    _, dist, near_y, near_x, _, _, h = geo
     rows, cols = dist.shape
     pax = ax + 1.0
     pay = ay + 1.0
@@ -412,36 +441,6 @@ def nearest_feature(dist, near_y, near_x, ax, ay, bx, by, h):  # noqa: ANN001, A
 
 
 @njit(cache=True)
-def shortcut(occ, dist, near_y, near_x, path, clear, keep, r, min_len, h):  # noqa: ANN001, ANN201
-    """Greedy line-of-sight shortcut (the length operator): from each anchor jump to the farthest
-    later node whose direct segment is feasible and clears at least ``keep``.
-
-    Returns the kept node indices and their segment clearances.
-    """
-    n = path.shape[0]
-    idx = np.empty(n, dtype=np.int64)
-    out = np.empty(n - 1)
-    m = 0
-    idx[0] = 0
-    i = 0
-    while i < n - 1:
-        nxt = i + 1
-        c_best = clear[i]
-        for j in range(n - 1, i + 1, -1):
-            c = segment_check(occ, dist, near_y, near_x, path[i, 0], path[i, 1], path[j, 0],
-                              path[j, 1], r, min_len, h, keep)
-            if c >= 0.0:
-                nxt = j
-                c_best = c
-                break
-        out[m] = c_best
-        m += 1
-        idx[m] = nxt
-        i = nxt
-    return idx[: m + 1].copy(), out[:m].copy()
-
-
-@njit(cache=True)
 def has_zero_segment(path):  # noqa: ANN001, ANN201
     """True when two consecutive points coincide."""
     for i in range(path.shape[0] - 1):
@@ -473,214 +472,3 @@ def path_stats(points, clear):  # noqa: ANN001, ANN201
         if clear[i] < mindis:
             mindis = clear[i]
     return length, turn, mindis, has_zero_segment(points)
-
-
-@njit(cache=True)
-def best_link(occ, dist, near_y, near_x, a, b, k, l, r, min_len, h):  # noqa: ANN001, ANN201
-    """Algorithm 3's links ``(k-1, l-1), (k-1, l+2), (k+2, l-1), (k+2, l+2)`` from path ``a`` to path
-    ``b``: ``(i, j, clearance)`` of the shortest collision-free one, or ``(-1, -1, -1.0)``."""
-    best_i = -1
-    best_j = -1
-    best_c = -1.0
-    best_d = np.inf
-    for i in (k - 1, k + 2):
-        for j in (l - 1, l + 2):
-            c = segment_check(occ, dist, near_y, near_x, a[i, 0], a[i, 1], b[j, 0], b[j, 1], r, min_len, h)
-            if c < 0.0:
-                continue
-            ex = a[i, 0] - b[j, 0]
-            ey = a[i, 1] - b[j, 1]
-            d = math.sqrt(ex * ex + ey * ey)
-            if d < best_d:
-                best_d = d
-                best_i = i
-                best_j = j
-                best_c = c
-    return best_i, best_j, best_c
-
-
-@njit(cache=True)
-def move_node(occ, dist, near_y, near_x, pts, k, cos_t, sin_t, ratio, r, min_len, h):  # noqa: ANN001, ANN201
-    """Algorithm 4's move: node ``k`` shifted by ``ratio * clearance`` along ``(cos_t, sin_t)``.
-
-    Returns ``(x, y, c1, c2)``: the new point and the clearances of its two segments (``c1 < 0``
-    when the move is infeasible)."""
-    x = pts[k, 0]
-    y = pts[k, 1]
-    radius = ratio * segment_mindis_exact(occ, dist, near_y, near_x, x, y, x, y, h)
-    nx = x + radius * cos_t
-    ny = y + radius * sin_t
-    c1 = segment_check(occ, dist, near_y, near_x, pts[k - 1, 0], pts[k - 1, 1], nx, ny, r, min_len, h)
-    if c1 < 0.0:
-        return nx, ny, -1.0, -1.0
-    c2 = segment_check(occ, dist, near_y, near_x, nx, ny, pts[k + 1, 0], pts[k + 1, 1], r, min_len, h)
-    if c2 < 0.0:
-        return nx, ny, -1.0, -1.0
-    return nx, ny, c1, c2
-
-
-@njit(cache=True)
-def join_paths(a, a_clear, i, b, b_clear, j, link_clear):  # noqa: ANN001, ANN201
-    """``a[:i+1] + b[j:]`` with its segment clearances (the link a[i]-b[j] has ``link_clear``; a
-    zero-length link is dropped) and ``(length, smoothness, mindis)``."""
-    same = a[i, 0] == b[j, 0] and a[i, 1] == b[j, 1]
-    head = i if same else i + 1
-    n = head + b.shape[0] - j
-    pts = np.empty((n, 2))
-    pts[:head] = a[:head]
-    pts[head:] = b[j:]
-    clear = np.empty(n - 1)
-    clear[:i] = a_clear[:i]
-    if same:
-        clear[i:] = b_clear[j:]
-    else:
-        clear[i] = link_clear
-        clear[i + 1:] = b_clear[j:]
-    length, turn = length_and_turn(pts)
-    mindis = np.inf
-    for t in range(n - 1):
-        if clear[t] < mindis:
-            mindis = clear[t]
-    return pts, clear, length, turn, mindis
-
-
-@njit(cache=True)
-def cut_corner(occ, dist, near_y, near_x, pts, lam, r, min_len, h):  # noqa: ANN001, ANN201
-    """The smoothness operator's move: at the sharpest vertex ``k`` put two points at
-    ``lam * min(adjacent segment lengths)`` along its two segments.
-
-    Returns ``(k, q1x, q1y, q2x, q2y, c0, c1, c2)`` with the clearances of the three new segments;
-    ``k = -1`` when there is no corner to cut (straight path or exact U-turn), ``c0 = -1`` when
-    the cut is infeasible."""
-    angles = turn_angles(pts)
-    k = int(np.argmax(angles)) + 1
-    if angles[k - 1] == 0.0:
-        return -1, 0.0, 0.0, 0.0, 0.0, -1.0, -1.0, -1.0
-    ux = pts[k - 1, 0] - pts[k, 0]
-    uy = pts[k - 1, 1] - pts[k, 1]
-    vx = pts[k + 1, 0] - pts[k, 0]
-    vy = pts[k + 1, 1] - pts[k, 1]
-    lu = math.sqrt(ux * ux + uy * uy)
-    lv = math.sqrt(vx * vx + vy * vy)
-    d = min(lu, lv)
-    q1x = pts[k, 0] + (lam * d / lu) * ux
-    q1y = pts[k, 1] + (lam * d / lu) * uy
-    q2x = pts[k, 0] + (lam * d / lv) * vx
-    q2y = pts[k, 1] + (lam * d / lv) * vy
-    if q1x == q2x and q1y == q2y:
-        return -1, 0.0, 0.0, 0.0, 0.0, -1.0, -1.0, -1.0
-    c0 = segment_check(occ, dist, near_y, near_x, pts[k - 1, 0], pts[k - 1, 1], q1x, q1y, r, min_len, h)
-    if c0 < 0.0:
-        return k, q1x, q1y, q2x, q2y, -1.0, -1.0, -1.0
-    c1 = segment_check(occ, dist, near_y, near_x, q1x, q1y, q2x, q2y, r, min_len, h)
-    if c1 < 0.0:
-        return k, q1x, q1y, q2x, q2y, -1.0, -1.0, -1.0
-    c2 = segment_check(occ, dist, near_y, near_x, q2x, q2y, pts[k + 1, 0], pts[k + 1, 1], r, min_len, h)
-    if c2 < 0.0:
-        return k, q1x, q1y, q2x, q2y, -1.0, -1.0, -1.0
-    return k, q1x, q1y, q2x, q2y, c0, c1, c2
-
-
-@njit(cache=True)
-def relax_band(occ, dist, near_y, near_x, pts, need, r, min_len, h, sweeps, alpha):  # noqa: ANN001, ANN201
-    """Tighten a polyline in place like an elastic band that keeps ``need`` px of clearance.
-
-    Gauss-Seidel sweeps over the interior vertices: vertex ``i`` moves the fraction ``alpha`` of
-    the way to the midpoint of its neighbours (then ``alpha / 4``) when both of its new segments
-    clear at least ``need`` (exact, :func:`segment_check`); the endpoints never move. Each move
-    shortens the path and spreads its turning over the neighbours. A vertex whose neighbours have
-    not moved since its last failed try is skipped (the try would fail again), so the result is
-    that of trying every vertex in every sweep, stopping after a sweep that moves none. Returns
-    the number of moves made."""
-    n = pts.shape[0]
-    now = np.ones(n, dtype=np.bool_)
-    nxt = np.zeros(n, dtype=np.bool_)
-    total = 0
-    for _ in range(sweeps):
-        count = 0
-        for i in range(1, n - 1):
-            if not now[i]:
-                continue
-            mx = 0.5 * (pts[i - 1, 0] + pts[i + 1, 0])
-            my = 0.5 * (pts[i - 1, 1] + pts[i + 1, 1])
-            a = alpha
-            for _try in range(2):
-                qx = pts[i, 0] + a * (mx - pts[i, 0])
-                qy = pts[i, 1] + a * (my - pts[i, 1])
-                if (segment_check(occ, dist, near_y, near_x, pts[i - 1, 0], pts[i - 1, 1], qx, qy,
-                                  r, min_len, h, need) >= need
-                        and segment_check(occ, dist, near_y, near_x, qx, qy, pts[i + 1, 0], pts[i + 1, 1],
-                                          r, min_len, h, need) >= need):
-                    pts[i, 0] = qx
-                    pts[i, 1] = qy
-                    count += 1
-                    now[i + 1] = True  # its left neighbour changed: try it in this sweep too
-                    nxt[i - 1] = True
-                    nxt[i] = True
-                    nxt[i + 1] = True
-                    break
-                a *= 0.25
-        total += count
-        if count == 0:
-            break
-        now[:] = nxt
-        nxt[:] = False
-    return total
-
-
-@njit(cache=True)
-def widen_band(occ, dist, near_y, near_x, pts, clear, target, r, min_len, h, sweeps):  # noqa: ANN001, ANN201
-    """Push a polyline away from the obstacles, in place, towards ``target`` px of clearance.
-
-    ``clear`` holds the exact clearance of every segment and is kept up to date. Gauss-Seidel
-    sweeps over the interior vertices with a segment below ``target``: the vertex steps away from
-    the nearest obstacle feature of its lower segment (:func:`nearest_feature`) by the clearance
-    that segment misses, else by half or a quarter of it. A step is kept when the vertex itself
-    clears more than before and each of its two segments clears at least the lesser of ``target``
-    and its clearance before (exact, :func:`segment_check`), so the smallest clearance never falls
-    and no segment drops below ``target``; the endpoints never move. Stops after ``sweeps`` sweeps,
-    after one that moves nothing, or once no segment is below ``target``. Returns the smallest
-    segment clearance."""
-    n = pts.shape[0]
-    for _ in range(sweeps):
-        moved = 0
-        low = 0
-        for i in range(1, n - 1):
-            lo = min(clear[i - 1], clear[i])
-            if lo >= target:
-                continue
-            low += 1
-            j = i - 1 if clear[i - 1] <= clear[i] else i
-            _, _, qx, qy = nearest_feature(dist, near_y, near_x, pts[j, 0], pts[j, 1], pts[j + 1, 0], pts[j + 1, 1], h)
-            ux = pts[i, 0] - qx
-            uy = pts[i, 1] - qy
-            norm = math.sqrt(ux * ux + uy * uy)
-            if norm == 0.0:
-                continue
-            here = segment_mindis_exact(occ, dist, near_y, near_x, pts[i, 0], pts[i, 1], pts[i, 0], pts[i, 1], h)
-            need1 = min(target, clear[i - 1])
-            need2 = min(target, clear[i])
-            step = (target - lo) / norm
-            for _try in range(3):
-                px = pts[i, 0] + step * ux
-                py = pts[i, 1] + step * uy
-                step *= 0.5
-                c1 = segment_check(occ, dist, near_y, near_x, pts[i - 1, 0], pts[i - 1, 1], px, py,
-                                   r, min_len, h, need1)
-                if c1 < need1 or c1 < 0.0:
-                    continue
-                c2 = segment_check(occ, dist, near_y, near_x, px, py, pts[i + 1, 0], pts[i + 1, 1],
-                                   r, min_len, h, need2)
-                if c2 < need2 or c2 < 0.0:
-                    continue
-                if segment_mindis_exact(occ, dist, near_y, near_x, px, py, px, py, h) <= here:
-                    continue
-                pts[i, 0] = px
-                pts[i, 1] = py
-                clear[i - 1] = c1
-                clear[i] = c2
-                moved += 1
-                break
-        if moved == 0 or low == 0:
-            break
-    return clear.min()

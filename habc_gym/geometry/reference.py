@@ -1,13 +1,11 @@
-"""Slow, obviously-correct numpy versions of the kernels, used only by the tests."""
+"""Slow, obviously-correct numpy versions of the geometry kernels, used only by the tests.
+
+The operators' own moves have their plain-Python references beside them, in the operators'
+kernel modules (e.g. :mod:`habc_gym.operators._polish_kernels`)."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-
-from habc_gym.geometry import kernels
-from habc_gym.problem import SAMPLE_STEP
 
 
 def obstacle_points(occupied: np.ndarray) -> np.ndarray:
@@ -47,61 +45,3 @@ def length_and_turn(path: np.ndarray) -> tuple[float, float]:
         return float(norms.sum()), 0.0
     cos = np.einsum("ij,ij->i", seg[:-1], seg[1:]) / (norms[:-1] * norms[1:])
     return float(norms.sum()), float(np.arccos(np.clip(cos, -1.0, 1.0)).max())
-
-
-def relax_band(problem, pts: np.ndarray, need: float, sweeps: int, alpha: float) -> np.ndarray:  # noqa: ANN001
-    """The elastic-band relaxation in plain Python: every interior vertex is tried in every sweep
-    (no bookkeeping of which vertices may still move) until a sweep moves none. The feasibility
-    test is the problem's own exact segment check. Returns a relaxed copy."""
-    pts = np.array(pts, dtype=np.float64)
-    for _ in range(sweeps):
-        count = 0
-        for i in range(1, len(pts) - 1):
-            mid = 0.5 * (pts[i - 1] + pts[i + 1])
-            for a in (alpha, alpha / 4):
-                q = pts[i] + a * (mid - pts[i])
-                if (problem.segment_check(pts[i - 1], q, need) >= need
-                        and problem.segment_check(q, pts[i + 1], need) >= need):
-                    pts[i] = q
-                    count += 1
-                    break
-        if count == 0:
-            break
-    return pts
-
-
-def widen_band(problem, pts: np.ndarray, target: float, sweeps: int) -> tuple[np.ndarray, np.ndarray]:  # noqa: ANN001
-    """The widening push in plain Python, every segment's clearance measured again after each move
-    (no cached clearances); the push direction comes from the same nearest-feature kernel. Returns
-    a pushed copy and its segment clearances."""
-    f = problem.field
-    pts = np.array(pts, dtype=np.float64)
-    for _ in range(sweeps):
-        clear = problem.path_clearances(pts)
-        if (clear >= target).all():
-            break
-        moved = 0
-        for i in range(1, len(pts) - 1):
-            before = problem.segment_check(pts[i - 1], pts[i]), problem.segment_check(pts[i], pts[i + 1])
-            if min(before) >= target:
-                continue
-            j = i - 1 if before[0] <= before[1] else i
-            q = np.array(kernels.nearest_feature(f.dist, f.near_y, f.near_x, *pts[j], *pts[j + 1], SAMPLE_STEP)[2:])
-            away = pts[i] - q
-            norm = math.sqrt(away[0] * away[0] + away[1] * away[1])
-            if norm == 0.0:
-                continue
-            here = problem.clearance_exact(pts[i])
-            step = (target - min(before)) / norm
-            for _try in range(3):
-                cand = pts[i] + step * away
-                step *= 0.5
-                c = problem.segment_check(pts[i - 1], cand), problem.segment_check(cand, pts[i + 1])
-                if all(ci >= 0.0 and ci >= min(target, bi) for ci, bi in zip(c, before, strict=True)) \
-                        and problem.clearance_exact(cand) > here:
-                    pts[i] = cand
-                    moved += 1
-                    break
-        if moved == 0:
-            break
-    return pts, problem.path_clearances(pts)

@@ -39,17 +39,17 @@ from scipy.spatial import cKDTree
 from habc_gym.errors import InputError
 from habc_gym.geometry.kernels import segment_feasible
 from habc_gym.init.rrt_star import RRTStar
-from habc_gym.problem import SAMPLE_STEP, Problem
+from habc_gym.problem import Problem
 
 
 @njit(cache=True)
-def _feasible_pairs(occ, dist, near_y, near_x, xy, pairs, r, min_len, h):  # noqa: ANN001, ANN202
+def _feasible_pairs(geo, xy, pairs):  # noqa: ANN001, ANN202
     """Exact feasibility of the segment of each node pair."""
     out = np.zeros(pairs.shape[0], dtype=np.bool_)
     for k in range(pairs.shape[0]):
         i = pairs[k, 0]
         j = pairs[k, 1]
-        out[k] = segment_feasible(occ, dist, near_y, near_x, xy[i, 0], xy[i, 1], xy[j, 0], xy[j, 1], r, min_len, h)
+        out[k] = segment_feasible(geo, xy[i, 0], xy[i, 1], xy[j, 0], xy[j, 1])
     return out
 
 
@@ -238,9 +238,7 @@ class Roadmap:
     def _feasible(self, problem: Problem, pairs: np.ndarray) -> np.ndarray:
         if len(pairs) == 0:
             return np.zeros(0, dtype=bool)
-        f = problem.field
-        return _feasible_pairs(f.occ, f.dist, f.near_y, f.near_x, self.xy, np.ascontiguousarray(pairs),
-                               problem.min_clearance, problem.min_segment, SAMPLE_STEP)
+        return _feasible_pairs(problem.geometry.args, self.xy, np.ascontiguousarray(pairs))
 
     def shortest(self, weights: np.ndarray) -> np.ndarray | None:
         """The start-goal path of least total ``weights`` (one per edge), or None if there is none."""

@@ -32,8 +32,8 @@ import numpy as np
 from numba import njit
 
 from habc_gym.errors import InputError
-from habc_gym.geometry.kernels import segment_feasible
-from habc_gym.problem import SAMPLE_STEP, Problem
+from habc_gym.geometry.kernels import min_clearance, segment_feasible
+from habc_gym.problem import Problem
 
 #: Iterations per kernel call when a wall-clock cap is set (the cap is checked between chunks).
 _CHUNK = 128
@@ -82,8 +82,8 @@ def _nearest(xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, box, k,  # noqa: ANN001, ANN202, PLR0913
-            qx, qy, step, shrink, gamma, r, min_len, h, near_buf, key_buf):
+def _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k,  # noqa: ANN001, ANN202, PLR0913
+            qx, qy, step, shrink, gamma, near_buf, key_buf):
     """One RRT* extension of the tree toward q: steer from its nearest node, choose the parent
     among the near nodes and add the new node as index ``k``. ``box[4]`` counts the tree's nodes.
 
@@ -108,14 +108,15 @@ def _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_s
         d_best = math.sqrt(best_d2)
     # -- the steered edge first; when it collides, retry at half the length (``shrink`` times,
     # never below 2 r): narrow passages stay reachable. Still infeasible: discard the sample.
-    ok = segment_feasible(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h)
+    ok = segment_feasible(geo, xs[best], ys[best], nx, ny)
     tries = 0
+    r = min_clearance(geo)
     while not ok and tries < shrink and d_best * 0.5 >= 2.0 * r:
         tries += 1
         nx = xs[best] + (nx - xs[best]) * 0.5
         ny = ys[best] + (ny - ys[best]) * 0.5
         d_best *= 0.5
-        ok = segment_feasible(occ, dist, near_y, near_x, xs[best], ys[best], nx, ny, r, min_len, h)
+        ok = segment_feasible(geo, xs[best], ys[best], nx, ny)
     if not ok:
         return -1
     # -- near nodes, with the cost of reaching the new node through each
@@ -159,7 +160,7 @@ def _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_s
         if pick < 0:
             break
         key_buf[pick] = np.inf
-        if segment_feasible(occ, dist, near_y, near_x, xs[pj], ys[pj], nx, ny, r, min_len, h):
+        if segment_feasible(geo, xs[pj], ys[pj], nx, ny):
             par = pj
             c_new = pk
             break
@@ -182,8 +183,7 @@ def _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_s
 
 
 @njit(cache=True)
-def _rewire(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, k, m,  # noqa: ANN001, ANN202
-            r, min_len, h, near_buf, stack_buf):
+def _rewire(geo, xs, ys, parent, cost, first_child, next_sib, k, m, near_buf, stack_buf):  # noqa: ANN001, ANN202
     """Rewire the near nodes ``near_buf[:m]`` through the new node ``k`` where that is cheaper,
     propagating the cost change to their subtrees."""
     nx = xs[k]
@@ -199,7 +199,7 @@ def _rewire(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_s
         c_via = c_new + math.sqrt(ex * ex + ey * ey)
         if c_via >= cost[j]:
             continue
-        if not segment_feasible(occ, dist, near_y, near_x, nx, ny, xs[j], ys[j], r, min_len, h):
+        if not segment_feasible(geo, nx, ny, xs[j], ys[j]):
             continue
         # unlink j from its old parent's child list
         old = parent[j]
@@ -259,9 +259,9 @@ def _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, spa
 
 
 @njit(cache=True)
-def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, state,  # noqa: ANN001, ANN201, PLR0913
+def _grow(geo, xs, ys, parent, cost, first_child, next_sib, head, link, state,  # noqa: ANN001, ANN201, PLR0913
           u, i0, i1, gx, gy, x0, y0, span_x, span_y, cell_x, cell_y, n_medial, share, step, shrink, goal_bias, gamma,
-          r, min_len, h, near_buf, key_buf, stack_buf):
+          near_buf, key_buf, stack_buf):
     """Grow the tree for iterations ``i0 .. i1 - 1``; return the goal leaf, -1 or -2.
 
     The tree lives in preallocated arrays (``state[0]`` is the node count, ``state[1]`` the
@@ -290,30 +290,28 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
         else:
             qx, qy = _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, span_y)
         k = n
-        m = _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, box, k,
-                    qx, qy, step, shrink, gamma, r, min_len, h, near_buf, key_buf)
+        m = _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k, qx, qy, step, shrink, gamma,
+                    near_buf, key_buf)
         if m < 0:
             continue
         n += 1
         # -- goal connection ends the run (rewiring cannot change the path root..k)
         ex = gx - xs[k]
         ey = gy - ys[k]
-        if (ex == 0.0 and ey == 0.0) or (ex * ex + ey * ey <= step2 and segment_feasible(
-                occ, dist, near_y, near_x, xs[k], ys[k], gx, gy, r, min_len, h)):
+        if (ex == 0.0 and ey == 0.0) or (ex * ex + ey * ey <= step2 and segment_feasible(geo, xs[k], ys[k], gx, gy)):
             state[0] = n
             state[1] = it + 1
             return k
-        _rewire(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, k, m, r, min_len, h,
-                near_buf, stack_buf)
+        _rewire(geo, xs, ys, parent, cost, first_child, next_sib, k, m, near_buf, stack_buf)
     state[0] = n
     state[1] = i1
     return -1
 
 
 @njit(cache=True)
-def _grow_bi(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, link, state,  # noqa: ANN001, ANN201, PLR0913
-             u, i0, i1, x0, y0, span_x, span_y, cell_x, cell_y, n_medial, share, step, shrink, goal_bias, gamma, r,
-             min_len, h, near_buf, key_buf, stack_buf):
+def _grow_bi(geo, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, link, state,  # noqa: ANN001, ANN201, PLR0913
+             u, i0, i1, x0, y0, span_x, span_y, cell_x, cell_y, n_medial, share, step, shrink, goal_bias, gamma,
+             near_buf, key_buf, stack_buf):
     """Bidirectional RRT*: a tree from the start (root node 0) and one from the goal (root node 1)
     take turns to extend (even iterations the start's); after each extension the new node tries
     to join the other tree's nearest node within one step. ``goal_bias`` samples the other root.
@@ -345,11 +343,11 @@ def _grow_bi(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_
             qx, qy = _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, span_y)
         k = n
         if from_goal:
-            m = _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head_b, link, box_b,
-                        k, qx, qy, step, shrink, gamma, r, min_len, h, near_buf, key_buf)
+            m = _extend(geo, xs, ys, parent, cost, first_child, next_sib, head_b, link, box_b,
+                        k, qx, qy, step, shrink, gamma, near_buf, key_buf)
         else:
-            m = _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head_a, link, box_a,
-                        k, qx, qy, step, shrink, gamma, r, min_len, h, near_buf, key_buf)
+            m = _extend(geo, xs, ys, parent, cost, first_child, next_sib, head_a, link, box_a,
+                        k, qx, qy, step, shrink, gamma, near_buf, key_buf)
         if m < 0:
             continue
         n += 1
@@ -358,15 +356,13 @@ def _grow_bi(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_
             j, d2 = _nearest(xs, ys, head_a, link, box_a, xs[k], ys[k], step)
         else:
             j, d2 = _nearest(xs, ys, head_b, link, box_b, xs[k], ys[k], step)
-        if d2 <= step2 and (d2 == 0.0 or segment_feasible(occ, dist, near_y, near_x, xs[k], ys[k], xs[j], ys[j],
-                                                          r, min_len, h)):
+        if d2 <= step2 and (d2 == 0.0 or segment_feasible(geo, xs[k], ys[k], xs[j], ys[j])):
             state[12] = j if from_goal else k
             state[13] = k if from_goal else j
             state[0] = n
             state[1] = it + 1
             return state[12]
-        _rewire(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, k, m, r, min_len, h,
-                near_buf, stack_buf)
+        _rewire(geo, xs, ys, parent, cost, first_child, next_sib, k, m, near_buf, stack_buf)
     state[0] = n
     state[1] = i1
     return -1
@@ -550,7 +546,6 @@ class RRTStar:
         link = np.empty(capacity, dtype=np.int64)
         area = float(grid.width * grid.height)
         gamma = self.rewire_factor * 2.0 * math.sqrt(1.5) * math.sqrt(area / math.pi)
-        f = problem.field
         step = self.step_for(problem)
         if self.sample_free:
             cell_y, cell_x = problem.sampling_cells
@@ -575,9 +570,9 @@ class RRTStar:
             state[2 + 5 * t:6 + 5 * t] = (b0, b0, c0, c0)
             heads.append(head)
         common = (cell_x, cell_y, n_medial, float(self.medial_share), step, int(self.shrink), float(self.goal_bias),
-                  gamma, problem.min_clearance, problem.min_segment, SAMPLE_STEP, near_buf, key_buf, stack_buf)
+                  gamma, near_buf, key_buf, stack_buf)
         box = (-0.5, -0.5, float(grid.width), float(grid.height))
-        arrays = (f.occ, f.dist, f.near_y, f.near_x, xs, ys, parent, cost, first_child, next_sib, *heads, link, state)
+        arrays = (problem.geometry.args, xs, ys, parent, cost, first_child, next_sib, *heads, link, state)
         if self.bidirectional:
             def kernel(i0: int, i1: int) -> int:
                 return int(_grow_bi(*arrays, u, i0, i1, *box, *common))

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from habc_gym.geometry import kernels
 from habc_gym.individual import Individual
+from habc_gym.operators._crossover_kernels import best_link, join_paths
 from habc_gym.operators.base import Operator
-from habc_gym.problem import SAMPLE_STEP, Problem
+from habc_gym.problem import Problem
 
 
 class PathCrossover(Operator):
@@ -32,9 +32,7 @@ class PathCrossover(Operator):
             return zi, 0
         k = int(rng.integers(1, len(a) - 2))
         l = int(rng.integers(1, len(b) - 2))
-        f = problem.field
-        i, j, c = kernels.best_link(f.occ, f.dist, f.near_y, f.near_x, a, b, k, l, problem.min_clearance,
-                                    problem.min_segment, SAMPLE_STEP)
+        i, j, c = best_link(problem.geometry.args, a, b, k, l)
         if i < 0:
             return zi, 0
         one = _join(problem, zi, i, zr, j, c)
@@ -45,6 +43,5 @@ class PathCrossover(Operator):
 
 def _join(problem: Problem, head: Individual, i: int, tail: Individual, j: int, link_clear: float) -> Individual:
     """``head[:i+1] + tail[j:]`` joined by the link head[i]-tail[j] (dropped if it has length 0)."""
-    pts, clear, length, turn, mindis = kernels.join_paths(head.points, head.clear, i, tail.points, tail.clear, j,
-                                                          link_clear)
+    pts, clear, length, turn, mindis = join_paths(head.points, head.clear, i, tail.points, tail.clear, j, link_clear)
     return Individual.from_stats(problem, pts, clear, length, turn, mindis)

@@ -12,10 +12,10 @@ import math
 
 import numpy as np
 
-from habc_gym.geometry import kernels
 from habc_gym.individual import Individual
+from habc_gym.operators._metric_kernels import cut_corner, shortcut
 from habc_gym.operators.base import Operator
-from habc_gym.problem import SAMPLE_STEP, Problem
+from habc_gym.problem import Problem
 
 
 class LengthShortcut(Operator):
@@ -28,9 +28,7 @@ class LengthShortcut(Operator):
     def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
         if len(z.points) < 3:
             return z, 0
-        f = problem.field
-        idx, clear = kernels.shortcut(f.occ, f.dist, f.near_y, f.near_x, z.points, z.clear, z.mindis,
-                                      problem.min_clearance, problem.min_segment, SAMPLE_STEP)
+        idx, clear = shortcut(problem.geometry.args, z.points, z.clear, z.mindis)
         if len(idx) == len(z.points):
             return z, 0
         return Individual.build(problem, z.points[idx], clear).inherit(z), 1
@@ -51,9 +49,8 @@ class SafetyPush(Operator):
     def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
         pts, clear = z.points, z.clear
         s = int(np.argmin(clear))
-        f = problem.field
         a, b = pts[s], pts[s + 1]
-        _, t, qx, qy = kernels.nearest_feature(f.dist, f.near_y, f.near_x, a[0], a[1], b[0], b[1], SAMPLE_STEP)
+        _, t, qx, qy = problem.geometry.nearest_feature(a, b)
         where = a + t * (b - a)
         seg_len = float(np.hypot(*(b - a)))
         # push the segment's intermediate end nearest to the closest approach when it lies within
@@ -110,10 +107,8 @@ class SmoothnessCut(Operator):
         pts = z.points
         if len(pts) < 3:
             return z, 0
-        f = problem.field
         for lam in self.lams:
-            k, q1x, q1y, q2x, q2y, c0, c1, c2 = kernels.cut_corner(
-                f.occ, f.dist, f.near_y, f.near_x, pts, lam, problem.min_clearance, problem.min_segment, SAMPLE_STEP)
+            k, q1x, q1y, q2x, q2y, c0, c1, c2 = cut_corner(problem.geometry.args, pts, lam)
             if k < 0:
                 return z, 0
             if c0 < 0.0:

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 
-from habc_gym.geometry import kernels
 from habc_gym.individual import Individual
+from habc_gym.operators._mutation_kernels import move_node
 from habc_gym.operators.base import Operator
-from habc_gym.problem import SAMPLE_STEP, Problem
+from habc_gym.problem import Problem
 
 
 class ObstacleAwareMutation(Operator):
@@ -31,10 +31,7 @@ class ObstacleAwareMutation(Operator):
             return z, 0
         k = int(rng.integers(1, len(pts) - 1))
         theta = float(rng.uniform(0.0, 2.0 * math.pi))
-        f = problem.field
-        x, y, c1, c2 = kernels.move_node(f.occ, f.dist, f.near_y, f.near_x, pts, k, math.cos(theta),
-                                         math.sin(theta), self.ratio, problem.min_clearance,
-                                         problem.min_segment, SAMPLE_STEP)
+        x, y, c1, c2 = move_node(problem.geometry.args, pts, k, math.cos(theta), math.sin(theta), self.ratio)
         if c1 < 0.0:
             return z, 0
         points = pts.copy()

@@ -11,9 +11,9 @@ end:
 
 1. resample it every ``spacing`` px and raise its smallest clearance (:func:`raise_clearance`:
    the vertices around the bottleneck step away from the obstacles, in small asks of 0.1-0.3 px,
-   until no push gains; :func:`habc_gym.geometry.kernels.widen_band`), which centres the path in
+   until no push gains; :func:`habc_gym.operators._polish_kernels.widen_band`), which centres the path in
    every door it passes, up to what its endpoints clear;
-2. relax it like an elastic band (:func:`habc_gym.geometry.kernels.relax_band`: each interior
+2. relax it like an elastic band (:func:`habc_gym.operators._polish_kernels.relax_band`: each interior
    vertex moves towards the midpoint of its neighbours while both of its segments keep that
    clearance), which pulls it taut and rounds its corners;
 3. ``rounds`` times: halve the two segments at every vertex that turns by more than half the
@@ -39,8 +39,9 @@ import numpy as np
 from habc_gym.errors import InputError
 from habc_gym.geometry import kernels
 from habc_gym.individual import Individual
+from habc_gym.operators._polish_kernels import relax_band, widen_band
 from habc_gym.operators.base import Operator
-from habc_gym.problem import SAMPLE_STEP, Problem
+from habc_gym.problem import Problem
 
 
 def resample(points: np.ndarray, spacing: float) -> np.ndarray:
@@ -58,7 +59,7 @@ def resample(points: np.ndarray, spacing: float) -> np.ndarray:
 def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: float = 0.1, tol: float = 0.01,
                     attempts: int = 100) -> tuple[np.ndarray, np.ndarray]:
     """Raise the smallest clearance of a densely sampled polyline as far as pushing its vertices
-    away from the obstacles can (:func:`habc_gym.geometry.kernels.widen_band`).
+    away from the obstacles can (:func:`habc_gym.operators._polish_kernels.widen_band`).
 
     Each attempt asks for ``delta`` px more than the current smallest clearance, starting at
     ``first``: a push that gets there makes the next ask 1.5 times larger (at most 0.3 px); one
@@ -68,7 +69,6 @@ def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: 
     rest of the path stays where the search put it. Returns the pushed copy and its exact segment
     clearances (returned as they are when a piece of the path is infeasible); the endpoints do not
     move."""
-    f = problem.field
     best = np.array(pts, dtype=np.float64)
     clear = problem.path_clearances(best)
     low = float(clear.min())
@@ -81,8 +81,7 @@ def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: 
             break
         target = min(cap, low + delta)
         cand, cand_clear = best.copy(), clear.copy()
-        got = kernels.widen_band(f.occ, f.dist, f.near_y, f.near_x, cand, cand_clear, target, problem.min_clearance,
-                                 problem.min_segment, SAMPLE_STEP, sweeps)
+        got = widen_band(problem.geometry.args, cand, cand_clear, target, sweeps)
         if got > low:
             best, clear, low = cand, cand_clear, got
         delta = min(0.3, 1.5 * delta) if got >= target - 1e-9 else 0.5 * delta
@@ -154,9 +153,7 @@ class BandPolish(Operator):
         return pts if len(pts) <= self.max_vertices else None
 
     def _relax(self, problem: Problem, pts: np.ndarray, need: float) -> None:
-        f = problem.field
-        kernels.relax_band(f.occ, f.dist, f.near_y, f.near_x, pts, need, problem.min_clearance,
-                           problem.min_segment, SAMPLE_STEP, self.sweeps, 0.5)
+        relax_band(problem.geometry.args, pts, need, self.sweeps, 0.5)
 
     def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
         if len(z.points) < 2 or z.mindis <= 0:

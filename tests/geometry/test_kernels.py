@@ -19,24 +19,29 @@ from hypothesis import strategies as st
 
 from habc_gym.geometry import kernels, reference
 from habc_gym.geometry.distance import ClearanceField
-from habc_gym.problem import SAMPLE_STEP
+from habc_gym.geometry.kernels import SAMPLE_STEP
 
 TOL = 1e-9
 H = SAMPLE_STEP
 
 
-def field_args(occ: np.ndarray) -> tuple[np.ndarray, ...]:
-    f = ClearanceField(occ)
-    return f.occ, f.dist, f.near_y, f.near_x
+def field_args(occ: np.ndarray) -> ClearanceField:
+    """The kernels' arrays of a map."""
+    return ClearanceField(occ)
 
 
-def k_exact(args: tuple, a, b) -> float:  # noqa: ANN001
-    return float(kernels.segment_mindis_exact(*args, float(a[0]), float(a[1]), float(b[0]), float(b[1]), H))
+def geo(args: ClearanceField, r: float = 1.0, min_len: float = 0.0) -> tuple:
+    """The kernels' geometry argument for clearance ``r`` and minimum segment ``min_len``."""
+    return kernels.pack(args, r, min_len, H)
 
 
-def k_check(args: tuple, a, b, r: float, min_len: float = 0.0, need: float = 0.0) -> float:  # noqa: ANN001
-    return float(kernels.segment_check(*args, float(a[0]), float(a[1]), float(b[0]), float(b[1]),
-                                       r, min_len, H, need))
+def k_exact(args: ClearanceField, a, b) -> float:  # noqa: ANN001
+    return float(kernels.segment_mindis_exact(geo(args), float(a[0]), float(a[1]), float(b[0]), float(b[1])))
+
+
+def k_check(args: ClearanceField, a, b, r: float, min_len: float = 0.0, need: float = 0.0) -> float:  # noqa: ANN001
+    return float(kernels.segment_check(geo(args, r, min_len), float(a[0]), float(a[1]), float(b[0]), float(b[1]),
+                                       need))
 
 
 def ref_seg(occ: np.ndarray, a, b) -> float:  # noqa: ANN001
@@ -95,7 +100,7 @@ def test_path_mindis_exact_matches_reference_and_checker(name, maps_under_test, 
         n = int(rng.integers(1, 7))
         path = rng.uniform([-0.5, -0.5], [w - 0.5, h - 0.5], size=(n, 2))
         ref = reference.path_mindis(path, occ)
-        assert float(kernels.path_mindis_exact(*args, path, H)) == pytest.approx(ref, abs=TOL)
+        assert float(kernels.path_mindis_exact(geo(args), path)) == pytest.approx(ref, abs=TOL)
         if n >= 2:
             assert checker.exact_mindis(path, pts) == pytest.approx(ref, abs=TOL)
 
@@ -111,7 +116,7 @@ def test_upper_walk_bounds_the_clearance_from_above(name, maps_under_test) -> No
     for a, b in random_segments(rng, occ.shape, 300, spread=15.0):
         exact = k_exact(args, a, b)
         for stop in (0.0, 1.0, 3.0):
-            got = float(kernels._upper_walk(args[1], args[2], args[3], float(a[0]), float(a[1]), float(b[0]),
+            got = float(kernels._upper_walk(args.dist, args.near_y, args.near_x, float(a[0]), float(a[1]), float(b[0]),
                                             float(b[1]), 4 * H, stop))
             assert got >= exact - 1e-12, (a, b, stop)
             if got < stop:
@@ -137,8 +142,8 @@ def test_path_min_clearance_is_the_minimum_of_path_check(name, r, maps_under_tes
         start = free[rng.integers(len(free))][::-1].astype(float)
         steps = rng.normal(0, (0.5, 2.0, 6.0)[i % 3], size=(n - 1, 2))
         path = np.clip(np.vstack([start, start + np.cumsum(steps, axis=0)]), -0.5, [w - 0.5, h - 0.5])
-        clear = kernels.path_check(*args, path, r, 0.0, H)
-        got = float(kernels.path_min_clearance(*args, path, r, 0.0, H, 0.0))
+        clear = kernels.path_check(geo(args, r), path)
+        got = float(kernels.path_min_clearance(geo(args, r), path, 0.0))
         if (clear < 0).any():
             assert got == -1.0
             continue
@@ -146,7 +151,7 @@ def test_path_min_clearance_is_the_minimum_of_path_check(name, r, maps_under_tes
         truth = float(clear.min())
         assert got == truth
         for stop in (truth * 0.5, truth, truth * 1.5, truth + 3.0):
-            early = float(kernels.path_min_clearance(*args, path, r, 0.0, H, stop))
+            early = float(kernels.path_min_clearance(geo(args, r), path, stop))
             if truth < stop:
                 assert r <= early < stop
             else:
@@ -181,7 +186,7 @@ def test_hypothesis_maze_paths_agree_with_reference(pts, maze21) -> None:  # noq
     args = field_args(maze21)
     path = np.array(pts, dtype=np.float64)
     ref = reference.path_mindis(path, maze21)
-    assert float(kernels.path_mindis_exact(*args, path, H)) == pytest.approx(ref, abs=TOL)
+    assert float(kernels.path_mindis_exact(geo(args), path)) == pytest.approx(ref, abs=TOL)
 
 
 # -- near-grazing, zero-length and border cases ---------------------------------------------------
@@ -267,7 +272,7 @@ def test_zero_length_segment_is_the_point_clearance(maps) -> None:  # noqa: ANN0
         p = rng.uniform(-0.5, 59.5, 2)
         ref = reference.path_mindis(p[None], occ)
         assert k_exact(args, p, p) == pytest.approx(ref, abs=TOL)
-        assert float(kernels.path_mindis_exact(*args, p[None].copy(), H)) == pytest.approx(ref, abs=TOL)
+        assert float(kernels.path_mindis_exact(geo(args), p[None].copy())) == pytest.approx(ref, abs=TOL)
         c = k_check(args, p, p, 1.0, min_len=3.0)  # length 0 is exempt from min_segment
         assert (c == -1.0) == (ref < 1.0)
         if c >= 0:

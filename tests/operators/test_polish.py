@@ -13,12 +13,12 @@ from hypothesis import strategies as st
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig, preset
 from habc_gym.errors import InputError, NoFeasiblePath
-from habc_gym.geometry import kernels, reference
+from habc_gym.geometry import reference
 from habc_gym.individual import Individual
 from habc_gym.init import RRTStar, initial_population
+from habc_gym.operators._polish_kernels import relax_band, relax_band_reference, widen_band, widen_band_reference
 from habc_gym.operators.polish import BandPolish, polish_returned, raise_clearance, resample, route_score
 from habc_gym.planner import HABCGA
-from habc_gym.problem import SAMPLE_STEP
 
 
 @pytest.fixture(scope="module")
@@ -30,14 +30,12 @@ def random_world(maps):  # noqa: ANN001, ANN201
 
 def test_relax_band_matches_the_plain_reference(random_world) -> None:  # noqa: ANN001
     prob, _, pop = random_world
-    f = prob.field
     for z in pop:
         pts = resample(np.array(z.points), 2.0)
         for sweeps in (1, 3, 50):
             fast = pts.copy()
-            moves = kernels.relax_band(f.occ, f.dist, f.near_y, f.near_x, fast, z.mindis, prob.min_clearance,
-                                       prob.min_segment, SAMPLE_STEP, sweeps, 0.5)
-            slow = reference.relax_band(prob, pts, z.mindis, sweeps, 0.5)
+            moves = relax_band(prob.geometry.args, fast, z.mindis, sweeps, 0.5)
+            slow = relax_band_reference(prob.geometry, pts, z.mindis, sweeps, 0.5)
             np.testing.assert_array_equal(fast, slow)
             assert moves > 0
             assert (fast[0] == pts[0]).all() and (fast[-1] == pts[-1]).all()
@@ -46,16 +44,14 @@ def test_relax_band_matches_the_plain_reference(random_world) -> None:  # noqa: 
 
 def test_widen_band_matches_the_plain_reference(random_world) -> None:  # noqa: ANN001
     prob, _, pop = random_world
-    f = prob.field
     for z in pop:
         pts = resample(np.array(z.points), 2.0)
         before = prob.path_clearances(pts)
         for extra, sweeps in ((0.3, 1), (0.3, 30), (3.0, 30)):
             target = z.mindis + extra
             fast, clear = pts.copy(), before.copy()
-            low = kernels.widen_band(f.occ, f.dist, f.near_y, f.near_x, fast, clear, target, prob.min_clearance,
-                                     prob.min_segment, SAMPLE_STEP, sweeps)
-            slow, slow_clear = reference.widen_band(prob, pts, target, sweeps)
+            low = widen_band(prob.geometry.args, fast, clear, target, sweeps)
+            slow, slow_clear = widen_band_reference(prob.geometry, pts, target, sweeps)
             np.testing.assert_array_equal(fast, slow)
             np.testing.assert_array_equal(clear, slow_clear)  # the cached clearances are the exact ones
             assert low == clear.min() > z.mindis
@@ -75,11 +71,9 @@ def test_hypothesis_widening_keeps_every_promise(seed, density, extra, maps) -> 
         return  # a map with no path (dense maps block the corners): nothing to widen
     pts = resample(path, 2.0)
     before = prob.path_clearances(pts)
-    f = prob.field
     out, clear = pts.copy(), before.copy()
     target = before.min() + extra
-    low = kernels.widen_band(f.occ, f.dist, f.near_y, f.near_x, out, clear, target, prob.min_clearance,
-                             prob.min_segment, SAMPLE_STEP, 30)
+    low = widen_band(prob.geometry.args, out, clear, target, 30)
     # judged by the brute-force distance to every obstacle centre, not by the kernels
     assert reference.path_mindis(out, occ) == pytest.approx(low, abs=1e-9)
     assert low >= before.min() and low >= prob.min_clearance

@@ -1,0 +1,114 @@
+"""The walls between the layers, read from the import statements of every module (nothing is run).
+
+* Nothing below the faces imports a face: the planner and everything under it never import
+  ``envs/``, ``rl/``, the CLI, the API, the top-level ``agents/`` scripts or the package root
+  (which imports the API).
+* ``geometry/`` and ``grid/`` import nothing from the layers above them (the problem, the
+  individual, the operators, RRT* and the population, the phases, the planner ...).
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGE = REPO / "habc_gym"
+
+#: Faces: the modules a lower layer must never import (a package covers its submodules), and the
+#: package root, which imports the API.
+FACES = ("habc_gym.envs", "habc_gym.rl", "habc_gym.cli", "habc_gym.api", "habc_gym.__main__", "agents")
+#: Modules at the faces' level besides them, allowed to import them: the registry of algorithms
+#: (its learned-policy entry runs an agent) and the env's action mapping.
+FACE_LEVEL = (*FACES, "habc_gym.algorithms", "habc_gym.control")
+#: What geometry/ and grid/ sit below: everything from the problem up.
+ABOVE_GEOMETRY = ("habc_gym.problem", "habc_gym.objective", "habc_gym.individual", "habc_gym.operators",
+                  "habc_gym.init", "habc_gym.phases", "habc_gym.planner", "habc_gym.bound", "habc_gym.config",
+                  "habc_gym.budget", "habc_gym.result", "habc_gym.instances", *FACE_LEVEL)
+
+
+def within(module: str, prefixes: tuple[str, ...]) -> bool:
+    """``module`` is the package root, or one of ``prefixes`` or inside one of them."""
+    return module == "habc_gym" or any(module == p or module.startswith(p + ".") for p in prefixes)
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(REPO).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def is_module(name: str) -> bool:
+    where = REPO / Path(*name.split("."))
+    return (where / "__init__.py").is_file() or where.with_suffix(".py").is_file()
+
+
+def imports_of(source: str, name: str, package: bool = False) -> set[str]:
+    """Every module the import statements of module ``name`` name (lazy imports inside functions
+    too, relative ones resolved); ``from P import x`` names ``P.x`` when that is a module, else ``P``."""
+    here = name if package else name.rpartition(".")[0]
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parts = here.split(".")
+                anchor = ".".join(parts[: len(parts) - node.level + 1])
+                base = f"{anchor}.{base}" if base else anchor
+            for alias in node.names:
+                sub = f"{base}.{alias.name}"
+                found.add(sub if is_module(sub) else base)
+    return found
+
+
+def imports(path: Path) -> set[str]:
+    return imports_of(path.read_text(encoding="utf-8"), module_name(path), path.name == "__init__.py")
+
+
+def package_modules() -> list[Path]:
+    return sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def test_the_import_reader_sees_every_kind_of_import() -> None:
+    source = """
+import numpy as np
+import habc_gym.envs.spaces
+from habc_gym import _paths, plan
+from . import kernels
+from ..grid.gridmap import GridMap
+
+def later():
+    from habc_gym.api import resolve_map
+"""
+    got = imports_of(source, "habc_gym.geometry.model")
+    assert got == {"numpy", "habc_gym.envs.spaces", "habc_gym._paths", "habc_gym", "habc_gym.geometry.kernels",
+                   "habc_gym.grid.gridmap", "habc_gym.api"}
+    assert imports_of("from . import distance", "habc_gym.geometry", package=True) == {"habc_gym.geometry.distance"}
+    assert within("habc_gym.envs.spaces", FACES) and within("habc_gym", FACES)
+    assert not within("habc_gym.envsx", FACES) and not within("habc_gym.geometry", FACES)
+
+
+BELOW_FACES = [p for p in package_modules() if not within(module_name(p), FACE_LEVEL)]
+BOTTOM = [p for p in package_modules() if module_name(p).startswith(("habc_gym.geometry", "habc_gym.grid"))]
+
+
+def test_the_layers_are_found() -> None:
+    names = {module_name(p) for p in BELOW_FACES}
+    assert {"habc_gym.planner", "habc_gym.problem", "habc_gym.geometry.kernels", "habc_gym.grid"} <= names
+    assert not names & {"habc_gym", "habc_gym.api", "habc_gym.cli", "habc_gym.envs"}
+    assert {"habc_gym.geometry.kernels", "habc_gym.grid.io"} <= {module_name(p) for p in BOTTOM}
+
+
+@pytest.mark.parametrize("path", BELOW_FACES, ids=module_name)
+def test_nothing_below_the_faces_imports_a_face(path: Path) -> None:
+    bad = sorted(m for m in imports(path) if within(m, FACE_LEVEL))
+    assert not bad, f"{module_name(path)} (below the faces) imports {bad}"
+
+
+@pytest.mark.parametrize("path", BOTTOM, ids=module_name)
+def test_geometry_and_grid_import_nothing_from_above(path: Path) -> None:
+    bad = sorted(m for m in imports(path) if within(m, ABOVE_GEOMETRY))
+    assert not bad, f"{module_name(path)} imports {bad} from a layer above geometry/ and grid/"
