@@ -5,9 +5,10 @@ Every public kernel that looks at the map takes the *geometry argument* ``geo`` 
 padded arrays of :class:`~habc_gym.geometry.distance.ClearanceField` and the feasibility model
 (minimum clearance ``r``, minimum segment length ``min_len``, sample step ``h``). Callers hand it
 on whole (:attr:`habc_gym.geometry.model.Geometry.args`); only this module opens it. It is a plain
-tuple, not a named one, because numba types a plain tuple's arguments in C at every call from
-Python and a named tuple's in Python (twice the call overhead). Points are in *map* pixel
-coordinates. A segment is sampled every ``h`` px or closer (both ends
+tuple, not a named one, because numba types a plain tuple's items in C at every call from Python
+and a named tuple's in Python (twice the call overhead).
+
+Points are in *map* pixel coordinates. A segment is sampled every ``h`` px or closer (both ends
 included), so every point of it lies within ``h/2`` of a sample. Two facts make the checks exact:
 
 * the clearance is 1-Lipschitz, and at a sample ``s`` whose nearest cell centre is ``c`` it is at
@@ -42,7 +43,7 @@ _EPS = 1e-9
 SAMPLE_STEP = 0.5
 
 
-def pack(field, min_clearance: float, min_segment: float, step: float = SAMPLE_STEP) -> tuple:  # noqa: ANN001
+def pack(field, min_clearance: float, min_segment: float, step: float = SAMPLE_STEP) -> tuple:
     """The geometry argument ``geo`` of the kernels: ``(occ, dist, near_y, near_x, r, min_len, h)``
     of a :class:`~habc_gym.geometry.distance.ClearanceField`, a minimum clearance ``r`` (px), a
     minimum segment length (px, 0 for none) and a sample step ``h`` (px, at most 1)."""
@@ -51,7 +52,7 @@ def pack(field, min_clearance: float, min_segment: float, step: float = SAMPLE_S
 
 
 @njit(cache=True, inline="always")
-def min_clearance(geo):  # noqa: ANN001, ANN201
+def min_clearance(geo):
     """The minimum clearance ``r`` (px) of a geometry argument."""
     return geo[4]
 
@@ -230,7 +231,7 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, A
 
 
 @njit(cache=True)
-def segment_check(geo, ax, ay, bx, by, need=0.0):  # noqa: ANN001, ANN201
+def segment_check(geo, ax, ay, bx, by, need=0.0):
     """Exact clearance of segment a-b, or -1.0 when it is infeasible or clears less than ``need``.
 
     Infeasible means: some point of the segment is closer than ``r`` to an obstacle (exact), or
@@ -257,7 +258,7 @@ def segment_check(geo, ax, ay, bx, by, need=0.0):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def segment_feasible(geo, ax, ay, bx, by):  # noqa: ANN001, ANN201
+def segment_feasible(geo, ax, ay, bx, by):
     """Exact verdict only (no clearance value): True when every point of a-b clears ``r`` and the
     segment is not shorter than ``min_len``. Cheaper than :func:`segment_check` where the clearance
     is large, since nothing beyond ``r`` is measured; RRT* uses it."""
@@ -273,7 +274,7 @@ def segment_feasible(geo, ax, ay, bx, by):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def segment_mindis_exact(geo, ax, ay, bx, by):  # noqa: ANN001, ANN201
+def segment_mindis_exact(geo, ax, ay, bx, by):
     """Exact minimum distance from segment a-b to the obstacle centres (a point's clearance when
     a = b); ``geo``'s clearance and segment limits play no part."""
     occ, dist, near_y, near_x, _, _, h = geo
@@ -282,7 +283,7 @@ def segment_mindis_exact(geo, ax, ay, bx, by):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def path_check(geo, path):  # noqa: ANN001, ANN201
+def path_check(geo, path):
     """Per-segment :func:`segment_check` of a polyline ``(n, 2)``; the array holds -1 where infeasible."""
     n = path.shape[0]
     out = np.empty(max(n - 1, 0))
@@ -292,7 +293,7 @@ def path_check(geo, path):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def path_mindis_exact(geo, path):  # noqa: ANN001, ANN201
+def path_mindis_exact(geo, path):
     """Exact ``mindis`` of a polyline (Eq. 6 over every segment); a single point gives its clearance."""
     n = path.shape[0]
     if n == 1:
@@ -306,7 +307,7 @@ def path_mindis_exact(geo, path):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def path_min_clearance(geo, path, stop):  # noqa: ANN001, ANN201
+def path_min_clearance(geo, path, stop):
     """Exact ``mindis`` of a feasible polyline, -1.0 when it is infeasible, or (early) some value
     below ``stop`` once the path is known to clear less than ``stop``.
 
@@ -401,7 +402,7 @@ def turn_angles(path):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def nearest_feature(geo, ax, ay, bx, by):  # noqa: ANN001, ANN201
+def nearest_feature(geo, ax, ay, bx, by):
     """``(clearance, t, qx, qy)``: the closest obstacle feature ``q`` seen along a-b and where on the
     segment (``a + t*(b - a)``) the distance to it is smallest. Map coordinates."""
     _, dist, near_y, near_x, _, _, h = geo

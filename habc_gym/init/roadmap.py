@@ -43,7 +43,7 @@ from habc_gym.problem import Problem
 
 
 @njit(cache=True)
-def _feasible_pairs(geo, xy, pairs):  # noqa: ANN001, ANN202
+def _feasible_pairs(geo, xy, pairs):
     """Exact feasibility of the segment of each node pair."""
     out = np.zeros(pairs.shape[0], dtype=np.bool_)
     for k in range(pairs.shape[0]):

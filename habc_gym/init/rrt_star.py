@@ -82,7 +82,7 @@ def _nearest(xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k,  # noqa: ANN001, ANN202, PLR0913
+def _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k,
             qx, qy, step, shrink, gamma, near_buf, key_buf):
     """One RRT* extension of the tree toward q: steer from its nearest node, choose the parent
     among the near nodes and add the new node as index ``k``. ``box[4]`` counts the tree's nodes.
@@ -183,7 +183,7 @@ def _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k
 
 
 @njit(cache=True)
-def _rewire(geo, xs, ys, parent, cost, first_child, next_sib, k, m, near_buf, stack_buf):  # noqa: ANN001, ANN202
+def _rewire(geo, xs, ys, parent, cost, first_child, next_sib, k, m, near_buf, stack_buf):
     """Rewire the near nodes ``near_buf[:m]`` through the new node ``k`` where that is cheaper,
     propagating the cost change to their subtrees."""
     nx = xs[k]
@@ -259,7 +259,7 @@ def _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, spa
 
 
 @njit(cache=True)
-def _grow(geo, xs, ys, parent, cost, first_child, next_sib, head, link, state,  # noqa: ANN001, ANN201, PLR0913
+def _grow(geo, xs, ys, parent, cost, first_child, next_sib, head, link, state,
           u, i0, i1, gx, gy, x0, y0, span_x, span_y, cell_x, cell_y, n_medial, share, step, shrink, goal_bias, gamma,
           near_buf, key_buf, stack_buf):
     """Grow the tree for iterations ``i0 .. i1 - 1``; return the goal leaf, -1 or -2.
@@ -309,7 +309,7 @@ def _grow(geo, xs, ys, parent, cost, first_child, next_sib, head, link, state,  
 
 
 @njit(cache=True)
-def _grow_bi(geo, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, link, state,  # noqa: ANN001, ANN201, PLR0913
+def _grow_bi(geo, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, link, state,
              u, i0, i1, x0, y0, span_x, span_y, cell_x, cell_y, n_medial, share, step, shrink, goal_bias, gamma,
              near_buf, key_buf, stack_buf):
     """Bidirectional RRT*: a tree from the start (root node 0) and one from the goal (root node 1)

@@ -13,7 +13,7 @@ from habc_gym.geometry.kernels import length_and_turn, segment_check
 
 
 @njit(cache=True)
-def best_link(geo, a, b, k, l):  # noqa: ANN001, ANN201
+def best_link(geo, a, b, k, l):
     """Algorithm 3's links ``(k-1, l-1), (k-1, l+2), (k+2, l-1), (k+2, l+2)`` from path ``a`` to path
     ``b``: ``(i, j, clearance)`` of the shortest collision-free one, or ``(-1, -1, -1.0)``."""
     best_i = -1
@@ -37,7 +37,7 @@ def best_link(geo, a, b, k, l):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def join_paths(a, a_clear, i, b, b_clear, j, link_clear):  # noqa: ANN001, ANN201
+def join_paths(a, a_clear, i, b, b_clear, j, link_clear):
     """``a[:i+1] + b[j:]`` with its segment clearances (the link a[i]-b[j] has ``link_clear``; a
     zero-length link is dropped) and ``(length, smoothness, mindis)``."""
     same = a[i, 0] == b[j, 0] and a[i, 1] == b[j, 1]

@@ -14,7 +14,7 @@ from habc_gym.geometry.kernels import segment_check, turn_angles
 
 
 @njit(cache=True)
-def shortcut(geo, path, clear, keep):  # noqa: ANN001, ANN201
+def shortcut(geo, path, clear, keep):
     """Greedy line-of-sight shortcut (the length operator): from each anchor jump to the farthest
     later node whose direct segment is feasible and clears at least ``keep``.
 
@@ -43,7 +43,7 @@ def shortcut(geo, path, clear, keep):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def cut_corner(geo, pts, lam):  # noqa: ANN001, ANN201
+def cut_corner(geo, pts, lam):
     """The smoothness operator's move: at the sharpest vertex ``k`` put two points at
     ``lam * min(adjacent segment lengths)`` along its two segments.
 

@@ -9,7 +9,7 @@ from habc_gym.geometry.kernels import segment_check, segment_mindis_exact
 
 
 @njit(cache=True)
-def move_node(geo, pts, k, cos_t, sin_t, ratio):  # noqa: ANN001, ANN201
+def move_node(geo, pts, k, cos_t, sin_t, ratio):
     """Algorithm 4's move: node ``k`` shifted by ``ratio * clearance`` along ``(cos_t, sin_t)``.
 
     Returns ``(x, y, c1, c2)``: the new point and the clearances of its two segments (``c1 < 0``

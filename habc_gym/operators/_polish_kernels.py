@@ -15,7 +15,7 @@ from habc_gym.geometry.model import Geometry
 
 
 @njit(cache=True)
-def relax_band(geo, pts, need, sweeps, alpha):  # noqa: ANN001, ANN201
+def relax_band(geo, pts, need, sweeps, alpha):
     """Tighten a polyline in place like an elastic band that keeps ``need`` px of clearance.
 
     Gauss-Seidel sweeps over the interior vertices: vertex ``i`` moves the fraction ``alpha`` of
@@ -60,7 +60,7 @@ def relax_band(geo, pts, need, sweeps, alpha):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def widen_band(geo, pts, clear, target, sweeps):  # noqa: ANN001, ANN201
+def widen_band(geo, pts, clear, target, sweeps):
     """Push a polyline away from the obstacles, in place, towards ``target`` px of clearance.
 
     ``clear`` holds the exact clearance of every segment and is kept up to date. Gauss-Seidel
