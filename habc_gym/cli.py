@@ -101,6 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true", help="print one JSON object per line")
 
     sub.add_parser("instances", help="list the built-in instances")
+    _add_experiment_parsers(sub)
     for name, text in _RL_COMMANDS.items():
         sub.add_parser(name, help=text, add_help=False)
     return parser
@@ -216,6 +217,50 @@ def _instances(_: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+# -- experiments ----------------------------------------------------------------------------------
+def _add_experiment_parsers(sub: Any) -> None:
+    e = sub.add_parser("experiment", help="run instances x algorithms x seeds of a config into DIR (resumable)")
+    e.add_argument("config", type=Path, help="experiment YAML (configs/experiments/*.yaml)")
+    e.add_argument("--out", type=Path, required=True, metavar="DIR",
+                   help="run directory: config.json and runs.jsonl (rerun the same command to resume)")
+    e.add_argument("--workers", type=_positive_int, metavar="N",
+                   help="local processes (default all cores; 1 is the paper's setting for wall-clock budgets)")
+    e.add_argument("--backend", choices=("local", "ray"), default="local",
+                   help="local processes (default) or an existing Ray cluster (pip install -e '.[ray]')")
+    e.add_argument("--ray-address", metavar="ADDRESS", help="Ray cluster address (default $RAY_ADDRESS or auto)")
+    e.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+
+    r = sub.add_parser("report", help="tables, statistics and figures of an experiment directory")
+    r.add_argument("dir", type=Path, metavar="DIR", help="run directory written by habc-gym experiment")
+    r.add_argument("--out", type=Path, required=True, metavar="REPORT_DIR",
+                   help="where report.md, the CSV files and the PNG figures go")
+    r.add_argument("--no-figures", action="store_true", help="tables and statistics only")
+
+
+def _experiment(args: argparse.Namespace) -> int:
+    from habc_gym.experiments.config import load_config
+    from habc_gym.experiments.runner import run_experiment
+
+    if args.backend == "ray" and args.workers is not None:
+        raise InputError("experiment: --workers applies to --backend local; Ray uses the cluster's CPUs")
+    config = load_config(args.config)
+    summary = run_experiment(config, args.out, workers=args.workers, backend=args.backend,
+                             ray_address=args.ray_address, progress=not args.quiet)
+    if not args.quiet:
+        print(f"{args.out}: {summary.done}/{summary.total} runs stored ({summary.new} new"
+              + (f", {summary.new_infeasible} without a path" if summary.new_infeasible else "")
+              + f"); next: habc-gym report {args.out} --out REPORT_DIR")
+    return EXIT_OK
+
+
+def _report(args: argparse.Namespace) -> int:
+    from habc_gym.experiments.report import write_report
+
+    written = write_report(args.dir, args.out, figures=not args.no_figures)
+    print(f"{args.out}: {written}")
+    return EXIT_OK
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``habc-gym`` console script."""
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -227,7 +272,8 @@ def main(argv: list[str] | None = None) -> int:
         return rl_main(argv[1:])
     try:
         args = build_parser().parse_args(argv)
-        return {"plan": _plan, "bound": _bound, "instances": _instances}[args.command](args)
+        return {"plan": _plan, "bound": _bound, "instances": _instances, "experiment": _experiment,
+                "report": _report}[args.command](args)
     except NoFeasiblePath as exc:
         print(f"no feasible path: {exc}", file=sys.stderr)
         return EXIT_NO_PATH

@@ -1,0 +1,124 @@
+"""The runner in this process: records, resuming, torn lines, changed configs, runs without a path."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from exp_helpers import by_key, deterministic, write_config
+
+from habc_gym.cli import main
+from habc_gym.errors import InputError
+from habc_gym.experiments import load_config, read_runs, run_experiment
+from habc_gym.experiments.store import RunStore
+
+FIELDS = ("algorithm", "instance", "seed", "objective", "feasible", "length", "mindis", "smoothness", "path",
+          "history", "seconds", "evaluations", "config", "versions")
+
+
+def lines(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()]
+
+
+def test_every_run_stored_once_with_its_fields(tmp_path: Path, maps: Path) -> None:
+    config = load_config(write_config(tmp_path))
+    summary = run_experiment(config, tmp_path / "out", workers=1, progress=False)
+    assert (summary.total, summary.new, summary.stored_before) == (8, 8, 0)
+    records = lines(tmp_path / "out" / "runs.jsonl")
+    assert sorted(by_key(records)) == sorted(config.runs)
+    for r in records:
+        assert all(k in r for k in FIELDS)
+        assert r["feasible"] and r["reason"] is None
+        assert r["config"] == config.resolved()
+        assert r["versions"]["habc-gym"] and r["versions"]["numpy"]
+        h = r["history"]
+        search_best = r["polish"]["objective_before"] if r["polish"] else r["objective"]
+        assert h["objective"][-1] == pytest.approx(search_best, rel=1e-9)
+        assert h["evaluations"][-1] == r["evaluations"] and h["objective"] == sorted(h["objective"], reverse=True)
+        assert r["path"][0] == list(config.instance(r["instance"]).start)
+    # the same command again: nothing new, nothing duplicated
+    again = run_experiment(config, tmp_path / "out", workers=1, progress=False)
+    assert (again.new, again.stored_before) == (0, 8)
+    assert len(lines(tmp_path / "out" / "runs.jsonl")) == 8
+
+
+def test_resume_after_torn_line_loses_and_duplicates_nothing(tmp_path: Path, maps: Path) -> None:
+    config = load_config(write_config(tmp_path))
+    full = tmp_path / "full"
+    run_experiment(config, full, workers=1, progress=False)
+    part = tmp_path / "part"
+    part.mkdir()
+    (part / "config.json").write_text((full / "config.json").read_text())
+    text = (full / "runs.jsonl").read_text().splitlines(keepends=True)
+    (part / "runs.jsonl").write_text("".join(text[:3]) + text[3][: len(text[3]) // 2])  # killed mid-write
+    summary = run_experiment(config, part, workers=1, progress=False)
+    assert (summary.stored_before, summary.new) == (3, 5)
+    resumed = lines(part / "runs.jsonl")
+    assert len(resumed) == 8
+    assert {k: deterministic(v) for k, v in by_key(resumed).items()} == {
+        k: deterministic(v) for k, v in by_key(lines(full / "runs.jsonl")).items()}
+
+
+def test_changed_config_under_an_existing_dir_is_one_line(tmp_path: Path, maps: Path,
+                                                          capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "out"
+    run_experiment(load_config(write_config(tmp_path, seeds=1)), out, workers=1, progress=False)
+    before = (out / "runs.jsonl").read_bytes()
+    assert main(["experiment", str(write_config(tmp_path, seeds=2)), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "another config" in err and "seeds" in err
+    assert (out / "runs.jsonl").read_bytes() == before
+
+
+def test_run_without_a_path_is_recorded_with_its_reason(tmp_path: Path, maps: Path) -> None:
+    path = write_config(tmp_path, instances=[{"name": "boxed", "map": "maps/box.npy", "start": [5, 5],
+                                              "goal": [45, 45]}], algorithms=["HABC-GA"])
+    run_experiment(load_config(path), tmp_path / "out", workers=1, progress=False)
+    records = read_runs(tmp_path / "out" / "runs.jsonl")
+    assert len(records) == 2
+    for r in records:
+        assert r["feasible"] is False and r["objective"] is None and r["path"] is None
+        assert "unreachable" in r["reason"]
+
+
+def test_a_second_runner_on_the_same_dir_is_refused(tmp_path: Path, maps: Path) -> None:
+    config = load_config(write_config(tmp_path))
+    with RunStore.open(tmp_path / "out", config.resolved()):
+        with pytest.raises(InputError, match="another habc-gym experiment"):
+            RunStore.open(tmp_path / "out", config.resolved())
+
+
+def test_bad_input_during_a_run_stops_with_one_line(tmp_path: Path, maps: Path,
+                                                   capsys: pytest.CaptureFixture) -> None:
+    # a controller needs a generation budget: only the run can tell
+    path = write_config(tmp_path, algorithms=["HABC-GA+policy:learned"], budget={"evaluations": 50}, seeds=1)
+    assert main(["experiment", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "HABC-GA+policy:learned" in err and "generation budget" in err
+    assert read_runs(tmp_path / "out" / "runs.jsonl") == []
+
+
+@pytest.mark.slow
+def test_process_pool_gives_the_results_of_one_worker(tmp_path: Path, maps: Path) -> None:
+    config = load_config(write_config(tmp_path))
+    run_experiment(config, tmp_path / "one", workers=1, progress=False)
+    run_experiment(config, tmp_path / "two", workers=2, progress=False)
+    one, two = by_key(lines(tmp_path / "one" / "runs.jsonl")), by_key(lines(tmp_path / "two" / "runs.jsonl"))
+    assert {r["workers"] for r in two.values()} == {2}
+    assert {k: deterministic(v) for k, v in one.items()} == {k: deterministic(v) for k, v in two.items()}
+
+
+@pytest.mark.slow
+def test_ray_backend_on_a_local_ray_instance(tmp_path: Path, maps: Path) -> None:
+    ray = pytest.importorskip("ray")
+    config = load_config(write_config(tmp_path, seeds=1))
+    run_experiment(config, tmp_path / "one", workers=1, progress=False)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        run_experiment(config, tmp_path / "ray", backend="ray", progress=False)
+    finally:
+        ray.shutdown()
+    one, on_ray = by_key(lines(tmp_path / "one" / "runs.jsonl")), by_key(lines(tmp_path / "ray" / "runs.jsonl"))
+    assert {r["backend"] for r in on_ray.values()} == {"ray"}
+    assert {k: deterministic(v) for k, v in one.items()} == {k: deterministic(v) for k, v in on_ray.items()}
