@@ -13,6 +13,9 @@
     one-way ANOVA (:func:`scipy.stats.f_oneway`) and Tukey HSD (:func:`scipy.stats.tukey_hsd`,
     95 %) over the per-run ``f`` of each instance, and over the per-run RPI of all instances pooled
     (the ``all`` rows);
+``anova.png``, ``tukey.png``
+    as Fig. 4-7: box plots of the per-run RPI pooled over the instances, and the 95 % Tukey HSD
+    intervals of every pair of algorithms on it;
 ``convergence/<instance>.png``
     Fig. 10: best ``f`` against seconds and against evaluations, mean and +- one standard deviation
     over the seeds, drawn where every seed's run has started;
@@ -269,6 +272,10 @@ def write_report(folder: str | Path, out: str | Path, *, figures: bool = True) -
     n_png = 0
     if figures:
         n_png, figure_lines = _figures(out, config, records, table, instances, algorithms)
+        n_stat, stat_lines = _statistics_figures(out, _pooled_rpi(records, best, algorithms),
+                                                 [t for t in tukey_rows if t["instance"] == "all"])
+        n_png += n_stat
+        figure_lines = stat_lines + figure_lines
     md = _markdown(folder, config, records, table, rpis, best, bounds, stats_rows, tukey_rows, figure_lines)
     (out / "report.md").write_text("\n".join(md) + "\n", encoding="utf-8")
     return (f"report.md, summary.csv, runs.csv, anova.csv, tukey.csv and {n_png} PNG figures from "
@@ -293,12 +300,7 @@ def _gap(value: float | None, bound: float | None) -> float | None:
 def _statistics(records: list[dict[str, Any]], table: dict[tuple[str, str], Cell], instances: Sequence[str],
                 algorithms: Sequence[str], best: dict[str, float | None]) -> tuple[list[dict], list[dict]]:
     stats_rows, tukey_rows = [], []
-    pooled: dict[str, list[float]] = {a: [] for a in algorithms}
-    for r in records:
-        if r.get("feasible") and r["algorithm"] in pooled and r["instance"] in best:
-            value = run_rpi(float(r["objective"]), best[r["instance"]])
-            if value is not None:
-                pooled[r["algorithm"]].append(value)
+    pooled = _pooled_rpi(records, best, algorithms)
     jobs = [(inst, {a: table[inst, a].values for a in algorithms}) for inst in instances]
     jobs.append(("all", {a: np.array(v) for a, v in pooled.items()}))
     for inst, groups in jobs:
@@ -488,14 +490,19 @@ def _means_row(kinds, table, rpis, instances, algorithms, rpi_too=False) -> list
     return row
 
 
-def _pooled_means(records, best, algorithms) -> dict[str, float | None]:
+def _pooled_rpi(records, best, algorithms) -> dict[str, list[float]]:
+    """Every run's RPI (its ``f`` against its instance's best mean), per algorithm."""
     pooled: dict[str, list[float]] = {a: [] for a in algorithms}
     for r in records:
         if r.get("feasible") and r["algorithm"] in pooled:
             value = run_rpi(float(r["objective"]), best.get(r["instance"]))
             if value is not None:
                 pooled[r["algorithm"]].append(value)
-    return {a: (float(np.mean(v)) if v else None) for a, v in pooled.items()}
+    return pooled
+
+
+def _pooled_means(records, best, algorithms) -> dict[str, float | None]:
+    return {a: (float(np.mean(v)) if v else None) for a, v in _pooled_rpi(records, best, algorithms).items()}
 
 
 def _tied_with_best(means: dict[str, float | None], pairs: list[dict[str, Any]]) -> list[str]:
@@ -586,3 +593,43 @@ def _figures(out: Path, config: ExperimentConfig, records, table, instances, alg
             lines.append(f"![{inst}](convergence/{name})")
         plt.close(fig)
     return count, lines + [""] + path_lines + [""]
+
+
+def _statistics_figures(out: Path, pooled: dict[str, list[float]],
+                        pairs: list[dict[str, Any]]) -> tuple[int, list[str]]:
+    """As Fig. 4-7: box plots of the per-run RPI pooled over the instances (``anova.png``) and the
+    Tukey HSD intervals of every pair on it (``tukey.png``, red where significant)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    names = [a for a, v in pooled.items() if v]
+    if not names:
+        return 0, []
+    fig, ax = plt.subplots(figsize=(max(4.0, 1.3 * len(names) + 1.5), 3.8))
+    ax.boxplot([pooled[a] for a in names], showmeans=True)
+    ax.set_xticks(range(1, len(names) + 1), names, rotation=20, ha="right", fontsize=8)
+    ax.set_ylabel("RPI of a run (%)")
+    ax.set_title("per-run RPI, all instances", fontsize=9)
+    ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    fig.savefig(out / "anova.png", dpi=100)
+    plt.close(fig)
+    lines = ["## Statistics figures (Fig. 4-7)", "", "![per-run RPI](anova.png)"]
+    if not pairs:
+        return 1, lines + [""]
+    fig, ax = plt.subplots(figsize=(6.5, 0.45 * len(pairs) + 1.2))
+    for y, t in enumerate(pairs):
+        colour = "tab:red" if t["p"] < ALPHA else "tab:blue"
+        ax.errorbar(t["diff"], y, xerr=[[t["diff"] - t["low"]], [t["high"] - t["diff"]]], fmt="o", color=colour,
+                    capsize=3)
+    ax.axvline(0.0, color="grey", linewidth=0.8)
+    ax.set_yticks(range(len(pairs)), [f"{t['a']} - {t['b']}" for t in pairs], fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlabel("mean RPI difference, 95 % Tukey HSD (red: p < 0.05)", fontsize=9)
+    ax.grid(alpha=0.3, axis="x")
+    fig.tight_layout()
+    fig.savefig(out / "tukey.png", dpi=100)
+    plt.close(fig)
+    return 2, lines + ["![Tukey HSD](tukey.png)", ""]
