@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -85,7 +85,6 @@ class ExperimentConfig:
     min_clearance: float = 1.0
     note: str = ""
     source: str = ""
-    extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def runs(self) -> list[tuple[str, str, int]]:

@@ -12,9 +12,15 @@ import time
 from pathlib import Path
 
 import pytest
-from exp_helpers import by_key, deterministic, write_config
+from exp_helpers import by_key, deterministic, make_maps, write_config
 
 from habc_gym.experiments import load_config, run_experiment
+
+
+@pytest.fixture
+def maps(tmp_path: Path) -> Path:
+    return make_maps(tmp_path)
+
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -33,16 +39,19 @@ def test_sigkill_mid_run_then_resume(tmp_path: Path, maps: Path) -> None:
     config = load_config(config_path)
     out = tmp_path / "killed"
     runs = out / "runs.jsonl"
-    proc = subprocess.Popen(command(config_path, out), cwd=REPO, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, start_new_session=True)
+    log = open(tmp_path / "stderr.txt", "wb")  # a file, not a pipe: the progress bar never blocks
+    proc = subprocess.Popen(command(config_path, out), cwd=REPO, stdout=subprocess.DEVNULL, stderr=log,
+                            start_new_session=True)
     deadline = time.monotonic() + 600
     try:
         while stored(runs) < 1 and proc.poll() is None and time.monotonic() < deadline:
             time.sleep(0.01)
+        if proc.poll() is not None:
+            pytest.fail(f"the experiment ended before it was killed: {(tmp_path / 'stderr.txt').read_text()[-2000:]}")
         os.killpg(proc.pid, signal.SIGKILL)
     finally:
         proc.wait(timeout=60)
-        proc.stderr.close()
+        log.close()
     assert proc.returncode == -signal.SIGKILL  # it was killed, it did not finish
     before = stored(runs)
     assert 1 <= before < len(config.runs)

@@ -6,12 +6,17 @@ from pathlib import Path
 
 import pytest
 import yaml
-from exp_helpers import write_config
+from exp_helpers import make_maps, write_config
 
 from habc_gym.cli import main
 from habc_gym.errors import InputError
 from habc_gym.experiments.config import load_config
 from habc_gym.instances import get_instance
+
+
+@pytest.fixture
+def maps(tmp_path: Path) -> Path:
+    return make_maps(tmp_path)
 
 
 def test_resolves_names_relative_maps_and_seed_counts(tmp_path: Path, maps: Path) -> None:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from exp_helpers import write_config
+from exp_helpers import make_maps, write_config
 from scipy import stats
 
 from habc_gym.bound import lower_bound
@@ -18,6 +18,12 @@ from habc_gym.experiments import RunStore, load_config
 from habc_gym.experiments.config import load_grid
 from habc_gym.experiments.report import curve
 from habc_gym.problem import Problem
+
+
+@pytest.fixture
+def maps(tmp_path: Path) -> Path:
+    return make_maps(tmp_path)
+
 
 ALGOS = ["A", "B", "C"]
 #: f of seeds 0, 1, 2 (None: no path found).

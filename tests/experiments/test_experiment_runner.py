@@ -6,12 +6,18 @@ import json
 from pathlib import Path
 
 import pytest
-from exp_helpers import by_key, deterministic, write_config
+from exp_helpers import by_key, deterministic, make_maps, write_config
 
 from habc_gym.cli import main
 from habc_gym.errors import InputError
 from habc_gym.experiments import load_config, read_runs, run_experiment
 from habc_gym.experiments.store import RunStore
+
+
+@pytest.fixture
+def maps(tmp_path: Path) -> Path:
+    return make_maps(tmp_path)
+
 
 FIELDS = ("algorithm", "instance", "seed", "objective", "feasible", "length", "mindis", "smoothness", "path",
           "history", "seconds", "evaluations", "config", "versions")
