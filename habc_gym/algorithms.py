@@ -121,3 +121,61 @@ register("HABC-GA+static", _static_runner, "HABC-GA with fixed p_c, p_m, stag_ma
          argument="required")
 register("HABC-GA+policy", _policy_runner,
          "HABC-GA under a trained controller: HABC-GA+policy:learned or HABC-GA+policy:PATH.zip", argument="required")
+
+
+# -- ablations (habc_gym/phases/ablations.py) -----------------------------------------------------
+def _ablation(name: str) -> Runner:
+    def run(problem: Problem, budget: Budget, seed: int | None, arg: str) -> PlanResult:
+        from habc_gym.phases.ablations import ablation_phases
+
+        config = preset(arg)
+        return run_habcga(problem, budget, seed, config, **ablation_phases(name, config))
+
+    return run
+
+
+_ABLATION_DOCS = {
+    "HABC-GA_NG": "HABC-GA, employed phase = the original ABC neighbour search (Section 5.4)",
+    "HABC-GA_WO": "HABC-GA, employed phase = a standard GA: one-point crossover, random mutation, tournament (5.4)",
+    "HABC-GA_NB": "HABC-GA, onlooker phase = a random mutation (Section 5.5)",
+    "HABC-GA_ND": "HABC-GA, scout phase = stagnant paths replaced by random paths (Section 5.6)",
+}
+for _name, _doc in _ABLATION_DOCS.items():
+    register(_name, _ablation(_name), _doc + "; :PRESET as for HABC-GA", argument="optional", default="paper")
+
+
+# -- peers (habc_gym/baselines/) ------------------------------------------------------------------
+def _peer(module: str, cls: str) -> Runner:
+    def run(problem: Problem, budget: Budget, seed: int | None, arg: str) -> PlanResult:
+        import importlib
+
+        return getattr(importlib.import_module(f"habc_gym.baselines.{module}"), cls)().run(problem, budget, seed)
+
+    return run
+
+
+register("PSO-MFB", _peer("pso_mfb", "PSOMFB"), "PSO hybridised with a modified-frequency bat algorithm "
+         "(re-implemented from Ajeil et al. 2020)")
+register("PSO-SA", _peer("pso_sa", "PSOSA"),
+         "PSO with Metropolis acceptance and cooling (re-implemented from Lin et al.)")
+register("IAACO", _peer("iaaco", "IAACO"), "grid ant colony with angle guidance and adaptive evaporation "
+         "(re-implemented from its published description)")
+register("IMOABC", _peer("imoabc", "IMOABC"), "multi-objective ABC with a Pareto archive; reports the lowest "
+         "weighted f (re-implemented from Cui et al.)")
+register("SPSFA", _peer("spsfa", "SPSFA"), "a shuffled frog-leaping STAND-IN for SPSFA (ref. [37] not identifiable)")
+register("RRT*", _peer("rrt_anytime", "AnytimeRRTStar"), "the initialiser alone as an anytime planner: the tree "
+         "keeps growing and rewiring until the budget ends")
+
+
+def _ompl(planner: str) -> Runner:
+    def run(problem: Problem, budget: Budget, seed: int | None, arg: str) -> PlanResult:
+        from habc_gym.baselines.ompl_peer import OMPLPlanner
+
+        return OMPLPlanner(planner).run(problem, budget, seed)
+
+    return run
+
+
+for _planner in ("RRTstar", "InformedRRTstar", "BITstar", "PRMstar"):
+    register(f"OMPL-{_planner}", _ompl(_planner), f"OMPL's {_planner} (optional extra: pip install -e \".[ompl]\"), "
+             "length-plus-clearance objective, simplified, scored with our objective")

@@ -1,0 +1,209 @@
+"""IAACO: an improved adaptive ant colony on the pixel grid, with angle guidance and adaptive
+evaporation.
+
+Re-implemented from the published description (the paper's ref. [25]); not the authors' code.
+
+* **Grid.** Ants move between 8-neighbour pixels whose centres are clear by ``min_clearance``
+  plus half a pixel diagonal, so every step is a feasible segment (clearance is 1-Lipschitz).
+  The start's and the goal's pixels are always allowed; where this grid does not join them (1 px
+  doors), the plain ``clearance >= min_clearance`` grid is used and every segment is still checked
+  exactly before a path is scored.
+* **Transition.** From pixel ``c`` an ant picks an unvisited neighbour ``n`` with probability
+  ``tau(n)^alpha * eta(n)^beta``, ``eta = (g + eps)(t + eps) / (d(n, goal) + 1)``, where the angle
+  guidance is ``g = (1 + cos(angle between the move and the direction to the goal)) / 2`` and
+  ``t = (1 + cos(turn from the previous move)) / 2``. An ant with no unvisited neighbour steps back
+  (the dead end stays visited), so every ant reaches the goal when the grid joins it.
+* **Scoring.** Each ant's pixel path is simplified by a greedy line-of-sight pass (from each
+  anchor, the farthest following pixel reached by an exactly checked segment that keeps the pixel
+  path's ``mindis``, found by doubling then bisection) and scored by the objective: one evaluation per ant.
+* **Pheromone.** Node pheromone, MAX-MIN bounded in ``[tau_min, tau_max]``. After each iteration
+  ``tau = (1 - rho) tau``, then the iteration's best ant and the best-so-far ant deposit
+  ``q * f_0 / f`` on their pixels (``f_0`` the first best ``f``). **Adaptive evaporation:** ``rho``
+  grows by the factor ``rho_up`` (up to ``rho_max``) after each iteration that does not improve the
+  best path, which fades stale trails and widens the search, and falls back to ``rho_min`` when it
+  improves.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from scipy import ndimage
+
+from habc_gym.baselines.encoding import HALF_DIAG, Search, score_path
+from habc_gym.budget import Budget
+from habc_gym.problem import Problem
+from habc_gym.result import PlanResult
+
+_DR = np.array([-1, -1, -1, 0, 0, 1, 1, 1], dtype=np.int64)
+_DC = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
+
+
+@njit(cache=True)
+def _ant(mask, tau, dgoal, sr, sc, gr, gc, alpha, beta, eps, u, seen, stamp, pr, pc, dr, dc):  # noqa: ANN001, ANN201, PLR0913
+    """One ant's walk (see the module docstring); the path is ``pr[:n], pc[:n]`` for the returned
+    ``n`` (0 when the ant failed within ``len(u)`` steps)."""
+    h, w = mask.shape
+    top = 0
+    pr[0] = sr
+    pc[0] = sc
+    seen[sr, sc] = stamp
+    weights = np.empty(8)
+    steps = 0
+    while True:
+        r = pr[top]
+        c = pc[top]
+        if r == gr and c == gc:
+            return top + 1
+        if steps >= u.shape[0]:
+            return 0
+        pdr = r - pr[top - 1] if top > 0 else 0
+        pdc = c - pc[top - 1] if top > 0 else 0
+        pn = math.sqrt(pdr * pdr + pdc * pdc)
+        gdr = gr - r
+        gdc = gc - c
+        gn = math.sqrt(gdr * gdr + gdc * gdc)
+        total = 0.0
+        for d in range(8):
+            nr = r + dr[d]
+            nc = c + dc[d]
+            weights[d] = 0.0
+            if 0 <= nr < h and 0 <= nc < w and mask[nr, nc] and seen[nr, nc] != stamp:
+                ln = math.sqrt(dr[d] * dr[d] + dc[d] * dc[d])
+                cg = (dr[d] * gdr + dc[d] * gdc) / (ln * gn) if gn > 0 else 1.0
+                ct = (dr[d] * pdr + dc[d] * pdc) / (ln * pn) if pn > 0 else 1.0
+                eta = ((1.0 + cg) * 0.5 + eps) * ((1.0 + ct) * 0.5 + eps) / (dgoal[nr, nc] + 1.0)
+                weights[d] = tau[nr, nc] ** alpha * eta ** beta
+                total += weights[d]
+        steps += 1
+        if total <= 0.0:
+            top -= 1
+            if top < 0:
+                return 0
+            continue
+        x = u[steps - 1] * total
+        pick = -1
+        for d in range(8):
+            if weights[d] > 0.0:
+                pick = d
+                x -= weights[d]
+                if x <= 0.0:
+                    break
+        top += 1
+        pr[top] = r + dr[pick]
+        pc[top] = c + dc[pick]
+        seen[pr[top], pc[top]] = stamp
+
+
+def simplify(problem: Problem, pts: np.ndarray) -> np.ndarray | None:
+    """Greedy line-of-sight simplification of a polyline that keeps its ``mindis`` (see the module
+    docstring); None when the polyline itself is infeasible."""
+    clear = problem.path_clearances(pts)
+    if (clear < 0).any():
+        return None
+    need = float(clear.min())
+
+    def ok(a: np.ndarray, b: np.ndarray) -> bool:
+        return problem.segment_check(a, b, need) >= need
+
+    out = [pts[0]]
+    i, n = 0, len(pts)
+    while i < n - 1:
+        lo, step, hi = i + 1, 1, None
+        while lo < n - 1:  # doubling: lo is reachable from i; look for an unreachable hi
+            j = min(lo + step, n - 1)
+            if not ok(pts[i], pts[j]):
+                hi = j
+                break
+            lo, step = j, 2 * step
+        if hi is not None:
+            while hi - lo > 1:  # bisection between a reachable lo and an unreachable hi
+                mid = (lo + hi) // 2
+                if ok(pts[i], pts[mid]):
+                    lo = mid
+                else:
+                    hi = mid
+        out.append(pts[lo])
+        i = lo
+    return np.array(out)
+
+
+class IAACO:
+    """IAACO with its settings (constructor arguments; the defaults are the run's)."""
+
+    algorithm = "IAACO"
+
+    def __init__(self, ants: int = 10, alpha: float = 1.0, beta: float = 4.0, eps: float = 0.05,
+                 rho_min: float = 0.05, rho_max: float = 0.5, rho_up: float = 1.2, q: float = 1.0,
+                 tau_min: float = 0.05, tau_max: float = 20.0, max_steps: int = 2_000_000) -> None:
+        self.ants, self.alpha, self.beta, self.eps = ants, alpha, beta, eps
+        self.rho_min, self.rho_max, self.rho_up, self.q = rho_min, rho_max, rho_up, q
+        self.tau_min, self.tau_max, self.max_steps = tau_min, tau_max, max_steps
+
+    def settings(self) -> dict[str, float]:
+        return dict(vars(self))
+
+    def _grid(self, problem: Problem) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
+        s, g = problem.cell(problem.start), problem.cell(problem.goal)
+        clearance = problem.field.map_clearance
+        for margin in (HALF_DIAG, 0.0):
+            mask = clearance >= problem.min_clearance + margin
+            mask[s] = mask[g] = True
+            labels, _ = ndimage.label(mask, structure=np.ones((3, 3), dtype=int))
+            if labels[s] == labels[g]:
+                break
+        return mask, s, g
+
+    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
+        rng = np.random.default_rng(seed)
+        search = Search(problem, budget, seed, self.algorithm)
+        problem.require_reachable()
+        mask, (sr, sc), (gr, gc) = self._grid(problem)
+        h, w = mask.shape
+        rows, cols = np.mgrid[0:h, 0:w]
+        dgoal = np.hypot(rows - gr, cols - gc)
+        tau = np.ones((h, w))
+        seen = np.zeros((h, w), dtype=np.int64)
+        pr = np.empty(h * w, dtype=np.int64)
+        pc = np.empty(h * w, dtype=np.int64)
+        rho = self.rho_min
+        f0 = None
+        best_cells: tuple[np.ndarray, np.ndarray] | None = None
+        stamp = 0
+        search.end_init()
+        while not search.spent():
+            it_best, it_cells = math.inf, None
+            for _ in range(self.ants):
+                stamp += 1
+                u = rng.random(min(self.max_steps, 4 * int(mask.sum()) + 16))
+                n = _ant(mask, tau, dgoal, sr, sc, gr, gc, self.alpha, self.beta, self.eps, u, seen, stamp,
+                         pr, pc, _DR, _DC)
+                search.evaluations += 1
+                if n == 0:
+                    search.count("ant.failed")
+                    continue
+                pts = np.column_stack((pc[:n], pr[:n])).astype(np.float64)
+                pts[0], pts[-1] = problem.start, problem.goal
+                path = simplify(problem, pts)
+                ind = None if path is None else score_path(problem, path)
+                if ind is None:
+                    search.count("ant.infeasible")
+                    continue
+                if ind.objective < it_best:
+                    it_best, it_cells = ind.objective, (pr[:n].copy(), pc[:n].copy())
+                if search.offer_individual(ind):
+                    best_cells = (pr[:n].copy(), pc[:n].copy())
+                    search.count("improved")
+            improved = best_cells is not None and it_cells is not None and it_best <= search.best_f
+            rho = self.rho_min if improved else min(self.rho_max, rho * self.rho_up)
+            tau *= 1.0 - rho
+            if it_cells is not None:
+                f0 = f0 or it_best
+                tau[it_cells] += self.q * f0 / it_best
+            if best_cells is not None and f0 is not None:
+                tau[best_cells] += self.q * f0 / search.best_f
+            np.clip(tau, self.tau_min, self.tau_max, out=tau)
+            search.end_generation()
+        return search.result(self.settings())

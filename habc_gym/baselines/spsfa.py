@@ -1,0 +1,80 @@
+"""SPSFA stand-in: a shuffled frog-leaping algorithm on the shared waypoint encoding.
+
+The paper's ref. [37] ("SPSFA") could not be identified, so this is a **labelled stand-in**: the
+classic shuffled frog-leaping algorithm (Eusuff & Lansey 2003) with the shared encoding
+(:mod:`habc_gym.baselines.encoding`), not a re-implementation of SPSFA.
+
+Each generation the frogs are sorted by score and dealt into ``memeplexes`` (frog ``r`` of the
+ranking into memeplex ``r mod m``). In each memeplex, ``leaps`` times: the worst frog ``X_w`` leaps
+towards the memeplex's best, ``X_w + r (X_b - X_w)`` with ``r ~ U(0, 1)`` per coordinate and the step
+clipped to ``d_max * span``, on one random waypoint and each other with probability ``share``
+(leaping all ``2K`` coordinates at once almost never keeps a path feasible); if that does not
+improve it, towards the global best; if that does not either, it is replaced by a random frog:
+the memeplex's best with one random waypoint moved by a Gaussian step of ``d_max * span`` (our
+choice: a uniformly random frog is infeasible on these maps, and a fresh RRT* path costs about a
+hundred leaps). Then the memeplexes are shuffled back together.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from habc_gym.baselines.encoding import Search, initial_solutions
+from habc_gym.budget import Budget
+from habc_gym.problem import Problem
+from habc_gym.result import PlanResult
+
+
+class SPSFA:
+    """The shuffled frog-leaping stand-in with its settings (constructor arguments)."""
+
+    algorithm = "SPSFA"
+
+    def __init__(self, frogs: int = 20, k_min: int = 6, memeplexes: int = 4, leaps: int = 5,
+                 d_max: float = 0.05, share: float = 0.2) -> None:
+        self.frogs, self.k_min, self.memeplexes, self.leaps, self.d_max = frogs, k_min, memeplexes, leaps, d_max
+        self.share = share
+
+    def settings(self) -> dict[str, float]:
+        return dict(vars(self))
+
+    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
+        rng = np.random.default_rng(seed)
+        search = Search(problem, budget, seed, self.algorithm)
+        enc, x, fx, _ = initial_solutions(problem, search, self.frogs, self.k_min, rng)
+        search.end_init()
+        dmax = self.d_max * enc.span
+
+        def leap(frm: np.ndarray, to: np.ndarray) -> tuple[np.ndarray, float]:
+            new = frm.copy()
+            j = rng.random(enc.k) < self.share
+            j[int(rng.integers(enc.k))] = True
+            new[j] += np.clip(rng.random((int(j.sum()), 2)) * (to[j] - frm[j]), -dmax, dmax)
+            new = enc.repair(new)
+            return new, enc.score(new)[0]
+
+        while not search.spent():
+            order = np.argsort(fx, kind="stable")
+            g, fg = x[order[0]].copy(), fx[order[0]]
+            for m in range(self.memeplexes):
+                members = list(order[m::self.memeplexes])
+                for _ in range(self.leaps):
+                    members.sort(key=lambda i: fx[i])
+                    b, w = members[0], members[-1]
+                    new, s = leap(x[w], x[b])
+                    how = "leap.memeplex"
+                    if s >= fx[w]:
+                        new, s = leap(x[w], g)
+                        how = "leap.global"
+                    if s >= fx[w]:  # a random frog near the memeplex's best
+                        new = x[b].copy()
+                        new[int(rng.integers(enc.k))] += rng.normal(0.0, 1.0, 2) * dmax
+                        new = enc.repair(new)
+                        s = enc.score(new)[0]
+                        how = "random"
+                    x[w], fx[w] = new, s
+                    search.count(how)
+                    if s < fg:
+                        g, fg = new.copy(), s
+            search.end_generation()
+        return search.result(self.settings() | {"waypoints": enc.k})
