@@ -3,11 +3,12 @@ evaporation.
 
 Re-implemented from the published description (the paper's ref. [25]); not the authors' code.
 
-* **Grid.** Ants move between 8-neighbour pixels whose centres are clear by ``min_clearance``
-  plus half a pixel diagonal, so every step is a feasible segment (clearance is 1-Lipschitz).
-  The start's and the goal's pixels are always allowed; where this grid does not join them (1 px
-  doors), the plain ``clearance >= min_clearance`` grid is used and every segment is still checked
-  exactly before a path is scored.
+* **Grid.** Ants step between 8-neighbour pixel centres, and only along feasible segments. They
+  keep to pixels clear by ``min_clearance`` plus half a pixel diagonal (every step between two
+  such pixels is feasible: clearance is 1-Lipschitz), steps out of the start's and into the goal's
+  pixel checked exactly (``Problem.path_clearances``); where those pixels do not join start and
+  goal (1 px doors), every pixel clear by ``min_clearance`` is allowed, the steps next to
+  obstacles checked exactly, once per run.
 * **Transition.** From pixel ``c`` an ant picks an unvisited neighbour ``n`` with probability
   ``tau(n)^alpha * eta(n)^beta``, ``eta = (g + eps)(t + eps) / (d(n, goal) + 1)``, where the angle
   guidance is ``g = (1 + cos(angle between the move and the direction to the goal)) / 2`` and
@@ -30,7 +31,6 @@ import math
 
 import numpy as np
 from numba import njit
-from scipy import ndimage
 
 from habc_gym.baselines.encoding import HALF_DIAG, Search, score_path
 from habc_gym.budget import Budget
@@ -42,10 +42,9 @@ _DC = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
 
 
 @njit(cache=True)
-def _ant(mask, tau, dgoal, sr, sc, gr, gc, alpha, beta, eps, u, seen, stamp, pr, pc, dr, dc):  # noqa: ANN001, ANN201, PLR0913
+def _ant(allowed, tau, dgoal, sr, sc, gr, gc, alpha, beta, eps, u, seen, stamp, pr, pc, dr, dc):  # noqa: ANN001, ANN201, PLR0913
     """One ant's walk (see the module docstring); the path is ``pr[:n], pc[:n]`` for the returned
     ``n`` (0 when the ant failed within ``len(u)`` steps)."""
-    h, w = mask.shape
     top = 0
     pr[0] = sr
     pc[0] = sc
@@ -70,7 +69,7 @@ def _ant(mask, tau, dgoal, sr, sc, gr, gc, alpha, beta, eps, u, seen, stamp, pr,
             nr = r + dr[d]
             nc = c + dc[d]
             weights[d] = 0.0
-            if 0 <= nr < h and 0 <= nc < w and mask[nr, nc] and seen[nr, nc] != stamp:
+            if allowed[r, c, d] and seen[nr, nc] != stamp:
                 ln = math.sqrt(dr[d] * dr[d] + dc[d] * dc[d])
                 cg = (dr[d] * gdr + dc[d] * gdc) / (ln * gn) if gn > 0 else 1.0
                 ct = (dr[d] * pdr + dc[d] * pdc) / (ln * pn) if pn > 0 else 1.0
@@ -95,6 +94,29 @@ def _ant(mask, tau, dgoal, sr, sc, gr, gc, alpha, beta, eps, u, seen, stamp, pr,
         pr[top] = r + dr[pick]
         pc[top] = c + dc[pick]
         seen[pr[top], pc[top]] = stamp
+
+
+@njit(cache=True)
+def _joined(allowed, sr, sc, gr, gc, dr, dc):  # noqa: ANN001, ANN201
+    """Whether the allowed steps join pixel (sr, sc) to (gr, gc) (breadth-first search)."""
+    h, w = allowed.shape[0], allowed.shape[1]
+    seen = np.zeros((h, w), dtype=np.bool_)
+    queue = np.empty(h * w, dtype=np.int64)
+    queue[0] = sr * w + sc
+    seen[sr, sc] = True
+    head, tail = 0, 1
+    while head < tail:
+        r, c = queue[head] // w, queue[head] % w
+        head += 1
+        if r == gr and c == gc:
+            return True
+        for d in range(8):
+            nr, nc = r + dr[d], c + dc[d]
+            if allowed[r, c, d] and not seen[nr, nc]:
+                seen[nr, nc] = True
+                queue[tail] = nr * w + nc
+                tail += 1
+    return False
 
 
 def simplify(problem: Problem, pts: np.ndarray) -> np.ndarray | None:
@@ -145,23 +167,47 @@ class IAACO:
     def settings(self) -> dict[str, float]:
         return dict(vars(self))
 
-    def _grid(self, problem: Problem) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
+    def _moves(self, problem: Problem) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
+        """``allowed[row, col, d]``: the feasible steps the ants may take (see the module docstring)."""
         s, g = problem.cell(problem.start), problem.cell(problem.goal)
         clearance = problem.field.map_clearance
+        r = problem.min_clearance
+        h, w = clearance.shape
+        pad = np.full((h + 2, w + 2), -1.0)
+        pad[1:-1, 1:-1] = clearance
         for margin in (HALF_DIAG, 0.0):
-            mask = clearance >= problem.min_clearance + margin
-            mask[s] = mask[g] = True
-            labels, _ = ndimage.label(mask, structure=np.ones((3, 3), dtype=int))
-            if labels[s] == labels[g]:
+            allowed = np.zeros((h, w, 8), dtype=bool)
+            todo = []
+            for d in range(8):
+                dr, dc = int(_DR[d]), int(_DC[d])
+                low = np.minimum(clearance, pad[1 + dr:h + 1 + dr, 1 + dc:w + 1 + dc])
+                allowed[:, :, d] = low >= r + max(margin, 0.5 * math.hypot(dr, dc)) + 1e-9
+                check = (low >= r + margin) & ~allowed[:, :, d]
+                for row, col in (s, g):  # steps out of and into the endpoints' pixels
+                    check[row, col] = True
+                    if 0 <= row - dr < h and 0 <= col - dc < w:
+                        check[row - dr, col - dc] = True
+                rows, cols = np.nonzero(check & (pad[1 + dr:h + 1 + dr, 1 + dc:w + 1 + dc] >= 0))
+                todo.append(np.column_stack([rows, cols, np.full_like(rows, d)]))
+            moves = np.vstack(todo)
+            if len(moves):  # one exact check of all of them: a polyline a0 b0 a1 b1 ..., row-major
+                moves = moves[np.lexsort((moves[:, 2], moves[:, 1], moves[:, 0]))]
+                a = moves[:, [1, 0]].astype(np.float64)
+                b = a + np.column_stack([_DC[moves[:, 2]], _DR[moves[:, 2]]])
+                chain = np.empty((2 * len(moves), 2))
+                chain[0::2], chain[1::2] = a, b
+                ok = problem.path_clearances(chain)[0::2] >= 0.0
+                allowed[moves[:, 0], moves[:, 1], moves[:, 2]] = ok
+            if _joined(allowed, s[0], s[1], g[0], g[1], _DR, _DC):
                 break
-        return mask, s, g
+        return allowed, s, g
 
     def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
         rng = np.random.default_rng(seed)
         search = Search(problem, budget, seed, self.algorithm)
         problem.require_reachable()
-        mask, (sr, sc), (gr, gc) = self._grid(problem)
-        h, w = mask.shape
+        allowed, (sr, sc), (gr, gc) = self._moves(problem)
+        h, w = allowed.shape[:2]
         rows, cols = np.mgrid[0:h, 0:w]
         dgoal = np.hypot(rows - gr, cols - gc)
         tau = np.ones((h, w))
@@ -177,8 +223,8 @@ class IAACO:
             it_best, it_cells = math.inf, None
             for _ in range(self.ants):
                 stamp += 1
-                u = rng.random(min(self.max_steps, 4 * int(mask.sum()) + 16))
-                n = _ant(mask, tau, dgoal, sr, sc, gr, gc, self.alpha, self.beta, self.eps, u, seen, stamp,
+                u = rng.random(min(self.max_steps, 2 * h * w + 16))
+                n = _ant(allowed, tau, dgoal, sr, sc, gr, gc, self.alpha, self.beta, self.eps, u, seen, stamp,
                          pr, pc, _DR, _DC)
                 search.evaluations += 1
                 if n == 0:

@@ -1,0 +1,164 @@
+"""The peers, RRT* and the OMPL adapter through the registry: feasible paths by a brute-force check,
+the same result for the same seed under an evaluation budget, every budget kind honoured, and
+one-line errors."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+from habc_gym.algorithms import algorithm_names, lookup, run_algorithm
+from habc_gym.budget import Budget
+from habc_gym.errors import InputError, NoFeasiblePath
+from habc_gym.problem import Problem
+
+PEERS = ("PSO-MFB", "PSO-SA", "IAACO", "IMOABC", "SPSFA", "RRT*")
+ABLATIONS = ("HABC-GA_NG", "HABC-GA_WO", "HABC-GA_NB", "HABC-GA_ND")
+OMPL = ("OMPL-RRTstar", "OMPL-InformedRRTstar", "OMPL-BITstar", "OMPL-PRMstar")
+try:
+    import ompl  # noqa: F401
+
+    HAVE_OMPL = True
+except ImportError:
+    HAVE_OMPL = False
+needs_ompl = pytest.mark.skipif(not HAVE_OMPL, reason="the optional extra ompl is not installed")
+
+
+def obstacle_centres(problem: Problem) -> np.ndarray:
+    """Occupied pixel centres plus the ring of virtual ones just outside the image."""
+    occ = problem.grid.occupied
+    h, w = occ.shape
+    rows, cols = np.nonzero(occ)
+    pts = [np.column_stack([cols, rows])]
+    xs, ys = np.arange(-1, w + 1), np.arange(-1, h + 1)
+    pts += [np.column_stack([xs, np.full_like(xs, -1)]), np.column_stack([xs, np.full_like(xs, h)]),
+            np.column_stack([np.full_like(ys, -1), ys]), np.column_stack([np.full_like(ys, w), ys])]
+    return np.vstack(pts).astype(np.float64)
+
+
+def brute_mindis(problem: Problem, path: np.ndarray) -> float:
+    """Exact minimum distance of a polyline to the obstacle centres, by brute force over all of them."""
+    obs = obstacle_centres(problem)
+    best = np.inf
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        d = b - a
+        n2 = float(d @ d)
+        t = np.zeros(len(obs)) if n2 == 0 else np.clip(((obs - a) @ d) / n2, 0.0, 1.0)
+        best = min(best, float(np.min(np.hypot(*(a + t[:, None] * d - obs).T))))
+    return best
+
+
+def assert_feasible(problem: Problem, result) -> None:  # noqa: ANN001
+    path = np.asarray(result.path)
+    assert result.feasible
+    assert np.array_equal(path[0], problem.start) and np.array_equal(path[-1], problem.goal)
+    assert brute_mindis(problem, path) >= problem.min_clearance - 1e-9
+    exact = problem.evaluate(path)
+    assert exact is not None and result.objective == pytest.approx(exact.objective, rel=1e-12)
+    assert result.mindis == pytest.approx(brute_mindis(problem, path), abs=1e-6)
+    f = [h["objective"] for h in result.history]
+    assert f and all(x >= y for x, y in zip(f, f[1:], strict=False))  # best so far never rises
+    assert f[-1] == pytest.approx(result.objective, rel=1e-6)  # the history ends at the reported path
+
+
+@pytest.fixture(scope="module")
+def problems(maps) -> list[Problem]:  # noqa: ANN001
+    return [maps.make_problem_fn(maps.gap_map(), maps.GAP_START, maps.GAP_GOAL),
+            maps.make_problem_fn(maps.random_map(), maps.RANDOM_START, maps.RANDOM_GOAL)]
+
+
+@pytest.mark.parametrize("name", PEERS + ABLATIONS)
+def test_each_algorithm_returns_feasible_paths_by_brute_force(problems, name) -> None:  # noqa: ANN001
+    for problem in problems:
+        result = run_algorithm(name, problem, Budget(evaluations=300), seed=1)
+        assert result.algorithm == name
+        assert_feasible(problem, result)
+        assert result.evaluations >= 300
+        assert result.generations >= 1
+
+
+@pytest.mark.parametrize("name", PEERS + ABLATIONS)
+def test_same_seed_same_result_under_an_evaluation_budget(problems, name) -> None:  # noqa: ANN001
+    problem = problems[1]
+    a = run_algorithm(name, problem, Budget(evaluations=200), seed=5)
+    b = run_algorithm(name, problem, Budget(evaluations=200), seed=5)
+    assert np.array_equal(a.path, b.path)
+    assert a.objective == b.objective
+    assert a.evaluations == b.evaluations and a.generations == b.generations
+    assert [h["objective"] for h in a.history] == [h["objective"] for h in b.history]
+
+
+@pytest.mark.parametrize("name", ("PSO-MFB", "IAACO", "RRT*", "SPSFA"))
+def test_generation_and_seconds_budgets_are_honoured(problems, name) -> None:  # noqa: ANN001
+    problem = problems[0]
+    result = run_algorithm(name, problem, Budget(generations=3), seed=0)
+    assert result.generations == 3
+    assert [h["generation"] for h in result.history][-1] == 3
+    timed = run_algorithm(name, problem, Budget(seconds=0.3), seed=0)
+    assert timed.seconds >= 0.3
+    assert_feasible(problem, timed)
+
+
+def test_different_seeds_explore_differently(problems) -> None:  # noqa: ANN001
+    problem = problems[1]
+    paths = {run_algorithm("PSO-SA", problem, Budget(evaluations=200), seed=s).objective for s in range(3)}
+    assert len(paths) > 1
+
+
+def test_an_unknown_name_is_one_line(problems) -> None:  # noqa: ANN001
+    with pytest.raises(InputError) as err:
+        run_algorithm("PSO-XYZ", problems[0], Budget(generations=1), seed=0)
+    text = str(err.value)
+    assert "\n" not in text and "PSO-XYZ" in text and "PSO-MFB" in text
+    with pytest.raises(InputError):
+        lookup("IAACO:fast")  # a peer takes no argument
+
+
+def test_every_peer_is_registered() -> None:
+    names = algorithm_names()
+    for name in PEERS + OMPL:
+        assert name in names
+    for name in ABLATIONS:
+        assert name + "[:ARG]" in names
+
+
+def test_unreachable_goal_is_reported_not_searched(maps) -> None:  # noqa: ANN001
+    problem = maps.make_problem_fn(maps.blocked_goal_map(), (5.0, 5.0), (30.0, 30.0))
+    for name in PEERS:
+        with pytest.raises(NoFeasiblePath):
+            run_algorithm(name, problem, Budget(generations=2), seed=0)
+
+
+def test_rrt_star_improves_with_a_longer_budget(problems) -> None:  # noqa: ANN001
+    problem = problems[1]
+    short = run_algorithm("RRT*", problem, Budget(generations=1), seed=3)
+    long = run_algorithm("RRT*", problem, Budget(generations=40), seed=3)
+    assert long.objective <= short.objective
+    assert long.counters["nodes"] > short.counters["nodes"]
+
+
+def test_without_ompl_the_names_give_one_line(problems, monkeypatch) -> None:  # noqa: ANN001
+    monkeypatch.setitem(sys.modules, "ompl", None)  # "import ompl" raises ImportError
+    for name in OMPL:
+        with pytest.raises(InputError) as err:
+            run_algorithm(name, problems[0], Budget(generations=1), seed=0)
+        assert "\n" not in str(err.value) and "ompl" in str(err.value)
+
+
+@needs_ompl
+@pytest.mark.parametrize("name", OMPL)
+def test_ompl_planners_return_feasible_paths(problems, name) -> None:  # noqa: ANN001
+    for problem in problems:
+        result = run_algorithm(name, problem, Budget(generations=4), seed=2)
+        assert_feasible(problem, result)
+
+
+@needs_ompl
+@pytest.mark.parametrize("name", OMPL[:3])  # PRM* plans in time slices (see habc_gym.baselines.ompl_peer)
+def test_ompl_same_seed_same_result(problems, name) -> None:  # noqa: ANN001
+    problem = problems[1]
+    a = run_algorithm(name, problem, Budget(evaluations=3), seed=4)
+    b = run_algorithm(name, problem, Budget(evaluations=3), seed=4)
+    assert np.array_equal(a.path, b.path)
