@@ -133,8 +133,8 @@ def test_unreachable_goal_is_reported_not_searched(maps) -> None:  # noqa: ANN00
 
 def test_rrt_star_improves_with_a_longer_budget(problems) -> None:  # noqa: ANN001
     problem = problems[1]
-    short = run_algorithm("RRT*", problem, Budget(generations=1), seed=3)
-    long = run_algorithm("RRT*", problem, Budget(generations=40), seed=3)
+    short = run_algorithm("RRT*", problem, Budget(generations=5), seed=3)
+    long = run_algorithm("RRT*", problem, Budget(generations=60), seed=3)
     assert long.objective <= short.objective
     assert long.counters["nodes"] > short.counters["nodes"]
 
