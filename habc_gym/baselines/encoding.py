@@ -36,16 +36,17 @@ from __future__ import annotations
 import math
 import time
 from functools import cached_property
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from scipy import ndimage
 
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
-from habc_gym.errors import NoFeasiblePath
+from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.individual import Individual
 from habc_gym.init import RRTStar, grow_population
+from habc_gym.operators.base import Param
 from habc_gym.operators.metric import LengthShortcut
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
@@ -55,6 +56,29 @@ PENALTY = 1.0e6
 #: Half a pixel diagonal: a point within it of a pixel centre whose clearance is ``>= r + HALF_DIAG``
 #: has clearance ``>= r`` (clearance is 1-Lipschitz).
 HALF_DIAG = math.sqrt(0.5) + 1e-9
+
+
+class Peer:
+    """Base of the peers: a name and declared settings (:class:`~habc_gym.operators.base.Param`,
+    with bounds), given as keyword arguments and validated; ``run(problem, budget, seed)``."""
+
+    algorithm: ClassVar[str] = "peer"
+    params: ClassVar[tuple[Param, ...]] = ()
+
+    def __init__(self, **values: float) -> None:
+        known = {p.name: p for p in self.params}
+        for name in values:
+            if name not in known:
+                raise InputError(f"{self.algorithm} setting {name!r}: expected one of {', '.join(known)}")
+        for p in self.params:
+            setattr(self, p.name, p.validate(values.get(p.name, p.default)))
+
+    def settings(self) -> dict[str, Any]:
+        """The settings in force (recorded in the result)."""
+        return {p.name: getattr(self, p.name) for p in self.params}
+
+    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:  # pragma: no cover
+        raise NotImplementedError
 
 
 class Search:

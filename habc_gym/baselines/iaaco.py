@@ -32,8 +32,9 @@ import math
 import numpy as np
 from numba import njit
 
-from habc_gym.baselines.encoding import HALF_DIAG, Search, score_path
+from habc_gym.baselines.encoding import HALF_DIAG, Peer, Search, score_path
 from habc_gym.budget import Budget
+from habc_gym.operators.base import Param
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
 
@@ -152,20 +153,23 @@ def simplify(problem: Problem, pts: np.ndarray) -> np.ndarray | None:
     return np.array(out)
 
 
-class IAACO:
-    """IAACO with its settings (constructor arguments; the defaults are the run's)."""
+class IAACO(Peer):
+    """IAACO with its settings (keyword arguments; the defaults are the run's)."""
 
     algorithm = "IAACO"
-
-    def __init__(self, ants: int = 10, alpha: float = 1.0, beta: float = 4.0, eps: float = 0.05,
-                 rho_min: float = 0.05, rho_max: float = 0.5, rho_up: float = 1.2, q: float = 1.0,
-                 tau_min: float = 0.05, tau_max: float = 20.0, max_steps: int = 2_000_000) -> None:
-        self.ants, self.alpha, self.beta, self.eps = ants, alpha, beta, eps
-        self.rho_min, self.rho_max, self.rho_up, self.q = rho_min, rho_max, rho_up, q
-        self.tau_min, self.tau_max, self.max_steps = tau_min, tau_max, max_steps
-
-    def settings(self) -> dict[str, float]:
-        return dict(vars(self))
+    params = (
+        Param("ants", 1, 1000, 10, integer=True, doc="ants per iteration"),
+        Param("alpha", 0.0, 10.0, 1.0, doc="pheromone exponent"),
+        Param("beta", 0.0, 20.0, 4.0, doc="heuristic exponent"),
+        Param("eps", 0.0, 1.0, 0.05, doc="floor of the angle factors"),
+        Param("rho_min", 0.0, 1.0, 0.05, doc="evaporation after an improving iteration"),
+        Param("rho_max", 0.0, 1.0, 0.5, doc="largest evaporation"),
+        Param("rho_up", 1.0, 10.0, 1.2, doc="evaporation growth per stalled iteration"),
+        Param("q", 0.0, 100.0, 1.0, doc="deposit scale"),
+        Param("tau_min", 0.0, 1.0, 0.05, doc="pheromone floor"),
+        Param("tau_max", 1.0, 1000.0, 20.0, doc="pheromone ceiling"),
+        Param("max_steps", 1, 100_000_000, 2_000_000, integer=True, doc="longest walk of one ant (steps)"),
+    )
 
     def _moves(self, problem: Problem) -> tuple[np.ndarray, tuple[int, int], tuple[int, int]]:
         """``allowed[row, col, d]``: the feasible steps the ants may take (see the module docstring)."""

@@ -25,9 +25,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from habc_gym.baselines.encoding import Search, initial_solutions
+from habc_gym.baselines.encoding import Peer, Search, initial_solutions
 from habc_gym.budget import Budget
 from habc_gym.individual import Individual
+from habc_gym.operators.base import Param
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
 
@@ -55,17 +56,17 @@ def crowding(objs: np.ndarray) -> np.ndarray:
     return dist
 
 
-class IMOABC:
-    """IMOABC with its settings (constructor arguments; the defaults are the run's)."""
+class IMOABC(Peer):
+    """IMOABC with its settings (keyword arguments; the defaults are the run's)."""
 
     algorithm = "IMOABC"
-
-    def __init__(self, sources: int = 20, k_min: int = 6, limit: int = 20, archive: int = 30,
-                 psi_max: float = 1.5) -> None:
-        self.sources, self.k_min, self.limit, self.archive, self.psi_max = sources, k_min, limit, archive, psi_max
-
-    def settings(self) -> dict[str, float]:
-        return dict(vars(self))
+    params = (
+        Param("sources", 2, 1000, 20, integer=True, doc="food sources (= employed bees = onlookers)"),
+        Param("k_min", 1, 200, 6, integer=True, doc="fewest waypoints of the encoding"),
+        Param("limit", 1, 10000, 20, integer=True, doc="trials without improvement before a scout"),
+        Param("archive", 1, 10000, 30, integer=True, doc="largest Pareto archive"),
+        Param("psi_max", 0.0, 4.0, 1.5, doc="largest pull towards the archive member"),
+    )
 
     def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
         rng = np.random.default_rng(seed)

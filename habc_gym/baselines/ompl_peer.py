@@ -27,9 +27,10 @@ import math
 
 import numpy as np
 
-from habc_gym.baselines.encoding import Search, score_path
+from habc_gym.baselines.encoding import Peer, Search, score_path
 from habc_gym.budget import Budget
 from habc_gym.errors import InputError
+from habc_gym.operators.base import Param
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
 
@@ -46,19 +47,25 @@ def load_ompl():  # noqa: ANN201
     return base, geometric, util
 
 
-class OMPLPlanner:
+class OMPLPlanner(Peer):
     """One of OMPL's planners (``planner`` in :data:`PLANNERS`) with its settings."""
 
-    def __init__(self, planner: str, iterations: int = 500, clearance_weight: float = 10.0,
-                 prm_slice: float = 0.05) -> None:
+    params = (
+        Param("iterations", 1, 10_000_000, 500, integer=True,
+              doc="termination checks per generation (x10 for BIT*)"),
+        Param("clearance_weight", 0.0, 1e6, 10.0, doc="weight of the integral of 1/clearance (px per px^-1 px)"),
+        Param("prm_slice", 0.001, 60.0, 0.05, doc="seconds per generation of PRM*"),
+    )
+
+    def __init__(self, planner: str, **values: float) -> None:
         if planner not in PLANNERS:
             raise InputError(f"OMPL planner {planner!r}: expected one of {', '.join(PLANNERS)}")
-        self.planner, self.iterations, self.clearance_weight, self.prm_slice = (
-            planner, iterations, clearance_weight, prm_slice)
+        self.planner = planner
         self.algorithm = f"OMPL-{planner}"
+        super().__init__(**values)
 
     def settings(self) -> dict[str, float | str]:
-        return dict(vars(self))
+        return super().settings() | {"planner": self.planner}
 
     def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
         ob, og, ou = load_ompl()

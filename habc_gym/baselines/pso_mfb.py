@@ -25,27 +25,33 @@ import math
 
 import numpy as np
 
-from habc_gym.baselines.encoding import Search, initial_solutions, pso_move
+from habc_gym.baselines.encoding import Peer, Search, initial_solutions, pso_move
 from habc_gym.budget import Budget
+from habc_gym.operators.base import Param
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
 
 
-class PSOMFB:
-    """PSO-MFB with its settings (constructor arguments; the defaults are the run's)."""
+class PSOMFB(Peer):
+    """PSO-MFB with its settings (keyword arguments; the defaults are the run's)."""
 
     algorithm = "PSO-MFB"
-
-    def __init__(self, swarm: int = 20, k_min: int = 6, w_max: float = 0.9, w_min: float = 0.4, c1: float = 1.5,
-                 c2: float = 1.5, vmax: float = 0.05, f_min: float = 0.0, f_max: float = 1.0, loudness: float = 0.9,
-                 alpha: float = 0.95, pulse0: float = 0.5, gamma: float = 0.05, local: float = 0.01) -> None:
-        self.swarm, self.k_min = swarm, k_min
-        self.w_max, self.w_min, self.c1, self.c2, self.vmax = w_max, w_min, c1, c2, vmax
-        self.f_min, self.f_max, self.loudness, self.alpha = f_min, f_max, loudness, alpha
-        self.pulse0, self.gamma, self.local = pulse0, gamma, local
-
-    def settings(self) -> dict[str, float]:
-        return dict(vars(self))
+    params = (
+        Param("swarm", 2, 1000, 20, integer=True, doc="particles (= bats)"),
+        Param("k_min", 1, 200, 6, integer=True, doc="fewest waypoints of the encoding"),
+        Param("w_max", 0.0, 2.0, 0.9, doc="inertia weight at the start"),
+        Param("w_min", 0.0, 2.0, 0.4, doc="inertia weight at the end of the budget"),
+        Param("c1", 0.0, 4.0, 1.5, doc="cognitive coefficient"),
+        Param("c2", 0.0, 4.0, 1.5, doc="social coefficient"),
+        Param("vmax", 0.001, 1.0, 0.05, doc="largest velocity per coordinate, in map spans"),
+        Param("f_min", 0.0, 10.0, 0.0, doc="lowest bat frequency"),
+        Param("f_max", 0.0, 10.0, 1.0, doc="highest bat frequency"),
+        Param("loudness", 0.0, 1.0, 0.9, doc="initial loudness A_i"),
+        Param("alpha", 0.0, 1.0, 0.95, doc="loudness decay on an accepted bat move"),
+        Param("pulse0", 0.0, 1.0, 0.5, doc="final pulse rate r_0"),
+        Param("gamma", 0.0, 10.0, 0.05, doc="pulse-rate growth"),
+        Param("local", 0.0, 1.0, 0.01, doc="local walk around the best, in map spans"),
+    )
 
     def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
         rng = np.random.default_rng(seed)

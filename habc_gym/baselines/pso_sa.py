@@ -22,8 +22,9 @@ import math
 
 import numpy as np
 
-from habc_gym.baselines.encoding import PENALTY, Search, initial_solutions, pso_move
+from habc_gym.baselines.encoding import PENALTY, Peer, Search, initial_solutions, pso_move
 from habc_gym.budget import Budget
+from habc_gym.operators.base import Param
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
 
@@ -39,20 +40,22 @@ def metropolis(new: float, old: float, temperature: float, rng: np.random.Genera
     return bool(rng.random() < math.exp(-(new - old) / temperature))
 
 
-class PSOSA:
-    """PSO-SA with its settings (constructor arguments; the defaults are the run's)."""
+class PSOSA(Peer):
+    """PSO-SA with its settings (keyword arguments; the defaults are the run's)."""
 
     algorithm = "PSO-SA"
-
-    def __init__(self, swarm: int = 20, k_min: int = 6, w_max: float = 0.9, w_min: float = 0.4, c1: float = 1.5,
-                 c2: float = 1.5, vmax: float = 0.05, cooling: float = 0.97, sa_steps: int = 5,
-                 sigma: float = 0.02) -> None:
-        self.swarm, self.k_min = swarm, k_min
-        self.w_max, self.w_min, self.c1, self.c2, self.vmax = w_max, w_min, c1, c2, vmax
-        self.cooling, self.sa_steps, self.sigma = cooling, sa_steps, sigma
-
-    def settings(self) -> dict[str, float]:
-        return dict(vars(self))
+    params = (
+        Param("swarm", 2, 1000, 20, integer=True, doc="particles"),
+        Param("k_min", 1, 200, 6, integer=True, doc="fewest waypoints of the encoding"),
+        Param("w_max", 0.0, 2.0, 0.9, doc="inertia weight at the start"),
+        Param("w_min", 0.0, 2.0, 0.4, doc="inertia weight at the end of the budget"),
+        Param("c1", 0.0, 4.0, 1.5, doc="cognitive coefficient"),
+        Param("c2", 0.0, 4.0, 1.5, doc="social coefficient"),
+        Param("vmax", 0.001, 1.0, 0.05, doc="largest velocity per coordinate, in map spans"),
+        Param("cooling", 0.5, 1.0, 0.97, doc="temperature factor per generation"),
+        Param("sa_steps", 0, 1000, 5, integer=True, doc="annealing moves from the best per generation"),
+        Param("sigma", 0.0, 1.0, 0.02, doc="annealing step at T0, in map spans"),
+    )
 
     def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
         rng = np.random.default_rng(seed)

@@ -22,9 +22,10 @@ import math
 import numpy as np
 from numba import njit
 
-from habc_gym.baselines.encoding import Search, paper_rrt, score_path
+from habc_gym.baselines.encoding import Peer, Search, paper_rrt, score_path
 from habc_gym.budget import Budget
 from habc_gym.init.rrt_star import _extend, _extract, _rewire, _sample, segment_feasible  # the initialiser's kernels
+from habc_gym.operators.base import Param
 from habc_gym.problem import SAMPLE_STEP, Problem
 from habc_gym.result import PlanResult
 
@@ -68,17 +69,19 @@ def _grow_anytime(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, 
     return u.shape[0]
 
 
-class AnytimeRRTStar:
+class AnytimeRRTStar(Peer):
     """Anytime RRT* (see the module docstring)."""
 
     algorithm = "RRT*"
-
-    def __init__(self, batch: int = 500, initial_nodes: int = 8192, max_nodes: int = 2_000_000) -> None:
-        self.batch, self.initial_nodes, self.max_nodes = batch, initial_nodes, max_nodes
+    params = (
+        Param("batch", 1, 1_000_000, 500, integer=True, doc="samples per generation"),
+        Param("initial_nodes", 2, 100_000_000, 8192, integer=True, doc="initial capacity of the node arrays"),
+        Param("max_nodes", 2, 100_000_000, 2_000_000, integer=True, doc="largest tree"),
+    )
 
     def settings(self) -> dict[str, float]:
         rrt = paper_rrt()
-        return dict(vars(self)) | {"goal_bias": rrt.goal_bias, "rewire_factor": rrt.rewire_factor,
+        return super().settings() | {"goal_bias": rrt.goal_bias, "rewire_factor": rrt.rewire_factor,
                                    "shrink": rrt.shrink}
 
     def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:

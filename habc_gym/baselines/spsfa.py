@@ -19,24 +19,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from habc_gym.baselines.encoding import Search, initial_solutions
+from habc_gym.baselines.encoding import Peer, Search, initial_solutions
 from habc_gym.budget import Budget
+from habc_gym.operators.base import Param
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
 
 
-class SPSFA:
-    """The shuffled frog-leaping stand-in with its settings (constructor arguments)."""
+class SPSFA(Peer):
+    """The shuffled frog-leaping stand-in with its settings (keyword arguments)."""
 
     algorithm = "SPSFA"
-
-    def __init__(self, frogs: int = 20, k_min: int = 6, memeplexes: int = 4, leaps: int = 5,
-                 d_max: float = 0.05, share: float = 0.2) -> None:
-        self.frogs, self.k_min, self.memeplexes, self.leaps, self.d_max = frogs, k_min, memeplexes, leaps, d_max
-        self.share = share
-
-    def settings(self) -> dict[str, float]:
-        return dict(vars(self))
+    params = (
+        Param("frogs", 2, 1000, 20, integer=True, doc="frogs"),
+        Param("k_min", 1, 200, 6, integer=True, doc="fewest waypoints of the encoding"),
+        Param("memeplexes", 1, 100, 4, integer=True, doc="memeplexes"),
+        Param("leaps", 1, 1000, 5, integer=True, doc="leaps per memeplex and generation"),
+        Param("d_max", 0.0, 1.0, 0.05, doc="longest leap per coordinate, in map spans"),
+        Param("share", 0.0, 1.0, 0.2, doc="probability that a waypoint besides the drawn one leaps"),
+    )
 
     def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
         rng = np.random.default_rng(seed)

@@ -162,3 +162,17 @@ def test_ompl_same_seed_same_result(problems, name) -> None:  # noqa: ANN001
     a = run_algorithm(name, problem, Budget(evaluations=3), seed=4)
     b = run_algorithm(name, problem, Budget(evaluations=3), seed=4)
     assert np.array_equal(a.path, b.path)
+
+
+def test_peer_settings_are_declared_and_validated() -> None:
+    from habc_gym.baselines.iaaco import IAACO
+    from habc_gym.baselines.pso_mfb import PSOMFB
+
+    assert PSOMFB(swarm=8).swarm == 8
+    assert set(PSOMFB().settings()) == {p.name for p in PSOMFB.params}
+    for bad in ({"swarm": 0}, {"swarm": 2.5}, {"nope": 1}):
+        with pytest.raises(InputError) as err:
+            PSOMFB(**bad)
+        assert "\n" not in str(err.value)
+    with pytest.raises(InputError):
+        IAACO(rho_max=1.5)
