@@ -5,10 +5,11 @@ Re-implemented from the published description (the paper's ref. [25]); not the a
 
 * **Grid.** Ants step between 8-neighbour pixel centres, and only along feasible segments. They
   keep to pixels clear by ``min_clearance`` plus half a pixel diagonal (every step between two
-  such pixels is feasible: clearance is 1-Lipschitz), steps out of the start's and into the goal's
-  pixel checked exactly (``Problem.path_clearances``); where those pixels do not join start and
-  goal (1 px doors), every pixel clear by ``min_clearance`` is allowed, the steps next to
-  obstacles checked exactly, once per run.
+  such pixels is feasible: clearance is 1-Lipschitz); the steps out of the start's pixel and into
+  the goal's are checked exactly from the start and to the goal themselves
+  (``Problem.path_clearances``). Where those pixels do not join start and goal (1 px doors), every
+  pixel clear by ``min_clearance`` is allowed, the steps next to obstacles checked exactly, once
+  per run. The straight segment start-goal is scored first.
 * **Transition.** From pixel ``c`` an ant picks an unvisited neighbour ``n`` with probability
   ``tau(n)^alpha * eta(n)^beta``, ``eta = (g + eps)(t + eps) / (d(n, goal) + 1)``, where the angle
   guidance is ``g = (1 + cos(angle between the move and the direction to the goal)) / 2`` and
@@ -16,7 +17,8 @@ Re-implemented from the published description (the paper's ref. [25]); not the a
   (the dead end stays visited), so every ant reaches the goal when the grid joins it.
 * **Scoring.** Each ant's pixel path is simplified by a greedy line-of-sight pass (from each
   anchor, the farthest following pixel reached by an exactly checked segment that keeps the pixel
-  path's ``mindis``, found by doubling then bisection) and scored by the objective: one evaluation per ant.
+  path's ``mindis``, found by doubling then bisection) and scored by the objective: one
+  evaluation per ant.
 * **Pheromone.** Node pheromone, MAX-MIN bounded in ``[tau_min, tau_max]``. After each iteration
   ``tau = (1 - rho) tau``, then the iteration's best ant and the best-so-far ant deposit
   ``q * f_0 / f`` on their pixels (``f_0`` the first best ``f``). **Adaptive evaporation:** ``rho``
@@ -198,6 +200,8 @@ class IAACO(Peer):
                 moves = moves[np.lexsort((moves[:, 2], moves[:, 1], moves[:, 0]))]
                 a = moves[:, [1, 0]].astype(np.float64)
                 b = a + np.column_stack([_DC[moves[:, 2]], _DR[moves[:, 2]]])
+                a[(moves[:, 0] == s[0]) & (moves[:, 1] == s[1])] = problem.start  # the path starts at S
+                b[(b[:, 1] == g[0]) & (b[:, 0] == g[1])] = problem.goal  # and ends at T
                 chain = np.empty((2 * len(moves), 2))
                 chain[0::2], chain[1::2] = a, b
                 ok = problem.path_clearances(chain)[0::2] >= 0.0
@@ -222,6 +226,8 @@ class IAACO(Peer):
         f0 = None
         best_cells: tuple[np.ndarray, np.ndarray] | None = None
         stamp = 0
+        search.evaluations += 1  # the straight segment first, as RRT* tries it
+        search.offer_individual(score_path(problem, np.array([problem.start, problem.goal])))
         search.end_init()
         while not search.spent():
             it_best, it_cells = math.inf, None

@@ -8,6 +8,8 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from habc_gym.algorithms import algorithm_names, lookup, run_algorithm
 from habc_gym.budget import Budget
@@ -176,3 +178,20 @@ def test_peer_settings_are_declared_and_validated() -> None:
         assert "\n" not in str(err.value)
     with pytest.raises(InputError):
         IAACO(rho_max=1.5)
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(seed=st.integers(0, 10_000), sx=st.floats(2.0, 6.0), sy=st.floats(2.0, 6.0),
+       gx=st.floats(33.0, 37.0), gy=st.floats(33.0, 37.0))
+def test_hypothesis_random_maps_feasible_or_reported(maps, seed, sx, sy, gx, gy) -> None:  # noqa: ANN001
+    """On random cluttered maps with endpoints off the pixel centres, every peer either returns a
+    path that brute force finds feasible or says that it found none."""
+    occ = maps.random_map(seed=seed, size=40, density=0.12)
+    occ[:8, :8] = occ[-8:, -8:] = False
+    problem = maps.make_problem_fn(occ, (sx, sy), (gx, gy))
+    for name in ("IAACO", "PSO-SA", "RRT*", "HABC-GA_ND"):
+        try:
+            result = run_algorithm(name, problem, Budget(evaluations=60), seed=seed)
+        except NoFeasiblePath:
+            continue
+        assert_feasible(problem, result)
