@@ -19,6 +19,10 @@ budget is reproducible for a seed (``ompl.util.RNG.setSeed(seed + 1)`` before ea
 and a Python callback there (our cost, an iteration counter) deadlocks, so PRM* plans with
 OMPL's path-length objective alone (the clearance enters through validity and our final score)
 and its generations are time slices of ``prm_slice`` seconds: not bit-reproducible.
+
+``OMPL-InformedRRTstar`` samples informed subsets only under OMPL's own path-length objective;
+under length-plus-clearance OMPL falls back to RRT*'s sampling, so with the same seed it returns
+what ``OMPL-RRTstar`` returns. It is kept under its name because it is what a user would pick.
 """
 
 from __future__ import annotations
