@@ -19,10 +19,11 @@ PACKAGE = REPO / "habc_gym"
 
 #: Faces: the modules a lower layer must never import (a package covers its submodules), and the
 #: package root, which imports the API.
-FACES = ("habc_gym.envs", "habc_gym.rl", "habc_gym.cli", "habc_gym.api", "habc_gym.__main__", "agents")
+FACES = ("habc_gym.envs", "habc_gym.rl", "habc_gym.experiments", "habc_gym.cli", "habc_gym.api", "habc_gym.__main__",
+         "agents")
 #: Modules at the faces' level besides them, allowed to import them: the registry of algorithms
-#: (its learned-policy entry runs an agent) and the env's action mapping.
-FACE_LEVEL = (*FACES, "habc_gym.algorithms", "habc_gym.control")
+#: (its learned-policy entry runs an agent).
+FACE_LEVEL = (*FACES, "habc_gym.algorithms")
 #: What geometry/ and grid/ sit below: everything from the problem up.
 ABOVE_GEOMETRY = ("habc_gym.problem", "habc_gym.objective", "habc_gym.individual", "habc_gym.operators",
                   "habc_gym.init", "habc_gym.phases", "habc_gym.planner", "habc_gym.bound", "habc_gym.config",
