@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
+from habc_gym._checks import is_integer
 from habc_gym.budget import Budget
-from habc_gym.config import PlannerConfig
+from habc_gym.config import DEFAULT_PRESET, PlannerConfig
 from habc_gym.config import preset as load_preset
 from habc_gym.errors import InputError
 from habc_gym.grid.gridmap import GridMap
@@ -43,10 +44,11 @@ def make_budget(generations: int | None = None, evaluations: int | None = None,
 
 
 def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Sequence[float] | None = None,
-         goal: Sequence[float] | None = None, *, instance: str | None = None, preset: str = "paper",
+         goal: Sequence[float] | None = None, *, instance: str | None = None, preset: str = DEFAULT_PRESET,
          config: PlannerConfig | None = None, generations: int | None = None, evaluations: int | None = None,
          seconds: float | None = None, seed: int | None = 0, weights: Weights | None = None,
-         unknown: str = "occupied", policy: Any = "paper", **settings: Any) -> PlanResult:
+         unknown: str = "occupied", policy: Any = "paper", callback: Callable[[Any], None] | None = None,
+         **settings: Any) -> PlanResult:
     """Plan a path with HABC-GA.
 
     Args:
@@ -54,6 +56,8 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         start, goal: pixel coordinates ``(x, y)`` (``x`` column, ``y`` row).
         instance: a built-in instance name (``"A_MD"`` ... ``"F_VA"``) giving map, start and goal.
         preset: planner preset name (``configs/planner/<name>.yml``); ignored when ``config`` is given.
+            Default :data:`~habc_gym.config.DEFAULT_PRESET` (``"fast"``, the best measured);
+            ``"paper"`` reproduces the paper.
         config: explicit settings.
         generations, evaluations, seconds: the budget (at most one; default 500 generations).
         seed: seed of the run (same seed and generation/evaluation budget: same result, bit for bit).
@@ -68,7 +72,12 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
             trained on, deterministic actions) and needs a generation budget; the result's
             ``settings`` then hold ``policy`` (its label) and ``schedule`` (the settings applied at
             each generation).
-        **settings: any :class:`PlannerConfig` field, overriding the preset (e.g. ``pop_size=30``).
+        callback: called with the planner after its initial population and after every generation
+            (:class:`~habc_gym.planner.HABCGA`'s ``callback``: progress displays); not called under a
+            ``policy`` other than ``"paper"``.
+        **settings: any :class:`PlannerConfig` field, overriding the preset (e.g. ``pop_size=30``),
+            among them ``max_vertices`` (return at most that many vertices) and
+            ``simplify_tolerance``.
 
     Raises:
         InputError, MapError: bad input (one-line message), a policy file that is missing or does
@@ -78,6 +87,8 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
     """
     from habc_gym.planner import HABCGA
 
+    if seed is not None and not (is_integer(seed) and seed >= 0):
+        raise InputError(f"seed={seed!r}: expected an integer >= 0 or None")
     name = None
     if instance is not None:
         from habc_gym.instances import get_instance, instance_grid
@@ -103,7 +114,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
                                  seed)
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
                       min_segment=cfg.min_segment)
-    planner = HABCGA(problem, cfg, make_budget(generations, evaluations, seconds), seed=seed)
+    planner = HABCGA(problem, cfg, make_budget(generations, evaluations, seconds), seed=seed, callback=callback)
     result = planner.run()
     result.instance = name
     return result

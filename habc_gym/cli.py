@@ -11,11 +11,13 @@ import json
 import math
 import os
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any, NoReturn
 
 import yaml
 
+from habc_gym.config import DEFAULT_PRESET
 from habc_gym.errors import HabcError, InputError, NoFeasiblePath
 from habc_gym.grid.gridmap import GridMap
 
@@ -60,6 +62,32 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= 0") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= 0")
+    return value
+
+
+def _vertex_count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= 2") from None
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= 2 (start and goal)")
+    return value
+
+
+#: Picture formats ``--figure`` accepts (by suffix; matplotlib writes them without extra tools).
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".webp", ".eps", ".ps")
+#: Seconds a run must last before the progress line shows (stderr a terminal, no ``--quiet``).
+PROGRESS_DELAY = 2.0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for the docs and the tests)."""
     parser = _Parser(prog="habc-gym", description="HABC-GA path planning on 2D occupancy grids.")
@@ -74,17 +102,23 @@ def build_parser() -> argparse.ArgumentParser:
     budget.add_argument("--seconds", type=_positive_float, help="wall-clock budget (not reproducible)")
     budget.add_argument("--generations", type=_positive_int, help="generation budget (default 500)")
     budget.add_argument("--evaluations", type=_positive_int, help="objective-evaluation budget")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--preset", default="paper", help="planner preset in configs/planner (default paper)")
+    p.add_argument("--seed", type=_seed, default=0, help="random seed, an integer >= 0 (default 0)")
+    p.add_argument("--preset", default=DEFAULT_PRESET,
+                   help=f"planner preset in configs/planner (default {DEFAULT_PRESET}, the best measured; "
+                        "paper: the paper's settings)")
     p.add_argument("--config", type=Path, help="YAML file of planner settings (overrides the preset)")
     p.add_argument("--set", dest="overrides", action="append", type=key_value, default=[], metavar="KEY=VALUE",
                    help="override one planner setting, e.g. --set pop_size=30 (repeatable)")
     p.add_argument("--min-clearance", type=_positive_float, help="robot radius in px (default 1)")
     p.add_argument("--unknown", choices=("occupied", "free"), default="occupied",
                    help="how unknown cells of ROS maps count (default occupied)")
+    p.add_argument("--max-vertices", type=_vertex_count, metavar="N",
+                   help="return at most N vertices (>= 2; start and goal included): drop those that cost "
+                        "the least f while the path stays feasible (sets max_vertices)")
     p.add_argument("--out", type=Path, help="write the result JSON here")
-    p.add_argument("--figure", type=Path, help="write a picture of the path here (PNG)")
-    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p.add_argument("--figure", type=Path,
+                   help=f"write a picture of the path here ({', '.join(FIGURE_SUFFIXES)})")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success (no progress line either)")
     p.add_argument("--policy", default="paper", metavar="paper|learned|PATH.zip",
                    help="controller of p_c, p_m, stag_max: paper (the paper's fixed settings, default), learned "
                         "(the shipped trained controller) or a model .zip from agents/train.py (generation "
@@ -120,29 +154,36 @@ def _plan(args: argparse.Namespace) -> int:
         raise InputError("plan: expected a MAP file or --instance NAME")
     if args.instance is None and (args.start is None or args.goal is None):
         raise InputError("plan: expected --start X Y and --goal X Y with a MAP file")
-    for target in (args.out, args.figure):
-        if target is not None and target.parent and not target.parent.is_dir():
-            raise InputError(f"{target}: folder {target.parent} does not exist")
+    _check_outputs(args)
     config = PlannerConfig.from_yaml(args.config) if args.config else preset(args.preset)
     overrides = dict(args.overrides)
     if args.min_clearance is not None:
         overrides["min_clearance"] = args.min_clearance
+    if args.max_vertices is not None:
+        overrides["max_vertices"] = args.max_vertices
     if overrides:
         config = config.replace(**overrides)
     grid = _grid_for(args)
+    progress = None if args.quiet or not _is_terminal(sys.stderr) else Progress(sys.stderr)
     try:
         result = plan(grid, args.start, args.goal, instance=args.instance, config=config,
                       generations=args.generations, evaluations=args.evaluations, seconds=args.seconds,
-                      seed=args.seed, unknown=args.unknown, policy=args.policy)
+                      seed=args.seed, unknown=args.unknown, policy=args.policy, callback=progress)
     except NoFeasiblePath as exc:
         if args.out is not None:
             _write_json(args.out, {"feasible": False, "reason": str(exc), "map": args.map, "instance": args.instance,
                                    "start": args.start, "goal": args.goal, "seed": args.seed, "path": None,
                                    "policy": args.policy})
         raise
+    finally:
+        if progress is not None:
+            progress.close()
     label = result.settings.get("policy", "paper")
     if args.out is not None:
-        _write_json(args.out, {**result.to_dict(), "policy": label})
+        data = {**result.to_dict(), "policy": label}
+        if _is_ros_yaml(args.map):
+            data["path_world"] = grid.path_to_world(result.path).tolist()
+        _write_json(args.out, data)
     if args.figure is not None:
         from habc_gym.render import save_path_figure
 
@@ -156,8 +197,86 @@ def _plan(args: argparse.Namespace) -> int:
               + ("" if label == "paper" else f" policy={label}")
               + ("" if result.polish is None else
                  f" (polished from f={result.polish['objective_before']:.4f}, "
-                 f"{result.polish['vertices_before']} vertices)"))
+                 f"{result.polish['vertices_before']} vertices)")
+              + ("" if result.simplify is None else
+                 f" (simplified from f={result.simplify['objective_before']:.4f}, "
+                 f"{result.simplify['vertices_before']} vertices)"))
     return EXIT_OK
+
+
+def _is_terminal(stream: Any) -> bool:
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError, OSError):
+        return False
+
+
+def _is_ros_yaml(map_arg: str | None) -> bool:
+    from habc_gym.grid.io import YAML_SUFFIXES
+
+    return map_arg is not None and Path(map_arg).suffix.lower() in YAML_SUFFIXES
+
+
+class Progress:
+    """The progress line of ``habc-gym plan`` (tqdm on ``stream``): generations, best ``f``, time left.
+
+    A planner callback (:class:`~habc_gym.planner.HABCGA`'s ``callback``): it reads the planner's
+    counters after each generation and changes nothing. The line appears only once the run has
+    lasted :data:`PROGRESS_DELAY` seconds, and is cleared at the end.
+    """
+
+    def __init__(self, stream: Any, delay: float | None = None) -> None:
+        self.stream = stream
+        self.delay = PROGRESS_DELAY if delay is None else delay
+        self.bar: Any = None
+
+    def __call__(self, planner: Any) -> None:
+        from tqdm import tqdm
+
+        budget = planner.budget
+        if self.bar is None:
+            total = budget.generations or budget.evaluations or budget.seconds
+            unit = "gen" if budget.generations else ("eval" if budget.evaluations else "s")
+            self.bar = tqdm(total=total, unit=unit, file=self.stream, delay=self.delay, leave=False,
+                            dynamic_ncols=True, desc="habc-gym plan")
+        done = planner.generation if budget.generations else (
+            planner.evaluations if budget.evaluations else round(planner.seconds, 1))
+        self.bar.n = min(done, self.bar.total)
+        self.bar.set_postfix_str(f"generation {planner.generation}, best f={planner.best.objective:.4f}",
+                                 refresh=False)
+        self.bar.refresh() if self.bar.n >= self.bar.total else self.bar.update(0)
+
+    def close(self) -> None:
+        """Clear the line (when it was shown)."""
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """Before planning: ``--figure`` has a picture suffix, and ``--out``/``--figure`` name files in
+    folders that exist and can be written (one line naming the path otherwise)."""
+    if args.figure is not None and args.figure.suffix.lower() not in FIGURE_SUFFIXES:
+        raise InputError(f"--figure {args.figure}: expected a picture file ending in one of "
+                         f"{', '.join(FIGURE_SUFFIXES)}")
+    if args.out is not None and args.figure is not None and args.out.resolve() == args.figure.resolve():
+        raise InputError(f"--out and --figure both name {args.out}: expected two files")
+    for option, target in (("--out", args.out), ("--figure", args.figure)):
+        if target is None:
+            continue
+        folder = target.parent
+        if not folder.is_dir():
+            raise InputError(f"{option} {target}: folder {folder} does not exist")
+        if target.is_dir():
+            raise InputError(f"{option} {target}: is a folder, expected a file name")
+        if target.exists() and not os.access(target, os.W_OK):
+            raise InputError(f"{option} {target}: file is not writable")
+        try:
+            with tempfile.TemporaryFile(dir=folder):
+                pass
+        except OSError as exc:
+            raise InputError(f"{option} {target}: cannot write in folder {folder} "
+                             f"({exc.strerror or exc})") from None
 
 
 def _grid_for(args: argparse.Namespace) -> GridMap:

@@ -17,6 +17,10 @@ ONLOOKER_METRIC_RULES = ("worst", "literal")
 RESTART_SOURCES = ("rrt", "roadmap")
 INIT_FALLBACKS = ("none", "roadmap")
 VARIANTS = ("HABC-GA",)
+#: Preset of ``habc-gym plan`` and :func:`habc_gym.plan` when none is named: the best measured one
+#: (README, Performance). ``paper`` reproduces the paper and stays the default of ``PlannerConfig()``,
+#: the planner class and the Gymnasium environment.
+DEFAULT_PRESET = "fast"
 
 
 @dataclass(frozen=True)
@@ -58,6 +62,14 @@ class PlannerConfig:
             higher ``mindis``), then relax it as an elastic band that keeps that clearance and
             shares its turns among more vertices (:mod:`habc_gym.operators.polish`; the ``fast``
             preset). False returns the search's best path as it is (the paper).
+        simplify_tolerance: after the polish, drop the vertices whose removal raises ``f`` (its
+            exact value, through :class:`~habc_gym.problem.Problem`) by less than this in total
+            and lowers no segment's clearance below the path's ``mindis``: the nearly collinear
+            ones (:mod:`habc_gym.operators.simplify`; 1e-6 in ``fast``). 0 keeps every vertex
+            (the paper).
+        max_vertices: return at most this many vertices (start and goal included, >= 2): drop the
+            vertices that raise ``f`` the least while every segment stays feasible, until the
+            path is that short or no further vertex can go (None: no limit, the default).
     """
 
     pop_size: int = 20
@@ -80,6 +92,8 @@ class PlannerConfig:
     init_fallback: str = "none"
     rrt_time_cap: float | None = None
     polish: bool = False
+    simplify_tolerance: float = 0.0
+    max_vertices: int | None = None
 
     def __post_init__(self) -> None:
         _check_int("pop_size", self.pop_size, 2, 10_000)
@@ -112,6 +126,9 @@ class PlannerConfig:
             _check_num("rrt_time_cap", self.rrt_time_cap, low=0.0, strict=True)
         if not isinstance(self.polish, bool):
             raise InputError(f"polish={self.polish!r}: expected true or false")
+        _check_num("simplify_tolerance", self.simplify_tolerance, low=0.0)
+        if self.max_vertices is not None:
+            _check_int("max_vertices", self.max_vertices, 2, 100_000_000)
         if not isinstance(self.weights, Weights):
             raise InputError(f"weights={self.weights!r}: expected a Weights or a mapping length/safety/smoothness")
 

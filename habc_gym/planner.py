@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from collections import Counter
+from collections.abc import Callable
 from functools import partial
 from typing import Any
 
@@ -22,6 +23,7 @@ from habc_gym.individual import Individual
 from habc_gym.init import RoadmapRestart, RRTStar, grow_population
 from habc_gym.operators.base import Param
 from habc_gym.operators.polish import polish_returned, route_score
+from habc_gym.operators.simplify import reduce_vertices, simplify
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
@@ -37,6 +39,9 @@ class HABCGA:
         seed: seed of the planner's own generator; ignored when ``rng`` is given.
         rng: the generator every random draw comes from.
         employed, onlooker, scout: phase objects, replaceable for ablations.
+        callback: called as ``callback(planner)`` by :meth:`run` after the initial population and
+            after every generation (a progress display; it must not change the planner, and
+            draws nothing from its generator, so results do not depend on it).
 
     Attributes:
         population: the current paths (after the last generation).
@@ -52,8 +57,10 @@ class HABCGA:
 
     def __init__(self, problem: Problem, config: PlannerConfig | None = None, budget: Budget | None = None, *,
                  seed: int | None = None, rng: np.random.Generator | None = None,
-                 employed: Phase | None = None, onlooker: Phase | None = None, scout: Phase | None = None) -> None:
+                 employed: Phase | None = None, onlooker: Phase | None = None, scout: Phase | None = None,
+                 callback: Callable[[HABCGA], None] | None = None) -> None:
         self.problem = problem
+        self.callback = callback
         self.config = config or PlannerConfig()
         self.budget = budget or Budget(generations=100)
         self.seed = seed
@@ -81,6 +88,7 @@ class HABCGA:
         self.history: list[dict[str, float]] = []
         self.best_route: Individual | None = None
         self._polished: tuple[Individual, Individual | None, Individual, dict[str, Any]] | None = None
+        self._simplified: tuple[Individual, np.ndarray, dict[str, Any]] | None = None
 
     def _restart_source(self, rrt: RRTStar) -> RRTStar | RoadmapRestart:
         """The scout's source of new paths (``config.restart_source``)."""
@@ -172,8 +180,12 @@ class HABCGA:
     def run(self) -> PlanResult:
         """Initialise, step until the budget is spent, return the result."""
         self.initialise()
+        if self.callback is not None:
+            self.callback(self)
         while self.has_next():
             self.step()
+            if self.callback is not None:
+                self.callback(self)
         return self.result()
 
     # -- results --------------------------------------------------------------------------------
@@ -201,7 +213,7 @@ class HABCGA:
             self.initialise()
         assert self.best is not None
         best, polish = self._polish()
-        path = np.array(best.points)
+        path, simplified = self._simplify(best)
         exact = self.problem.evaluate(path, exact=True)
         assert exact is not None, "the planner's best path must be feasible"
         return PlanResult(
@@ -209,10 +221,28 @@ class HABCGA:
             goal=(float(self.problem.goal[0]), float(self.problem.goal[1])),
             path=path, objective=exact.objective, length=exact.length, mindis=exact.mindis,
             smoothness=exact.smoothness, feasible=True, generations=self.generation,
-            evaluations=self.evaluations, seconds=self.seconds + (polish["seconds"] if polish else 0.0),
+            evaluations=self.evaluations, seconds=self.seconds + sum(
+                step["seconds"] for step in (polish, simplified) if step is not None),
             seed=self.seed, history=list(self.history), counters=dict(self.counters),
             settings=self._settings_record(), budget=self.budget.to_dict(), map=self.problem.grid.source,
-            algorithm=self.algorithm, init_seconds=self.init_seconds, polish=polish)
+            algorithm=self.algorithm, init_seconds=self.init_seconds, polish=polish, simplify=simplified)
+
+    def _simplify(self, best: Individual) -> tuple[np.ndarray, dict[str, Any] | None]:
+        """The returned path's points after ``config.simplify_tolerance`` and ``config.max_vertices``
+        (:mod:`habc_gym.operators.simplify`; once per path) and what they did (None when both are off)."""
+        cfg = self.config
+        if cfg.simplify_tolerance <= 0.0 and cfg.max_vertices is None:
+            return np.array(best.points), None
+        if self._simplified is None or self._simplified[0] is not best:
+            t0 = time.perf_counter()
+            path = simplify(self.problem, np.array(best.points), cfg.simplify_tolerance)
+            if cfg.max_vertices is not None:
+                path = reduce_vertices(self.problem, path, cfg.max_vertices)
+            record = {"objective_before": best.objective, "vertices_before": len(best.points),
+                      "tolerance": cfg.simplify_tolerance, "max_vertices": cfg.max_vertices,
+                      "seconds": time.perf_counter() - t0}
+            self._simplified = (best, path, record)
+        return self._simplified[1].copy(), dict(self._simplified[2])
 
     def _polish(self) -> tuple[Individual, dict[str, Any] | None]:
         """The path to return and, when polishing, what the polish did (None otherwise)."""

@@ -22,6 +22,9 @@ from habc_gym.objective import Metrics, Weights
 
 #: Largest sample spacing along segments (px). Any value <= 1 keeps the checks exact.
 SAMPLE_STEP = 0.5
+#: Start and goal closer than this (px) are one point: a :class:`Problem` refuses them (InputError)
+#: rather than return the trivial path, which no planner needs to search for.
+MIN_START_GOAL_DISTANCE = 1e-9
 
 
 def as_point(value: Sequence[float], what: str) -> np.ndarray:
@@ -41,7 +44,8 @@ class Problem:
     Args:
         grid: the occupancy grid.
         start, goal: pixel coordinates ``(x, y)``; they must lie on the map with clearance
-            ``>= min_clearance``, else :class:`InputError`.
+            ``>= min_clearance`` and at least :data:`MIN_START_GOAL_DISTANCE` apart, else
+            :class:`InputError`.
         weights: objective weights (Eq. 9).
         min_clearance: a path is feasible when ``mindis >= min_clearance`` (px).
         min_segment: segments shorter than this (px) are infeasible (0: the paper's model).
@@ -62,6 +66,11 @@ class Problem:
         self._args = (self.field.occ, self.field.dist, self.field.near_y, self.field.near_x)
         self.start = self._check_endpoint(as_point(start, "start"), "start")
         self.goal = self._check_endpoint(as_point(goal, "goal"), "goal")
+        gap = math.hypot(float(self.goal[0] - self.start[0]), float(self.goal[1] - self.start[1]))
+        if gap < MIN_START_GOAL_DISTANCE:
+            raise InputError(
+                f"start ({self.start[0]:g}, {self.start[1]:g}) and goal ({self.goal[0]:g}, {self.goal[1]:g}) "
+                f"coincide: expected two points at least {MIN_START_GOAL_DISTANCE:g} px apart (nothing to plan)")
 
     def _check_endpoint(self, point: np.ndarray, what: str) -> np.ndarray:
         x, y = float(point[0]), float(point[1])

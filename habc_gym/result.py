@@ -21,7 +21,10 @@ class PlanResult:
     holds the search's own best ``objective_before`` and ``vertices_before``, which path was
     ``polished`` into the result (``"best"`` or ``"route"``), and the ``evaluations`` and
     ``seconds`` the polish took (included in ``seconds``, not in
-    ``evaluations``, which is the search's budgeted count).
+    ``evaluations``, which is the search's budgeted count). ``simplify`` is None unless vertices
+    were dropped after the polish (``PlannerConfig.simplify_tolerance``, ``max_vertices``): then it
+    holds the ``objective_before`` and ``vertices_before`` of the path handed to that step, its
+    ``tolerance`` and ``max_vertices``, and the ``seconds`` it took (included in ``seconds``).
     """
 
     start: tuple[float, float]
@@ -45,6 +48,7 @@ class PlanResult:
     algorithm: str = "HABC-GA"
     init_seconds: float = 0.0
     polish: dict[str, Any] | None = None
+    simplify: dict[str, Any] | None = None
 
     @property
     def safety(self) -> float:
@@ -82,4 +86,5 @@ class PlanResult:
             "counters": self.counters,
             "history": self.history,
             "polish": self.polish,
+            "simplify": self.simplify,
         }

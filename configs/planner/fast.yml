@@ -28,3 +28,4 @@ rrt_bidirectional: true
 rrt_medial_share: 0.8
 init_fallback: roadmap
 polish: true
+simplify_tolerance: 1.0e-6

@@ -16,3 +16,4 @@ rrt_bidirectional: false
 rrt_medial_share: 0.0
 init_fallback: none
 polish: false
+simplify_tolerance: 0.0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -68,17 +69,45 @@ class GridMap:
         row = min(int(np.floor(y + 0.5)), self.height - 1)
         return bool(self.occupied[row, col])
 
-    def pixel_to_world(self, x: float, y: float) -> tuple[float, float]:
-        """Pixel coordinates to ROS world metres (``y`` flipped: image rows grow downwards)."""
-        wx = self.origin[0] + (x + 0.5) * self.resolution
-        wy = self.origin[1] + (self.height - 0.5 - y) * self.resolution
+    def pixel_to_world(self, x: float | np.ndarray, y: float | np.ndarray) -> tuple[float, float]:
+        """Pixel coordinates to ROS map-frame metres (scalars or arrays).
+
+        ROS ``map_server``: image row 0 is the top and world ``y`` grows upwards; ``origin`` is the
+        world pose ``(x, y, yaw)`` of the lower-left pixel's lower-left corner, the image rotated
+        by ``yaw`` (counter-clockwise) about it. Pixel ``(x, y)`` (its centre) lies
+        ``((x + 0.5) * resolution, (height - 0.5 - y) * resolution)`` from that corner in the
+        image's own axes.
+        """
+        u = (np.asarray(x, dtype=np.float64) + 0.5) * self.resolution
+        v = (self.height - 0.5 - np.asarray(y, dtype=np.float64)) * self.resolution
+        ox, oy, yaw = self.origin
+        if yaw == 0.0:
+            wx, wy = ox + u, oy + v
+        else:
+            c, s = math.cos(yaw), math.sin(yaw)
+            wx, wy = ox + c * u - s * v, oy + s * u + c * v
+        if np.ndim(wx) == 0:
+            return float(wx), float(wy)
         return wx, wy
 
-    def world_to_pixel(self, wx: float, wy: float) -> tuple[float, float]:
-        """ROS world metres to pixel coordinates; inverse of :meth:`pixel_to_world`."""
-        x = (wx - self.origin[0]) / self.resolution - 0.5
-        y = self.height - 0.5 - (wy - self.origin[1]) / self.resolution
+    def world_to_pixel(self, wx: float | np.ndarray, wy: float | np.ndarray) -> tuple[float, float]:
+        """ROS map-frame metres to pixel coordinates; inverse of :meth:`pixel_to_world`."""
+        ox, oy, yaw = self.origin
+        dx, dy = np.asarray(wx, dtype=np.float64) - ox, np.asarray(wy, dtype=np.float64) - oy
+        if yaw != 0.0:
+            c, s = math.cos(yaw), math.sin(yaw)
+            dx, dy = c * dx + s * dy, -s * dx + c * dy
+        x = dx / self.resolution - 0.5
+        y = self.height - 0.5 - dy / self.resolution
+        if np.ndim(x) == 0:
+            return float(x), float(y)
         return x, y
+
+    def path_to_world(self, path: np.ndarray) -> np.ndarray:
+        """A pixel path ``(n, 2)`` as ``(n, 2)`` map-frame metres (:meth:`pixel_to_world`)."""
+        path = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+        wx, wy = self.pixel_to_world(path[:, 0], path[:, 1])
+        return np.column_stack([wx, wy])
 
     def with_occupied(self, occupied: np.ndarray, source: str | None = None) -> GridMap:
         """A copy with another occupancy array (same resolution and origin)."""

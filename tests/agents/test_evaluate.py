@@ -47,7 +47,8 @@ def test_evaluate_writes_table_results_and_figure(trained_run: Path, tmp_path: P
     assert len({tuple(v) for v in f0.values()}) == 1
     # the paper policy's runs are the paper's planner runs, bit for bit
     for run in data["runs"]["paper"]:
-        assert run["objective"] == plan(instance=run["instance"], generations=8, seed=run["seed"]).objective
+        assert run["objective"] == plan(instance=run["instance"], preset="paper", generations=8,
+                                         seed=run["seed"]).objective
     png = (out / "convergence.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000
 
