@@ -89,6 +89,12 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
 
     if seed is not None and not (is_integer(seed) and seed >= 0):
         raise InputError(f"seed={seed!r}: expected an integer >= 0 or None")
+    if config is not None and not isinstance(config, PlannerConfig):
+        raise InputError(f"config={config!r}: expected a PlannerConfig (or preset='name')")
+    if unknown not in ("occupied", "free"):
+        raise InputError(f"unknown={unknown!r}: expected 'occupied' or 'free'")
+    if callback is not None and not callable(callback):
+        raise InputError(f"callback={callback!r}: expected a callable or None")
     name = None
     if instance is not None:
         from habc_gym.instances import get_instance, instance_grid

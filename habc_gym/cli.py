@@ -12,6 +12,7 @@ import math
 import os
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -86,6 +87,8 @@ def _vertex_count(text: str) -> int:
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".tif", ".tiff", ".webp", ".eps", ".ps")
 #: Seconds a run must last before the progress line shows (stderr a terminal, no ``--quiet``).
 PROGRESS_DELAY = 2.0
+#: Least seconds between two redraws of the progress line.
+PROGRESS_INTERVAL = 0.2
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -225,26 +228,30 @@ class Progress:
     lasted :data:`PROGRESS_DELAY` seconds, and is cleared at the end.
     """
 
-    def __init__(self, stream: Any, delay: float | None = None) -> None:
+    def __init__(self, stream: Any, delay: float | None = None, mininterval: float | None = None) -> None:
         self.stream = stream
+        self.mininterval = PROGRESS_INTERVAL if mininterval is None else mininterval
         self.delay = PROGRESS_DELAY if delay is None else delay
         self.bar: Any = None
+        self.started = time.monotonic()
 
     def __call__(self, planner: Any) -> None:
-        from tqdm import tqdm
-
-        budget = planner.budget
         if self.bar is None:
+            if time.monotonic() - self.started < self.delay:
+                return
+            from tqdm import tqdm
+
+            budget = planner.budget
             total = budget.generations or budget.evaluations or budget.seconds
             unit = "gen" if budget.generations else ("eval" if budget.evaluations else "s")
-            self.bar = tqdm(total=total, unit=unit, file=self.stream, delay=self.delay, leave=False,
-                            dynamic_ncols=True, desc="habc-gym plan")
+            self.bar = tqdm(total=total, unit=unit, file=self.stream, leave=False, dynamic_ncols=True,
+                            desc="habc-gym plan", mininterval=self.mininterval)
+        budget = planner.budget
         done = planner.generation if budget.generations else (
             planner.evaluations if budget.evaluations else round(planner.seconds, 1))
-        self.bar.n = min(done, self.bar.total)
         self.bar.set_postfix_str(f"generation {planner.generation}, best f={planner.best.objective:.4f}",
                                  refresh=False)
-        self.bar.refresh() if self.bar.n >= self.bar.total else self.bar.update(0)
+        self.bar.update(min(done, self.bar.total) - self.bar.n)
 
     def close(self) -> None:
         """Clear the line (when it was shown)."""
@@ -266,7 +273,8 @@ def _check_outputs(args: argparse.Namespace) -> None:
             continue
         folder = target.parent
         if not folder.is_dir():
-            raise InputError(f"{option} {target}: folder {folder} does not exist")
+            what = "is not a folder" if folder.exists() else "does not exist"
+            raise InputError(f"{option} {target}: folder {folder} {what}")
         if target.is_dir():
             raise InputError(f"{option} {target}: is a folder, expected a file name")
         if target.exists() and not os.access(target, os.W_OK):

@@ -9,7 +9,8 @@
 #    population comes from the roadmap before "no feasible path" is reported;
 #  - the returned path is polished once, after the search: centred in the doors it passes (a
 #    higher mindis), then relaxed as an elastic band that keeps that clearance and shares its
-#    turns among many vertices (habc_gym/operators/polish.py).
+#    turns among many vertices (habc_gym/operators/polish.py), then loses the vertices whose
+#    removal changes f by less than 1e-6 (habc_gym/operators/simplify.py).
 # Measured at equal wall time it reaches a lower f than `paper` on every instance (README, Performance).
 pop_size: 20
 p_c: 0.6

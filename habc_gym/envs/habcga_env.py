@@ -251,8 +251,9 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     With ``controller="paper"`` actions are checked but ignored and the preset's settings are
     applied, so ``gym.make("HABCGA-v0", instances=["B_MD"], generations=50, controller="paper")``
-    with ``reset(seed=s)`` reproduces ``habc_gym.plan(instance="B_MD", generations=50, seed=s)`` and
-    ``habc-gym plan --instance B_MD --generations 50 --seed s`` exactly (best path and objective).
+    with ``reset(seed=s)`` reproduces ``habc_gym.plan(instance="B_MD", preset="paper", generations=50,
+    seed=s)`` and ``habc-gym plan --instance B_MD --preset paper --generations 50 --seed s`` exactly
+    (best path and objective).
 
     ## Action Space
 

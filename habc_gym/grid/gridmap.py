@@ -7,6 +7,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from habc_gym.errors import MapError
+
 
 @dataclass(frozen=True, eq=False)
 class GridMap:
@@ -33,12 +35,12 @@ class GridMap:
     def __post_init__(self) -> None:
         occ = np.ascontiguousarray(self.occupied, dtype=bool)
         if occ.ndim != 2 or occ.size == 0:
-            raise ValueError(f"{self.source}: occupancy must be a non-empty 2D array, got shape {occ.shape}")
+            raise MapError(f"{self.source}: occupancy must be a non-empty 2D array, got shape {occ.shape}")
         occ.setflags(write=False)
         object.__setattr__(self, "occupied", occ)
         unknown = np.zeros_like(occ) if self.unknown is None else np.ascontiguousarray(self.unknown, dtype=bool)
         if unknown.shape != occ.shape:
-            raise ValueError(f"{self.source}: unknown mask shape {unknown.shape} != {occ.shape}")
+            raise MapError(f"{self.source}: unknown mask shape {unknown.shape} != {occ.shape}")
         unknown.setflags(write=False)
         object.__setattr__(self, "unknown", unknown)
 

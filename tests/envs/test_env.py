@@ -193,15 +193,15 @@ def paper_episode(seed: int, generations: int, actions: np.ndarray | None = None
 def test_paper_mode_equals_plan_and_cli(tmp_path: Path) -> None:
     seed = 4
     info = paper_episode(seed, 50, controller="paper")
-    result = plan(instance=NAME, generations=50, seed=seed)
+    result = plan(instance=NAME, preset="paper", generations=50, seed=seed)
     assert np.array_equal(np.asarray(info["best_path"]), result.path)
     assert info["best_objective"] == result.objective and info["length"] == result.length
     assert info["mindis"] == result.mindis and info["smoothness"] == result.smoothness
     assert info["evaluations"] == result.evaluations and info["generation"] == 50
     out = tmp_path / "R.json"
-    proc = subprocess.run([sys.executable, "-m", "habc_gym", "plan", "--instance", NAME, "--generations", "50",
-                           "--seed", str(seed), "--out", str(out), "--quiet"], capture_output=True, text=True,
-                          cwd=REPO, timeout=300)
+    proc = subprocess.run([sys.executable, "-m", "habc_gym", "plan", "--instance", NAME, "--preset", "paper",
+                           "--generations", "50", "--seed", str(seed), "--out", str(out), "--quiet"],
+                          capture_output=True, text=True, cwd=REPO, timeout=300)
     assert proc.returncode == 0, proc.stderr
     data = json.loads(out.read_text())
     assert data["path"] == [list(p) for p in info["best_path"]] and data["objective"] == info["best_objective"]
