@@ -221,7 +221,9 @@ def _is_ros_yaml(map_arg: str | None) -> bool:
 
 
 class Progress:
-    """The progress line of ``habc-gym plan`` (tqdm on ``stream``): generations, best ``f``, time left.
+    """The progress line of ``habc-gym plan`` (tqdm on ``stream``): share of the budget spent,
+    generations, best ``f`` and the time left (for generation and evaluation budgets estimated
+    from the planner's seconds so far).
 
     A planner callback (:class:`~habc_gym.planner.HABCGA`'s ``callback``): it reads the planner's
     counters after each generation and changes nothing. The line appears only once the run has
@@ -243,15 +245,19 @@ class Progress:
 
             budget = planner.budget
             total = budget.generations or budget.evaluations or budget.seconds
-            unit = "gen" if budget.generations else ("eval" if budget.evaluations else "s")
-            self.bar = tqdm(total=total, unit=unit, file=self.stream, leave=False, dynamic_ncols=True,
-                            desc="habc-gym plan", mininterval=self.mininterval)
+            self.bar = tqdm(total=total, file=self.stream, leave=False, dynamic_ncols=True, desc="habc-gym plan",
+                            mininterval=self.mininterval, bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix}")
         budget = planner.budget
-        done = planner.generation if budget.generations else (
-            planner.evaluations if budget.evaluations else round(planner.seconds, 1))
-        self.bar.set_postfix_str(f"generation {planner.generation}, best f={planner.best.objective:.4f}",
-                                 refresh=False)
-        self.bar.update(min(done, self.bar.total) - self.bar.n)
+        if budget.seconds is not None:
+            done, left = planner.seconds, budget.seconds - planner.seconds
+        else:
+            done = planner.generation if budget.generations else planner.evaluations
+            total = budget.generations or budget.evaluations
+            left = planner.seconds * (total - done) / done if done > 0 else math.nan
+        done = min(done, self.bar.total)
+        left_text = "" if math.isnan(left) else f", {max(left, 0.0):.1f} s left"
+        self.bar.postfix = f"generation {planner.generation}, best f={planner.best.objective:.4f}{left_text}"
+        self.bar.update(done - self.bar.n)
 
     def close(self) -> None:
         """Clear the line (when it was shown)."""

@@ -393,7 +393,7 @@ def test_progress_reports_generations_and_best_f_without_changing_the_result() -
     np.testing.assert_array_equal(with_bar.path, plain.path)
     assert [h["objective"] for h in with_bar.history] == [h["objective"] for h in plain.history]
     text = stream.getvalue()
-    assert "best f=" in text and "generation 6" in text and "/6" in text
+    assert "best f=" in text and "generation 6" in text and "100%" in text and " s left" in text
 
 
 @pytest.mark.parametrize(("tty", "quiet", "shown"), [(True, False, True), (True, True, False), (False, False, False)])

@@ -104,7 +104,7 @@ def test_paper_policy_drives_the_planner_like_plan() -> None:
     policy = PaperPolicy()
     while planner.has_next():
         planner.step(**policy.settings())
-    result = plan(gap_grid(), (5, 20), (35, 20), generations=15, seed=9)
+    result = plan(gap_grid(), (5, 20), (35, 20), preset="paper", generations=15, seed=9)
     assert np.array_equal(planner.result().path, result.path) and planner.result().objective == result.objective
 
 
