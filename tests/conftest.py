@@ -6,7 +6,6 @@ Maps are boolean arrays (True = obstacle), indexed ``[y, x]``; points are ``(x, 
 from __future__ import annotations
 
 import importlib.util
-import os
 from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
@@ -20,8 +19,7 @@ from habc_gym.init import RRTStar, initial_population
 from habc_gym.problem import Problem
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-#: The independent checker: ``$HABC_GYM_CHECKER`` when set, else ``shared/tools`` beside the checkout.
-CHECKER_PATH = Path(os.environ.get("HABC_GYM_CHECKER") or REPO_ROOT.parent / "shared" / "tools" / "check_path.py")
+CHECKER_PATH = REPO_ROOT.parent / "shared" / "tools" / "check_path.py"
 
 # -- maps ---------------------------------------------------------------------------------------
 #: The gap map: a wall at column GAP_WALL_X with a one-pixel gap at row GAP_ONE_Y and a five-pixel
