@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
+from habc_gym._checks import is_integer
 from habc_gym.budget import DEFAULT_GENERATIONS, Budget
-from habc_gym.config import PlannerConfig
+from habc_gym.config import PlannerConfig, default_preset
 from habc_gym.config import preset as load_preset
 from habc_gym.errors import InputError
 from habc_gym.grid.gridmap import GridMap
@@ -28,10 +29,11 @@ def make_budget(generations: int | None = None, evaluations: int | None = None,
 
 
 def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Sequence[float] | None = None,
-         goal: Sequence[float] | None = None, *, instance: str | None = None, preset: str = "paper",
+         goal: Sequence[float] | None = None, *, instance: str | None = None, preset: str | None = None,
          config: PlannerConfig | None = None, generations: int | None = None, evaluations: int | None = None,
          seconds: float | None = None, seed: int | None = 0, weights: Weights | None = None,
-         unknown: str = "occupied", policy: Any = "paper", **settings: Any) -> PlanResult:
+         unknown: str = "occupied", policy: Any = "paper", callback: Callable[[Any], None] | None = None,
+         **settings: Any) -> PlanResult:
     """Plan a path with HABC-GA.
 
     Args:
@@ -39,6 +41,10 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         start, goal: pixel coordinates ``(x, y)`` (``x`` column, ``y`` row).
         instance: a built-in instance name (``"A_MD"`` ... ``"F_VA"``) giving map, start and goal.
         preset: planner preset name (``configs/planner/<name>.yml``); ignored when ``config`` is given.
+            Default: ``fast`` (:data:`~habc_gym.config.DEFAULT_PRESET`), or ``paper`` under a policy
+            other than ``"paper"`` (:func:`~habc_gym.config.default_preset`).
+            Default :data:`~habc_gym.config.DEFAULT_PRESET` (``"fast"``, the best measured);
+            ``"paper"`` reproduces the paper.
         config: explicit settings.
         generations, evaluations, seconds: the budget (at most one; default
             :data:`~habc_gym.budget.DEFAULT_GENERATIONS` generations).
@@ -54,7 +60,12 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
             trained on, deterministic actions) and needs a generation budget; the result's
             ``settings`` then hold ``policy`` (its label) and ``schedule`` (the settings applied at
             each generation).
-        **settings: any :class:`PlannerConfig` field, overriding the preset (e.g. ``pop_size=30``).
+        callback: called with the planner after its initial population and after every generation
+            (:class:`~habc_gym.planner.HABCGA`'s ``callback``: progress displays); not called under a
+            ``policy`` other than ``"paper"``.
+        **settings: any :class:`PlannerConfig` field, overriding the preset (e.g. ``pop_size=30``),
+            among them ``max_vertices`` (return at most that many vertices) and
+            ``simplify_tolerance``.
 
     Raises:
         InputError, MapError: bad input (one-line message), a policy file that is missing or does
@@ -64,6 +75,14 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
     """
     from habc_gym.planner import HABCGA
 
+    if seed is not None and not (is_integer(seed) and seed >= 0):
+        raise InputError(f"seed={seed!r}: expected an integer >= 0 or None")
+    if config is not None and not isinstance(config, PlannerConfig):
+        raise InputError(f"config={config!r}: expected a PlannerConfig (or preset='name')")
+    if unknown not in ("occupied", "free"):
+        raise InputError(f"unknown={unknown!r}: expected 'occupied' or 'free'")
+    if callback is not None and not callable(callback):
+        raise InputError(f"callback={callback!r}: expected a callable or None")
     name = None
     if instance is not None:
         from habc_gym.instances import get_instance, instance_grid
@@ -79,7 +98,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         grid = resolve_map(map, unknown)
     if start is None or goal is None:
         raise InputError("plan: expected both start and goal (x, y)")
-    cfg = config or load_preset(preset)
+    cfg = config or load_preset(preset if preset is not None else default_preset(policy))
     if weights is not None:
         settings["weights"] = weights
     if settings:
@@ -94,6 +113,6 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         return plan_with_policy(controller, grid, start, goal, cfg, budget, seed, label=label, name=name)
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
                       min_segment=cfg.min_segment)
-    result = HABCGA(problem, cfg, budget, seed=seed).run()
+    result = HABCGA(problem, cfg, budget, seed=seed, callback=callback).run()
     result.instance = name
     return result

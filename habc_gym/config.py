@@ -28,7 +28,22 @@ from habc_gym.operators.polish import BandPolish
 from habc_gym.params import Param, plain
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker
 
-__all__ = ["OWNERS", "PLANNER_PARAMS", "TUNABLES", "PlannerConfig", "declared", "owner_of", "preset"]
+__all__ = ["DEFAULT_PRESET", "OWNERS", "PLANNER_PARAMS", "POLICY_PRESET", "TUNABLES", "PlannerConfig", "declared",
+           "default_preset", "owner_of", "preset"]
+
+#: Preset of ``habc-gym plan`` and :func:`habc_gym.plan` when none is named: the best measured one
+#: (README, Performance). ``paper`` reproduces the paper and stays the default of ``PlannerConfig()``,
+#: the planner class and the Gymnasium environment.
+DEFAULT_PRESET = "fast"
+#: Preset of a run under a learned policy when none is named: the one the shipped policy was trained
+#: with (its observations and the effect of its actions depend on the other settings).
+POLICY_PRESET = "paper"
+
+
+def default_preset(policy: Any = "paper") -> str:
+    """The preset a run uses when none is named: :data:`DEFAULT_PRESET` under the fixed ``paper``
+    policy (the preset's own settings), :data:`POLICY_PRESET` under any other policy."""
+    return DEFAULT_PRESET if isinstance(policy, str) and policy == "paper" else POLICY_PRESET
 
 PLANNER_PARAMS: tuple[Param, ...] = (
     Param("pop_size", 2, 10_000, 20, integer=True, doc="population size p_size"),
@@ -47,6 +62,11 @@ PLANNER_PARAMS: tuple[Param, ...] = (
           doc="when every initial RRT* run fails: report no feasible path (the paper) or try the roadmap first"),
     Param("polish", default=False, kind="bool",
           doc="refine the returned path once at the end (habc_gym.operators.polish; false: the paper)"),
+    Param("simplify_tolerance", 0.0, default=0.0,
+          doc="after the polish, drop the vertices whose removal raises f by less than this in total and keeps "
+              "mindis (habc_gym.operators.simplify; 0 keeps every vertex: the paper)"),
+    Param("max_vertices", 2, 100_000_000, None, integer=True, optional=True,
+          doc="return at most this many vertices where feasible shortcuts allow (null: no limit)"),
 )
 """The planner's own knobs: population, objective, feasibility, initialisation, assembly."""
 

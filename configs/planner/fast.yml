@@ -9,7 +9,8 @@
 #    population comes from the roadmap before "no feasible path" is reported;
 #  - the returned path is polished once, after the search: centred in the doors it passes (a
 #    higher mindis), then relaxed as an elastic band that keeps that clearance and shares its
-#    turns among many vertices (habc_gym/operators/polish.py).
+#    turns among many vertices (habc_gym/operators/polish.py), then loses the vertices whose
+#    removal changes f by less than 1e-6 (habc_gym/operators/simplify.py).
 # Measured at equal wall time it reaches a lower f than `paper` on every instance (README, Performance).
 # Only what differs from `paper` is listed (habc_gym.config.preset applies it to `paper`).
 restart_candidates: 1
@@ -18,3 +19,4 @@ rrt_bidirectional: true
 rrt_medial_share: 0.8
 init_fallback: roadmap
 polish: true
+simplify_tolerance: 1.0e-6

@@ -48,7 +48,8 @@ def test_evaluate_writes_table_results_and_figure(trained_run: Path, tmp_path: P
     assert len({tuple(v) for v in f0.values()}) == 1
     # the paper policy's runs are the paper's planner runs, bit for bit
     for run in data["runs"]["paper"]:
-        assert run["objective"] == plan(instance=run["instance"], generations=8, seed=run["seed"]).objective
+        assert run["objective"] == plan(instance=run["instance"], preset="paper", generations=8,
+                                         seed=run["seed"]).objective
     png = (out / "convergence.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000
 
@@ -80,9 +81,9 @@ def test_plan_with_a_trained_policy(trained_run: Path) -> None:
 
 
 def test_paper_policy_is_the_default_bit_for_bit() -> None:
-    default = plan(instance="B_HA", generations=15, seed=2)
-    named = plan(instance="B_HA", generations=15, seed=2, policy="paper")
-    through_env = plan(instance="B_HA", generations=15, seed=2, policy=PaperPolicy())
+    default = plan(instance="B_HA", preset="paper", generations=15, seed=2)
+    named = plan(instance="B_HA", preset="paper", generations=15, seed=2, policy="paper")
+    through_env = plan(instance="B_HA", generations=15, seed=2, policy=PaperPolicy())  # a policy: paper preset
     for other in (named, through_env):
         assert np.array_equal(default.path, other.path) and default.objective == other.objective
         assert [h["objective"] for h in default.history] == [h["objective"] for h in other.history]

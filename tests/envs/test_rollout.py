@@ -43,7 +43,7 @@ def test_plan_with_the_paper_policy_is_plan_bit_for_bit() -> None:
     inst = get_instance(NAME)
     got = plan_with_policy(PaperPolicy(), instance_grid(NAME), inst.start, inst.goal, preset("paper"),
                            Budget(generations=7), seed=3, name=NAME)
-    want = plan(instance=NAME, generations=7, seed=3)
+    want = plan(instance=NAME, preset="paper", generations=7, seed=3)
     assert np.array_equal(got.path, want.path) and got.objective == want.objective
     assert got.evaluations == want.evaluations and got.instance == NAME
     assert got.settings["policy"] == "PaperPolicy" and got.settings["schedule"] == [paper_settings()] * 7
