@@ -3,7 +3,7 @@
 By default they sit in the repository root (the folder above the package). Set the environment
 variable ``HABC_GYM_DATA`` to a folder holding ``maps/`` and ``configs/`` to use another copy (an
 installed package, a read-only data volume). :func:`maps_dir` and :func:`configs_dir` read the
-variable at each call; ``MAPS_DIR`` and ``CONFIGS_DIR`` are the values at import time.
+variable at each call.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pathlib import Path
 
 from habc_gym.errors import InputError
 
-__all__ = ["CONFIGS_DIR", "DATA_ENV", "MAPS_DIR", "REPO_ROOT", "configs_dir", "data_root", "maps_dir"]
+__all__ = ["DATA_ENV", "REPO_ROOT", "configs_dir", "data_root", "maps_dir"]
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 """The checkout's root folder (holds ``habc_gym/``, ``maps/``, ``configs/``)."""
@@ -53,8 +53,3 @@ def configs_dir() -> Path:
     """
     return _existing("configs")
 
-
-MAPS_DIR = data_root() / "maps"
-"""``maps/`` as resolved at import time (not checked; use :func:`maps_dir` for a checked path)."""
-CONFIGS_DIR = data_root() / "configs"
-"""``configs/`` as resolved at import time (not checked; use :func:`configs_dir`)."""

@@ -39,7 +39,7 @@ def lower_bound(problem: Problem) -> LowerBound:
     s_cell, g_cell = problem.cell(problem.start), problem.cell(problem.goal)
     centre = problem.field.map_clearance
     half = kernels.HALF_DIAG
-    cap = min(problem.clearance_exact(problem.start), problem.clearance_exact(problem.goal))
+    cap = min(problem.clearance(problem.start), problem.clearance(problem.goal))
     widest = widest_level(centre, s_cell, g_cell) + half
     clearance = min(cap, widest)
     straight = math.dist(problem.start, problem.goal)

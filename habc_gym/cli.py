@@ -102,6 +102,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--instance", help="built-in instance (A_MD ... F_VA); gives map, start and goal")
     p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"), help="start pixel (x = column, y = row)")
     p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"), help="goal pixel")
+    p.add_argument("--scen", type=Path, metavar="FILE.scen",
+                   help="Moving AI scenario file giving start and goal (with --scen-index; instead of --start/--goal)")
+    p.add_argument("--scen-index", type=_seed, default=0, metavar="K",
+                   help="line K of --scen (0 = its first scenario; lines with an endpoint on an obstacle are dropped)")
     budget = p.add_mutually_exclusive_group()
     budget.add_argument("--seconds", type=_positive_float, help="wall-clock budget (not reproducible)")
     budget.add_argument("--generations", type=_positive_int, help=f"generation budget (default {DEFAULT_GENERATIONS})")
@@ -157,8 +161,11 @@ def _plan(args: argparse.Namespace) -> int:
 
     if args.instance is None and args.map is None:
         raise InputError("plan: expected a MAP file or --instance NAME")
-    if args.instance is None and (args.start is None or args.goal is None):
-        raise InputError("plan: expected --start X Y and --goal X Y with a MAP file")
+    if args.scen is not None and (args.map is None or args.start is not None or args.goal is not None):
+        raise InputError("plan: --scen gives start and goal on a MAP file; expected MAP --scen FILE "
+                         "without --start, --goal or --instance")
+    if args.instance is None and args.scen is None and (args.start is None or args.goal is None):
+        raise InputError("plan: expected --start X Y and --goal X Y (or --scen FILE) with a MAP file")
     _check_outputs(args)
     name = args.preset if args.preset is not None else default_preset(args.policy)
     config = PlannerConfig.from_yaml(args.config) if args.config else preset(name)
@@ -170,6 +177,8 @@ def _plan(args: argparse.Namespace) -> int:
     if overrides:
         config = config.replace(**overrides)
     grid = _grid_for(args)
+    if args.scen is not None:
+        args.start, args.goal = _scenario(args.scen, args.scen_index, grid, Path(args.map).name)
     progress = None if args.quiet or not _is_terminal(sys.stderr) else Progress(sys.stderr)
     try:
         result = plan(grid, args.start, args.goal, instance=args.instance, config=config,
@@ -304,6 +313,21 @@ def _grid_for(args: argparse.Namespace) -> GridMap:
     if args.map is None:
         return instance_grid(args.instance)
     return resolve_map(args.map, args.unknown)
+
+
+def _scenario(path: Path, index: int, grid: GridMap, map_name: str) -> tuple[tuple[float, float],
+                                                                            tuple[float, float]]:
+    """Start and goal of line ``index`` of a Moving AI ``.scen`` file made for ``grid`` (file ``map_name``)."""
+    from habc_gym.grid.io import load_scen
+
+    scenarios = load_scen(path, grid)
+    if index >= len(scenarios):
+        raise InputError(f"--scen-index {index}: {path} holds {len(scenarios)} scenarios on this map, "
+                         f"expected an index in [0, {len(scenarios) - 1}]")
+    chosen = scenarios[index]
+    if Path(chosen.map_name).name != map_name:
+        raise InputError(f"--scen {path}: scenario {index} is for map {chosen.map_name!r}, expected {map_name!r}")
+    return chosen.start, chosen.goal
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:

@@ -80,7 +80,7 @@ class Problem:
             raise InputError(
                 f"{what} ({x:g}, {y:g}) is off the map {self.grid.source}: expected "
                 f"0 <= x <= {self.grid.width - 1} and 0 <= y <= {self.grid.height - 1}")
-        clearance = self.clearance_exact(point)
+        clearance = self.clearance(point)
         if clearance < self.min_clearance:
             where = "inside an obstacle" if self.grid.is_occupied(x, y) else "too close to an obstacle"
             raise InputError(
@@ -90,13 +90,9 @@ class Problem:
         return point
 
     # -- geometry -------------------------------------------------------------------------------
-    def clearance_exact(self, point: Sequence[float]) -> float:
+    def clearance(self, point: Sequence[float]) -> float:
         """Exact distance from a point to the nearest obstacle centre."""
         return self.geometry.clearance(point)
-
-    def clearance(self, point: Sequence[float]) -> float:
-        """Distance from a point to the nearest obstacle centre (exact; alias of clearance_exact)."""
-        return self.clearance_exact(point)
 
     def segment_check(self, a: Sequence[float], b: Sequence[float], need: float = 0.0) -> float:
         """Exact clearance of segment a-b, or -1.0 if it is infeasible.

@@ -100,3 +100,21 @@ def test_console_entry_point_runs_without_traceback(tmp_path: Path) -> None:
     proc = run_cli("plan", str(tmp_path / "nope.map"), "--start", "1", "1", "--goal", "2", "2")
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and proc.stderr.count("\n") == 1
+
+
+def test_plan_takes_start_and_goal_from_a_moving_ai_scenario(tmp_path: Path) -> None:
+    rows = ["." * 40] * 40
+    (tmp_path / "room.map").write_text("type octile\nheight 40\nwidth 40\nmap\n" + "\n".join(rows) + "\n")
+    (tmp_path / "room.map.scen").write_text("version 1\n0\troom.map\t40\t40\t3\t4\t30\t33\t40.0\n"
+                                            "0\troom.map\t40\t40\t35\t5\t6\t36\t41.0\n")
+    out = tmp_path / "r.json"
+    assert main(["plan", str(tmp_path / "room.map"), "--scen", str(tmp_path / "room.map.scen"), "--scen-index", "1",
+                 "--generations", "3", "--out", str(out), "--quiet"]) == 0
+    data = json.loads(out.read_text())
+    assert data["start"] == [35.0, 5.0] and data["goal"] == [6.0, 36.0]
+    assert main(["plan", str(tmp_path / "room.map"), "--scen", str(tmp_path / "room.map.scen"),
+                 "--scen-index", "2", "--quiet"]) == 2
+    (tmp_path / "other.map").write_text((tmp_path / "room.map").read_text())
+    assert main(["plan", str(tmp_path / "other.map"), "--scen", str(tmp_path / "room.map.scen"), "--quiet"]) == 2
+    assert main(["plan", str(tmp_path / "room.map"), "--scen", str(tmp_path / "room.map.scen"),
+                 "--start", "1", "1", "--quiet"]) == 2

@@ -83,7 +83,7 @@ def instance_descriptors(problem: Problem) -> np.ndarray:
         1.0 - float(grid.occupied.mean()),
         math.dist(start, goal) / diagonal,
         1.0 if problem.segment_feasible(start, goal) else 0.0,
-        problem.clearance_exact(start) / widest,
-        problem.clearance_exact(goal) / widest,
+        problem.clearance(start) / widest,
+        problem.clearance(goal) / widest,
     )
     return np.clip(np.array(values, dtype=np.float32), 0.0, 1.0)

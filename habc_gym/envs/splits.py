@@ -15,7 +15,7 @@ from habc_gym._yaml import read_yaml
 from habc_gym.errors import InputError
 from habc_gym.instances import INSTANCE_NAMES
 
-__all__ = ["SPLITS_FILE", "get_split", "load_splits", "split_names"]
+__all__ = ["SPLITS_FILE", "get_split", "load_splits"]
 
 SPLITS_FILE = "splits.yml"
 """File name under ``configs/``."""
@@ -66,11 +66,6 @@ def _load_cached(file: str) -> dict[str, tuple[str, ...]]:
         raise InputError(f"{path}: instances {', '.join(overlap)} are in both train and test")
     splits[ALL] = INSTANCE_NAMES
     return splits
-
-
-def split_names() -> tuple[str, ...]:
-    """The valid split names (``train``, ``test``, ..., ``all``)."""
-    return tuple(load_splits())
 
 
 def get_split(name: str) -> tuple[str, ...]:

@@ -110,7 +110,3 @@ class GridMap:
         path = np.asarray(path, dtype=np.float64).reshape(-1, 2)
         wx, wy = self.pixel_to_world(path[:, 0], path[:, 1])
         return np.column_stack([wx, wy])
-
-    def with_occupied(self, occupied: np.ndarray, source: str | None = None) -> GridMap:
-        """A copy with another occupancy array (same resolution and origin)."""
-        return GridMap(occupied, self.resolution, self.origin, source or self.source, None)

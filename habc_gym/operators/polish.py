@@ -71,7 +71,7 @@ def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: 
     low = float(clear.min())
     if low < 0:  # a piece shorter than min_segment: nothing to raise
         return best, clear
-    cap = min(problem.clearance_exact(best[0]), problem.clearance_exact(best[-1]))
+    cap = min(problem.clearance(best[0]), problem.clearance(best[-1]))
     delta = first
     for _ in range(attempts):
         if delta < tol or low >= cap:

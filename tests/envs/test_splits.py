@@ -7,7 +7,7 @@ from pathlib import Path
 import gymnasium as gym
 import pytest
 
-from habc_gym.envs.splits import get_split, load_splits, split_names
+from habc_gym.envs.splits import get_split, load_splits
 from habc_gym.errors import InputError
 from habc_gym.instances import INSTANCE_NAMES, MAPS
 
@@ -18,7 +18,7 @@ def test_committed_split() -> None:
     assert sorted(train + test) == sorted(INSTANCE_NAMES) and get_split("all") == INSTANCE_NAMES
     for letter in MAPS:
         assert any(n.startswith(letter) for n in train) and any(n.startswith(letter) for n in test), letter
-    assert {"train", "test", "all"} <= set(split_names())
+    assert {"train", "test", "all"} <= set(load_splits())
 
 
 def test_unknown_split() -> None:

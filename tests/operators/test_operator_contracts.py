@@ -168,7 +168,7 @@ def test_mutation_ratio_parameter(random_problem, make_population) -> None:  # n
         out, _ = ObstacleAwareMutation(ratio=0.25)(random_problem, z, rng)
         if out is not z:
             k = int(np.flatnonzero(np.any(out.points != z.points, axis=1))[0])
-            expected = 0.25 * random_problem.clearance_exact(z.points[k])
+            expected = 0.25 * random_problem.clearance(z.points[k])
             assert np.hypot(*(out.points[k] - z.points[k])) == pytest.approx(expected, abs=1e-9)
 
 

@@ -109,7 +109,7 @@ def test_raise_clearance_stops_at_the_endpoints_clearance(maps) -> None:  # noqa
     occ[11:20, :] = False
     prob = maps.make_problem_fn(occ, (10.0, 13.0), (90.0, 15.0))  # the start clears 3 px only
     pts, clear = raise_clearance(prob, resample(np.array([[10.0, 13.0], [50.0, 12.0], [90.0, 15.0]]), 2.0))
-    assert 2.9 < clear.min() <= prob.clearance_exact((10.0, 13.0)) + 1e-12
+    assert 2.9 < clear.min() <= prob.clearance((10.0, 13.0)) + 1e-12
 
 
 def test_resample_keeps_the_polyline_and_bounds_the_spacing() -> None:
