@@ -4,7 +4,7 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from habc_gym.api import plan
+from habc_gym.api import plan, warm_up
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig, preset
 from habc_gym.errors import ActionError, HabcError, InputError, MapError, NoFeasiblePath
@@ -17,6 +17,7 @@ from habc_gym.result import PlanResult
 __all__ = [
     "HABCGA", "ActionError", "Budget", "GridMap", "HabcError", "InputError", "MapError", "NoFeasiblePath",
     "PlanResult", "PlannerConfig", "Problem", "Weights", "__version__", "plan", "preset", "register_envs",
+    "warm_up",
 ]
 from habc_gym.envs.registration import register_envs
 

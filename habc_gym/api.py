@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -56,6 +57,8 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         preset: planner preset name (``configs/planner/<name>.yml``); ignored when ``config`` is given.
         config: explicit settings.
         generations, evaluations, seconds: the budget (at most one; default 500 generations).
+            ``seconds`` is the whole wall time of this call: reading the map and building the
+            problem, the initial population, the search and the polish.
         seed: seed of the run (same seed and generation/evaluation budget: same result, bit for bit).
         weights: objective weights (Eq. 9), overriding the preset's.
         unknown: ``"occupied"`` (default) or ``"free"``: how unknown cells of ROS maps count.
@@ -78,6 +81,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
     """
     from habc_gym.planner import HABCGA
 
+    started = time.perf_counter()
     name = None
     if instance is not None:
         from habc_gym.instances import get_instance, instance_grid
@@ -103,10 +107,28 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
                                  seed)
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
                       min_segment=cfg.min_segment)
-    planner = HABCGA(problem, cfg, make_budget(generations, evaluations, seconds), seed=seed)
+    planner = HABCGA(problem, cfg, make_budget(generations, evaluations, seconds), seed=seed, started=started)
     result = planner.run()
     result.instance = name
     return result
+
+
+def warm_up() -> None:
+    """Load every compiled kernel the planner uses (both presets, the roadmap, RRT*, the polish)
+    by planning once on a tiny map, so that the first :func:`plan` of a process does not pay for
+    it (numba loads each kernel from its cache on first use: about a second in all, which a
+    seconds budget would otherwise count). The CLI calls it before ``plan``; results never
+    depend on it."""
+    from habc_gym.planner import HABCGA
+
+    occ = np.zeros((24, 24), dtype=bool)
+    occ[4:20, 11:13] = True  # a wall between start and goal: RRT* and the roadmap both run
+    problem = Problem(GridMap(occ), (3, 12), (20, 12))
+    for name in ("paper", "fast"):
+        cfg = load_preset(name).replace(pop_size=4)
+        HABCGA(problem, cfg, Budget(generations=3), seed=0).run()
+    HABCGA(problem, load_preset("fast").replace(pop_size=4, init_attempts=1, rrt_iterations=1,
+                                                  rrt_max_iterations=1), Budget(seconds=0.05), seed=0).run()
 
 
 def _plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: Sequence[float], name: str | None,

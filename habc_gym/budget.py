@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 from habc_gym._checks import is_integer, is_number
@@ -16,6 +17,12 @@ class Budget:
     With a generation or evaluation budget the run is bit-identical for the same seed; a budget in
     seconds (the paper's protocol: 50 s) depends on the machine. An evaluation budget is checked
     between generations, so the last generation may overrun it by one generation's evaluations.
+
+    A budget in seconds is the whole wall time from the call to the result: the initial
+    population (RRT* runs, the roadmap), the search and the final polish all run against one
+    :class:`Clock`, and the planner returns within about 5 % of it (see :data:`INIT_SHARE`,
+    :data:`POLISH_SHARE`). Deadlines apply to seconds budgets only: under a generation or
+    evaluation budget nothing looks at the clock, so those runs stay bit-identical.
     """
 
     generations: int | None = None
@@ -65,3 +72,38 @@ class Budget:
     def to_dict(self) -> dict[str, float]:
         """``{kind: value}``."""
         return {self.kind: getattr(self, self.kind)}
+
+
+#: With a seconds budget, the share of it after which the initial population stops drawing new
+#: RRT* paths once it holds at least one (the rest is filled from the roadmap, or with copies of
+#: the paths found); with none found yet, RRT* keeps trying until :data:`SEARCH_SHARE`.
+INIT_SHARE = 0.4
+#: The share of a seconds budget by which the search stops (no generation starts that would end
+#: after it, by the last generation's duration): the rest belongs to the polish and the result.
+SEARCH_SHARE = 0.85
+#: The share by which the final polish stops (checked between its kernel calls, which are kept
+#: short under a deadline); the exact evaluation of the returned path follows.
+POLISH_SHARE = 0.96
+
+
+class Clock:
+    """The wall clock of one run: ``started`` (a ``time.perf_counter()`` value) and, for a seconds
+    budget, the deadlines of its stages (``None`` for the other budgets: no stage ever looks at
+    the time then)."""
+
+    def __init__(self, budget: Budget, started: float | None = None) -> None:
+        self.started = time.perf_counter() if started is None else float(started)
+        self.seconds = budget.seconds
+
+    def elapsed(self) -> float:
+        """Seconds since ``started``."""
+        return time.perf_counter() - self.started
+
+    def at(self, share: float) -> float | None:
+        """The ``perf_counter`` time at which ``share`` of the budget is spent (None: no deadline)."""
+        return None if self.seconds is None else self.started + share * float(self.seconds)
+
+    def left(self, share: float = 1.0) -> float:
+        """Seconds left until ``share`` of the budget (``inf`` without a seconds budget)."""
+        deadline = self.at(share)
+        return math.inf if deadline is None else deadline - time.perf_counter()

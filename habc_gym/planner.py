@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from habc_gym.budget import Budget
+from habc_gym.budget import INIT_SHARE, POLISH_SHARE, SEARCH_SHARE, Budget, Clock
 from habc_gym.config import PlannerConfig
 from habc_gym.errors import InputError
 from habc_gym.individual import Individual
@@ -37,13 +37,18 @@ class HABCGA:
         seed: seed of the planner's own generator; ignored when ``rng`` is given.
         rng: the generator every random draw comes from.
         employed, onlooker, scout: phase objects, replaceable for ablations.
+        started: the ``time.perf_counter()`` value a seconds budget counts from (default: now;
+            :func:`habc_gym.plan` passes the time of its call, so that building the problem
+            counts too). A seconds budget is the whole wall time to the result: initialisation,
+            search and polish (:class:`~habc_gym.budget.Clock`).
 
     Attributes:
         population: the current paths (after the last generation).
         best: best path found so far (by the search's objective).
         best_route: with ``config.polish``, the path of lowest ``f`` less its smoothness term found
             so far (the polish's second candidate; None otherwise).
-        generation, evaluations: counters; ``seconds`` is wall time spent in the planner.
+        generation, evaluations: counters; ``seconds`` is wall time spent in the planner (with a
+            seconds budget: since ``started``).
         counters: cumulative attempts/successes per operator; ``last_stats`` the last generation's.
         history: best objective after each generation (entry 0: the initial population).
     """
@@ -52,10 +57,13 @@ class HABCGA:
 
     def __init__(self, problem: Problem, config: PlannerConfig | None = None, budget: Budget | None = None, *,
                  seed: int | None = None, rng: np.random.Generator | None = None,
-                 employed: Phase | None = None, onlooker: Phase | None = None, scout: Phase | None = None) -> None:
+                 employed: Phase | None = None, onlooker: Phase | None = None, scout: Phase | None = None,
+                 started: float | None = None) -> None:
         self.problem = problem
         self.config = config or PlannerConfig()
         self.budget = budget or Budget(generations=100)
+        self.clock = Clock(self.budget, started)
+        self._last_generation = 0.0
         self.seed = seed
         self.rng = rng if rng is not None else np.random.default_rng(seed)
         self.rrt = RRTStar(iterations=self.config.rrt_iterations, step=self.config.rrt_step,
@@ -120,10 +128,11 @@ class HABCGA:
         roadmap = source if isinstance(source, RoadmapRestart) else None
         fallback = None
         if self.config.init_fallback == "roadmap":
-            fallback = (roadmap or RoadmapRestart(self.rrt)).draw
+            fallback = (roadmap or RoadmapRestart(self.rrt)).seeds()
         paths, rrt = grow_population(self.problem, self.rrt, self.config.pop_size, self.rng,
                                      max_attempts=self.config.init_attempts,
-                                     max_iterations=self.config.rrt_max_iterations, fallback=fallback)
+                                     max_iterations=self.config.rrt_max_iterations, fallback=fallback,
+                                     soft_deadline=self.clock.at(INIT_SHARE), deadline=self.clock.at(SEARCH_SHARE))
         if rrt is not self.rrt and isinstance(self.scout, DualRestartScout):  # keep the level reached
             if source is self.rrt:
                 self.scout.source = rrt
@@ -136,11 +145,15 @@ class HABCGA:
         self.evaluations += len(self.population)
         self._update_best()
         self.init_seconds = time.perf_counter() - t0
-        self.seconds += self.init_seconds
+        self.seconds = self.clock.elapsed() if self.clock.seconds is not None else self.seconds + self.init_seconds
         self._log()
 
     def has_next(self) -> bool:
-        """True while the budget allows another generation."""
+        """True while the budget allows another generation (with a seconds budget: while one more
+        generation, as long as the last one, ends before the search's share of it)."""
+        if self.clock.seconds is not None:
+            left = self.clock.left(SEARCH_SHARE)
+            return left > 0 and (not self.initialised or left > self._last_generation)
         return not self.budget.spent(self.generation, self.evaluations, self.seconds)
 
     def step(self, **params: float) -> Counter:
@@ -165,7 +178,8 @@ class HABCGA:
         self.counters.update(ctx.stats)
         self.last_stats = ctx.stats
         self._update_best()
-        self.seconds += time.perf_counter() - t0
+        self._last_generation = time.perf_counter() - t0
+        self.seconds = self.clock.elapsed() if self.clock.seconds is not None else self.seconds + self._last_generation
         self._log()
         return ctx.stats
 
@@ -209,7 +223,9 @@ class HABCGA:
             goal=(float(self.problem.goal[0]), float(self.problem.goal[1])),
             path=path, objective=exact.objective, length=exact.length, mindis=exact.mindis,
             smoothness=exact.smoothness, feasible=True, generations=self.generation,
-            evaluations=self.evaluations, seconds=self.seconds + (polish["seconds"] if polish else 0.0),
+            evaluations=self.evaluations,
+            seconds=self.clock.elapsed() if self.clock.seconds is not None else
+            self.seconds + (polish["seconds"] if polish else 0.0),
             seed=self.seed, history=list(self.history), counters=dict(self.counters),
             settings=self._settings_record(), budget=self.budget.to_dict(), map=self.problem.grid.source,
             algorithm=self.algorithm, init_seconds=self.init_seconds, polish=polish)
@@ -221,7 +237,8 @@ class HABCGA:
             return self.best, None
         if self._polished is None or self._polished[0] is not self.best or self._polished[1] is not self.best_route:
             t0 = time.perf_counter()
-            new, source, evals = polish_returned(self.problem, self.best, self.best_route)
+            new, source, evals = polish_returned(self.problem, self.best, self.best_route,
+                                                 deadline=self.clock.at(POLISH_SHARE))
             record = {"objective_before": self.best.objective, "vertices_before": len(self.best.points),
                       "polished": source, "evaluations": evals, "seconds": time.perf_counter() - t0}
             self._polished = (self.best, self.best_route, new, record)

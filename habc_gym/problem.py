@@ -16,7 +16,7 @@ from scipy import ndimage
 
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.geometry import kernels
-from habc_gym.geometry.distance import ClearanceField
+from habc_gym.geometry.distance import ClearanceField, cells_where, component_of
 from habc_gym.grid.gridmap import GridMap
 from habc_gym.objective import Metrics, Weights
 
@@ -156,27 +156,26 @@ class Problem:
         return self.field.map_clearance >= self.min_clearance - kernels.HALF_DIAG
 
     @cached_property
-    def _components(self) -> np.ndarray:
-        """8-connected labels of the cells that may hold a feasible point."""
-        labels, _ = ndimage.label(self.may_be_free, structure=np.ones((3, 3), dtype=int))
-        return labels
+    def _start_component(self) -> np.ndarray:
+        """The cells that may hold a feasible point and are 8-connected to the start's cell, or all
+        cells that may hold one if the start's cell cannot (never, for a valid start)."""
+        free = np.ascontiguousarray(self.may_be_free)
+        own = component_of(free, *self.cell(self.start))
+        return own if own.any() else free
 
     @cached_property
     def sampling_cells(self) -> tuple[np.ndarray, np.ndarray]:
         """``(rows, cols)`` int32 of the cells that may hold a feasible point and are connected to
         the start: RRT* samples uniformly over them."""
-        labels = self._components
-        own = labels[self.cell(self.start)]
-        rows, cols = np.nonzero(labels == own) if own > 0 else np.nonzero(self.may_be_free)
-        return rows.astype(np.int32), cols.astype(np.int32)
+        return cells_where(self._start_component)
 
     @cached_property
     def medial_cells(self) -> tuple[np.ndarray, np.ndarray]:
         """``(rows, cols)`` int32 of the sampling cells on the medial axis of free space whose centre
         is feasible (``ClearanceField.medial_axis``): where RRT* with ``medial_share`` samples."""
-        rows, cols = self.sampling_cells
-        keep = self.field.medial_axis()[rows, cols] & (self.field.map_clearance[rows, cols] >= self.min_clearance)
-        return rows[keep], cols[keep]
+        keep = self.field.medial_axis() & (self.field.map_clearance >= self.min_clearance)
+        keep &= self._start_component
+        return cells_where(keep)
 
     def provably_unreachable(self) -> bool:
         """True when start and goal lie in different components of the (over-approximated) free set.
@@ -185,12 +184,10 @@ class Problem:
         and a continuous feasible path visits an 8-connected chain of such cells, so different
         components prove that no feasible path exists.
         """
-        labels = self._components
-
-        def label(p: np.ndarray) -> int:
-            return int(labels[self.cell(p)])
-
-        return label(self.start) != label(self.goal)
+        if not self.may_be_free[self.cell(self.start)]:  # never, for a valid start
+            labels, _ = ndimage.label(self.may_be_free, structure=np.ones((3, 3), dtype=int))
+            return int(labels[self.cell(self.start)]) != int(labels[self.cell(self.goal)])
+        return not bool(self._start_component[self.cell(self.goal)])
 
     def require_reachable(self) -> None:
         """Raise :class:`NoFeasiblePath` at once when the goal is provably unreachable."""

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from habc_gym.budget import Budget
+from habc_gym.budget import SEARCH_SHARE, Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.grid.gridmap import GridMap
@@ -246,8 +246,9 @@ def test_epsilon_follows_the_budget(kind, random_problem) -> None:  # noqa: ANN0
         assert seen == [(g + 1) / 5 for g in range(5)]
     elif kind == "evaluations":
         assert seen == [min(1.0, e / 200) for e in evals_before]
-    else:
-        assert planner.seconds >= 0.3 and seen[-1] <= 1.0
+    else:  # the search stops when one more generation, as long as the last, would end past its share
+        assert seen[-1] <= 1.0
+        assert planner.clock.left(SEARCH_SHARE) <= planner._last_generation
 
 
 def test_best_metrics_are_the_exact_reported_ones(random_problem) -> None:  # noqa: ANN001

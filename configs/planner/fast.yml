@@ -5,8 +5,9 @@
 #    (habc_gym/init/roadmap.py), not a fresh RRT* run;
 #  - RRT* (the initial population) grows from the start and from the goal at once and stops when
 #    the two trees meet, and draws 80 % of its samples from the medial axis (corridor centres,
-#    doors) instead of uniformly; should every RRT* run fail (1 px corridors), the initial
-#    population comes from the roadmap before "no feasible path" is reported;
+#    doors) instead of uniformly; once 4 RRT* runs have failed (1 px corridors and gaps), the rest
+#    of the initial population comes from the roadmap (its shortest path first, then random ones),
+#    before "no feasible path" is reported;
 #  - the returned path is polished once, after the search: centred in the doors it passes (a
 #    higher mindis), then relaxed as an elastic band that keeps that clearance and shares its
 #    turns among many vertices (habc_gym/operators/polish.py).
@@ -26,5 +27,6 @@ rrt_max_iterations: 64000
 rrt_goal_bias: 0.05
 rrt_bidirectional: true
 rrt_medial_share: 0.8
+init_attempts: 4
 init_fallback: roadmap
 polish: true

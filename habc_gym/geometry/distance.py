@@ -7,8 +7,184 @@ map pixel ``(x, y)`` is padded cell ``[y + 1, x + 1]``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from scipy.ndimage import distance_transform_edt
+from numba import njit, prange
+
+
+@njit(cache=True)
+def _voronoi_line(fr, fc, n, d, coor, g):  # noqa: ANN001, ANN202
+    """One line of the separable feature transform (Maurer, Qi and Raghavan 2003), as scipy's
+    ``_VoronoiFT`` does it in 2D, ties included: ``fr``/``fc`` (length ``n``) hold the features
+    found so far along the line (row -1: none); ``d`` is the line's axis (0: a column, 1: a row)
+    and ``coor`` its fixed coordinate. Rewrites them with the nearest feature of each cell."""
+    l = -1  # noqa: E741
+    for ii in range(n):
+        if fr[ii] >= 0:
+            fd = fc[ii] if d == 1 else fr[ii]
+            t = (fr[ii] - coor) if d == 1 else (fc[ii] - coor)
+            w_r = float(t) * float(t)
+            while l >= 1:
+                i1 = g[l]
+                i2 = g[l - 1]
+                f1 = fc[i1] if d == 1 else fr[i1]
+                a = float(f1 - (fc[i2] if d == 1 else fr[i2]))
+                b = float(fd - f1)
+                c = a + b
+                tu = float((fr[i2] - coor) if d == 1 else (fc[i2] - coor))
+                tv = float((fr[i1] - coor) if d == 1 else (fc[i1] - coor))
+                if c * (tv * tv) - b * (tu * tu) - a * w_r - a * b * c <= 0.0:
+                    break
+                l -= 1  # noqa: E741
+            l += 1  # noqa: E741
+            g[l] = ii
+    maxl = l
+    if maxl < 0:
+        return
+    # the envelope's features, copied: the line is rewritten in place below
+    er = np.empty(maxl + 1, dtype=np.int32)
+    ec = np.empty(maxl + 1, dtype=np.int32)
+    for k in range(maxl + 1):
+        er[k] = fr[g[k]]
+        ec[k] = fc[g[k]]
+    l = 0  # noqa: E741
+    for ii in range(n):
+        if d == 1:
+            t0 = float(er[l] - coor)
+            t1 = float(ec[l] - ii)
+        else:
+            t0 = float(er[l] - ii)
+            t1 = float(ec[l] - coor)
+        delta1 = t0 * t0 + t1 * t1
+        while l < maxl:
+            if d == 1:
+                t0 = float(er[l + 1] - coor)
+                t1 = float(ec[l + 1] - ii)
+            else:
+                t0 = float(er[l + 1] - ii)
+                t1 = float(ec[l + 1] - coor)
+            delta2 = t0 * t0 + t1 * t1
+            if delta1 <= delta2:
+                break
+            delta1 = delta2
+            l += 1  # noqa: E741
+        fr[ii] = er[l]
+        fc[ii] = ec[l]
+
+
+@njit(cache=True, parallel=True)
+def _feature_transform(obstacle):  # noqa: ANN001, ANN202
+    """``(dist, near_y, near_x)`` of a boolean grid: for every cell its nearest obstacle cell and
+    the distance to it. The same arrays as ``scipy.ndimage.distance_transform_edt(~obstacle,
+    return_indices=True)``, bit for bit (the same separable algorithm and tie rules, pinned by
+    the tests), in a fraction of its time and memory; the lines of each pass are independent and
+    run in parallel, which changes no result."""
+    h, w = obstacle.shape
+    near_y = np.empty((h, w), dtype=np.int32)
+    near_x = np.empty((h, w), dtype=np.int32)
+    for c in prange(w):  # along each column first
+        g = np.empty(h, dtype=np.int64)
+        fr = np.empty(h, dtype=np.int32)
+        fc = np.empty(h, dtype=np.int32)
+        for r in range(h):
+            fr[r] = r if obstacle[r, c] else -1
+            fc[r] = c
+        _voronoi_line(fr, fc, h, 0, c, g)
+        for r in range(h):
+            near_y[r, c] = fr[r]
+            near_x[r, c] = fc[r]
+    dist = np.empty((h, w))
+    for r in prange(h):  # then along each row, over the columns' features
+        g = np.empty(w, dtype=np.int64)
+        _voronoi_line(near_y[r], near_x[r], w, 1, r, g)
+        for c in range(w):
+            if near_y[r, c] < 0:
+                dist[r, c] = np.inf
+            else:
+                dy = float(near_y[r, c] - r)
+                dx = float(near_x[r, c] - c)
+                dist[r, c] = math.sqrt(dy * dy + dx * dx)
+    return dist, near_y, near_x
+
+
+@njit(cache=True)
+def cells_where(mask):  # noqa: ANN001, ANN201
+    """``(rows, cols)`` int32 of the True cells of a 2D mask in row-major order: ``np.nonzero``'s
+    answer, without its int64 arrays (large maps hold millions of such cells)."""
+    h, w = mask.shape
+    n = 0
+    for r in range(h):
+        for c in range(w):
+            if mask[r, c]:
+                n += 1
+    rows = np.empty(n, dtype=np.int32)
+    cols = np.empty(n, dtype=np.int32)
+    k = 0
+    for r in range(h):
+        for c in range(w):
+            if mask[r, c]:
+                rows[k] = r
+                cols[k] = c
+                k += 1
+    return rows, cols
+
+
+@njit(cache=True)
+def component_of(mask, r0, c0):  # noqa: ANN001, ANN201
+    """The 8-connected component of ``mask`` holding cell ``(r0, c0)``, as a boolean array (empty
+    when that cell is not in ``mask``): what ``scipy.ndimage.label`` with a full 3 x 3 structure
+    gives as ``labels == labels[r0, c0]``, by one flood fill."""
+    h, w = mask.shape
+    out = np.zeros((h, w), dtype=np.bool_)
+    if not mask[r0, c0]:
+        return out
+    stack = np.empty(h * w, dtype=np.int64)
+    top = 0
+    stack[top] = r0 * w + c0
+    top += 1
+    out[r0, c0] = True
+    while top > 0:
+        top -= 1
+        k = stack[top]
+        r = k // w
+        c = k - r * w
+        for rr in range(max(r - 1, 0), min(r + 2, h)):
+            for cc in range(max(c - 1, 0), min(c + 2, w)):
+                if mask[rr, cc] and not out[rr, cc]:
+                    out[rr, cc] = True
+                    stack[top] = rr * w + cc
+                    top += 1
+    return out
+
+
+@njit(cache=True)
+def _medial_mask(near_y, near_x, dist, gap2):  # noqa: ANN001, ANN202
+    """The medial-axis mask of :meth:`ClearanceField.medial_axis` (padded arrays in, map cells out)."""
+    h = near_y.shape[0] - 2
+    w = near_y.shape[1] - 2
+    mask = np.zeros((h, w), dtype=np.bool_)
+    for r in range(h):
+        for c in range(w):
+            y0 = near_y[r + 1, c + 1]
+            x0 = near_x[r + 1, c + 1]
+            if c + 1 < w:
+                ey = y0 - near_y[r + 1, c + 2]
+                ex = x0 - near_x[r + 1, c + 2]
+                if ey * ey + ex * ex > gap2:
+                    mask[r, c] = True
+                    mask[r, c + 1] = True
+            if r + 1 < h:
+                ey = y0 - near_y[r + 2, c + 1]
+                ex = x0 - near_x[r + 2, c + 1]
+                if ey * ey + ex * ex > gap2:
+                    mask[r, c] = True
+                    mask[r + 1, c] = True
+    for r in range(h):
+        for c in range(w):
+            if not dist[r + 1, c + 1] > 0:
+                mask[r, c] = False
+    return mask
 
 
 class ClearanceField:
@@ -25,11 +201,8 @@ class ClearanceField:
         h, w = occupied.shape
         padded = np.ones((h + 2, w + 2), dtype=bool)
         padded[1:-1, 1:-1] = occupied
-        dist, (near_y, near_x) = distance_transform_edt(~padded, return_indices=True)
-        self.occ = np.ascontiguousarray(padded, dtype=np.uint8)
-        self.dist = np.ascontiguousarray(dist, dtype=np.float64)
-        self.near_y = np.ascontiguousarray(near_y, dtype=np.int32)
-        self.near_x = np.ascontiguousarray(near_x, dtype=np.int32)
+        self.dist, self.near_y, self.near_x = _feature_transform(padded)
+        self.occ = padded.view(np.uint8)
         for array in (self.occ, self.dist, self.near_y, self.near_x):
             array.setflags(write=False)
         self.height = h
@@ -47,16 +220,7 @@ class ClearanceField:
         or a door meet there). Obstacle cells are never on it. Read-only; computed once per gap."""
         if min_gap in self._medial:
             return self._medial[min_gap]
-        ny = self.near_y[1:-1, 1:-1].astype(np.int64)
-        nx = self.near_x[1:-1, 1:-1].astype(np.int64)
-        h, w = ny.shape
-        mask = np.zeros((h, w), dtype=bool)
-        for dy, dx in ((0, 1), (1, 0)):
-            jump = (ny[:h - dy, :w - dx] - ny[dy:, dx:]) ** 2 + (nx[:h - dy, :w - dx] - nx[dy:, dx:]) ** 2 \
-                > min_gap * min_gap
-            mask[:h - dy, :w - dx] |= jump
-            mask[dy:, dx:] |= jump
-        mask &= self.map_clearance > 0
+        mask = _medial_mask(self.near_y, self.near_x, self.dist, float(min_gap) * float(min_gap))
         mask.setflags(write=False)
         self._medial[min_gap] = mask
         return mask

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from collections.abc import Callable
 
 import numpy as np
@@ -41,8 +42,8 @@ def initial_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random
 
 def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator, *,
                     max_attempts: int | None = None, max_iterations: int | None = None,
-                    fallback: PathSource | None = None
-                    ) -> tuple[list[np.ndarray], RRTStar]:
+                    fallback: PathSource | None = None, soft_deadline: float | None = None,
+                    deadline: float | None = None) -> tuple[list[np.ndarray], RRTStar]:
     """:func:`initial_population` with an escalating per-run iteration budget.
 
     After each failed run the next run gets twice the iterations, up to ``max_iterations`` (None:
@@ -53,6 +54,13 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     With ``fallback`` (a path source such as ``RoadmapRestart.draw``), a search that would end
     in "no feasible path" after ``max_attempts`` failed runs fills the rest of the population
     from it instead, if it finds a path; runs that succeed are never affected.
+
+    ``soft_deadline`` and ``deadline`` (``time.perf_counter()`` values; a seconds budget's, None
+    otherwise) bound the wall time: every RRT* run is capped to end by the deadline in force; once
+    ``soft_deadline`` has passed with at least one path found, the rest of the population comes
+    from ``fallback`` (with none, the paths found are repeated in turn); at ``deadline`` with none
+    found, ``fallback`` gets one last try before "no feasible path". Without deadlines nothing
+    reads the clock.
 
     Returns:
         The paths and the RRT* configuration in force at the end (the scout phase reuses it).
@@ -66,13 +74,25 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     problem.require_reachable()
     paths: list[np.ndarray] = []
     failures = 0
+    late = False
     while len(paths) < size:
-        path = rrt(problem, rng)
+        run = rrt
+        if deadline is not None:
+            now = time.perf_counter()
+            if paths and soft_deadline is not None and now >= soft_deadline:
+                return _fill(problem, paths, size, rng, fallback), rrt
+            end = soft_deadline if paths and soft_deadline is not None else deadline
+            if now >= deadline:
+                late = True  # out of time: the fallback's turn, then failure
+            else:
+                cap = max(end - now, 1e-4)
+                run = dataclasses.replace(rrt, time_cap=cap if rrt.time_cap is None else min(rrt.time_cap, cap))
+        path = None if late else run(problem, rng)
         if path is not None:
             paths.append(path)
             continue
         failures += 1
-        if failures >= max_attempts:
+        if failures >= max_attempts or late:
             extra = None if fallback is None else fallback(problem, rng)
             if extra is not None:
                 paths.append(extra)
@@ -82,13 +102,30 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
             raise NoFeasiblePath(
                 f"no feasible path found on {problem.grid.source} from start "
                 f"({problem.start[0]:g}, {problem.start[1]:g}) to goal ({problem.goal[0]:g}, "
-                f"{problem.goal[1]:g}): {failures} RRT* runs of up to {rrt.iterations} iterations each "
-                f"failed ({len(paths)} of {size} paths found)"
+                f"{problem.goal[1]:g}): "
+                + (f"none within the time budget ({len(paths)} of {size} paths found)"
+                   if late else
+                   f"{failures} RRT* runs of up to {rrt.iterations} iterations each "
+                   f"failed ({len(paths)} of {size} paths found)")
                 + ("; nor does the roadmap join them" if fallback is not None else
                    "; init_fallback=roadmap (preset fast) also tries a roadmap that follows 1 px corridors"))
         if max_iterations is not None and rrt.iterations < max_iterations:
             rrt = dataclasses.replace(rrt, iterations=min(2 * rrt.iterations, max_iterations))
     return paths, rrt
+
+
+def _fill(problem: Problem, paths: list[np.ndarray], size: int, rng: np.random.Generator,
+          fallback: PathSource | None) -> list[np.ndarray]:
+    """``paths`` completed to ``size``: from ``fallback`` where it gives paths, else by repeating
+    the paths found in turn (the search diversifies copies)."""
+    found = len(paths)
+    while len(paths) < size:
+        extra = None if fallback is None else fallback(problem, rng)
+        if extra is None:
+            fallback = None
+            extra = paths[(len(paths) - found) % found].copy()
+        paths.append(extra)
+    return paths
 
 
 def best_of(problem: Problem, rrt: PathSource, k: int, rng: np.random.Generator) -> np.ndarray | None:

@@ -11,10 +11,11 @@ perturbed edge lengths. A draw costs one Dijkstra search on a graph of one or tw
 
 Nodes: the start, the goal and, in every ``spacing`` x ``spacing`` bucket of the map, the medial
 cell of largest clearance (``Problem.medial_cells``). Edges: node
-pairs closer than ``radius`` whose segment is feasible; while the start and the goal lie in
-different components (a start at the end of a thin curved channel, say), the smaller component is
-bridged to another along the shortest 4-connected chain of feasible cells, thinned into exactly
-checked segments. Noise: edge ``(i, j)`` of length ``L`` weighs
+pairs closer than ``radius`` whose segment is feasible; when the start and the goal lie in
+different components (1 px gaps and corridors, a start at the end of a thin curved channel), the
+shortest 8-connected chain of feasible cells between them, pulled taut into exactly checked
+segments (:func:`grid_route`), joins them, and its vertices join the nodes around them.
+Noise: edge ``(i, j)`` of length ``L`` weighs
 ``L * exp(noise * (z_i + z_j) / 2)`` with ``z`` one standard normal per node and draw (so whole
 regions get dearer or cheaper together), from the caller's generator: the same seed draws the
 same path.
@@ -29,6 +30,7 @@ from __future__ import annotations
 import heapq
 import math
 import weakref
+from collections.abc import Callable
 
 import numpy as np
 from numba import njit
@@ -54,27 +56,58 @@ def _feasible_pairs(occ, dist, near_y, near_x, xy, pairs, r, min_len, h):  # noq
 
 
 @njit(cache=True)
-def _grid_chain(free, seed, target):  # noqa: ANN001, ANN202
-    """Shortest 4-connected chain of ``free`` cells from any ``seed`` cell to any ``target`` cell
-    (breadth first), as ``(k, 2)`` rows/columns from the seed end; empty when there is none.
+def _bucket_best(rows, cols, clear, spacing, per_row, n_buckets):  # noqa: ANN001, ANN202
+    """Indices, ascending, of the cell of largest ``clear[row, col]`` in each ``spacing`` x
+    ``spacing`` bucket (the first on ties)."""
+    best = np.full(n_buckets, -1, dtype=np.int64)
+    best_c = np.empty(n_buckets)
+    for i in range(len(rows)):
+        b = np.int64(rows[i] // spacing) * per_row + np.int64(cols[i] // spacing)
+        c = clear[rows[i], cols[i]]
+        if best[b] < 0 or c > best_c[b]:
+            best[b] = i
+            best_c[b] = c
+    keep = np.zeros(len(rows), dtype=np.bool_)
+    for b in range(n_buckets):
+        if best[b] >= 0:
+            keep[best[b]] = True
+    return np.flatnonzero(keep)
 
-    A unit step between two cell centres that both clear ``r`` clears ``r`` all along (the nearest
-    point of an axis-parallel unit segment to an obstacle centre on the lattice is an endpoint),
-    so such a chain is feasible segment by segment."""
-    h, w = free.shape
-    came = np.full(h * w, -2, dtype=np.int64)
-    queue = np.empty(h * w, dtype=np.int64)
-    head = 0
-    tail = 0
-    for k in range(h * w):
+
+@njit(cache=True)
+def _grid_route(occ, dist, near_y, near_x, free, seed, seed_cost, target, target_cost, r, min_len, h):  # noqa: ANN001, ANN202, PLR0913
+    """Shortest 8-connected chain of ``free`` cells (centres that clear ``r``) from a ``seed`` cell
+    to a ``target`` cell (A* with the octile distance to the nearest target), as ``(k, 2)``
+    rows/columns from the seed end; empty when there is none. ``seed_cost``/``target_cost`` (per
+    cell, ``(H, W)``) are added at the two ends. A unit step between two centres that both clear
+    ``r`` clears ``r`` all along (the nearest point of an axis-parallel unit segment to an obstacle
+    centre on the lattice is an endpoint), so only diagonal steps are checked, exactly."""
+    hgt, wid = free.shape
+    best = np.full(hgt * wid, np.inf)
+    came = np.full(hgt * wid, -1, dtype=np.int64)
+    tr = np.nonzero(target)
+    n_t = len(tr[0])
+    heap = [(0.0, 0.0, np.int64(0))]
+    heap.pop()
+    for k in range(hgt * wid):
         if seed.flat[k]:
-            came[k] = -1
-            queue[tail] = k
-            tail += 1
-    while head < tail:
-        k = queue[head]
-        head += 1
-        if target.flat[k]:
+            best[k] = seed_cost.flat[k]
+            rr = k // wid
+            cc = k % wid
+            est = np.inf
+            for t in range(n_t):
+                dy = abs(tr[0][t] - rr)
+                dx = abs(tr[1][t] - cc)
+                est = min(est, max(dx, dy) + 0.41421356237309515 * min(dx, dy))
+            heapq.heappush(heap, (best[k] + est, best[k], np.int64(k)))
+    sq2 = math.sqrt(2.0)
+    while heap:
+        _, d, k = heapq.heappop(heap)
+        if d > best[k]:
+            continue
+        rr = k // wid
+        cc = k % wid
+        if target[rr, cc]:
             length = 1
             c = k
             while came[c] >= 0:
@@ -83,22 +116,81 @@ def _grid_chain(free, seed, target):  # noqa: ANN001, ANN202
             out = np.empty((length, 2), dtype=np.int64)
             c = k
             for i in range(length - 1, -1, -1):
-                out[i, 0] = c // w
-                out[i, 1] = c % w
+                out[i, 0] = c // wid
+                out[i, 1] = c % wid
                 c = came[c]
             return out
-        r = k // w
-        c = k % w
-        for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1)):
-            rr = r + dr
-            cc = c + dc
-            if 0 <= rr < h and 0 <= cc < w:
-                q = rr * w + cc
-                if came[q] == -2 and free[rr, cc]:
-                    came[q] = k
-                    queue[tail] = q
-                    tail += 1
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                if dr == 0 and dc == 0:
+                    continue
+                nr = rr + dr
+                nc = cc + dc
+                if nr < 0 or nr >= hgt or nc < 0 or nc >= wid or not free[nr, nc]:
+                    continue
+                q = nr * wid + nc
+                step = 1.0 if dr == 0 or dc == 0 else sq2
+                nd = d + step + (target_cost[nr, nc] if target[nr, nc] else 0.0)
+                if nd >= best[q]:
+                    continue
+                if step > 1.0 and not segment_feasible(occ, dist, near_y, near_x, float(cc), float(rr), float(nc),
+                                                       float(nr), r, min_len, h):
+                    continue
+                best[q] = nd
+                came[q] = k
+                est = np.inf
+                for t in range(n_t):
+                    dy = abs(tr[0][t] - nr)
+                    dx = abs(tr[1][t] - nc)
+                    est = min(est, max(dx, dy) + 0.41421356237309515 * min(dx, dy))
+                heapq.heappush(heap, (nd + est, nd, np.int64(q)))
     return np.empty((0, 2), dtype=np.int64)
+
+
+def grid_route(problem: Problem) -> np.ndarray | None:
+    """A short feasible start-goal polyline that follows the cell centres clearing
+    ``min_clearance`` (:func:`_grid_route`), pulled taut: from each kept vertex, the farthest
+    later vertex reachable by one exactly checked segment is the next. It hugs the obstacles
+    (``mindis`` about ``min_clearance``) but passes where sampling cannot (1 px corridors, 1 px
+    gaps) and is close to the shortest path; None when no chain of such cells joins the two ends.
+    Deterministic (no random numbers)."""
+    h, w = problem.grid.height, problem.grid.width
+    free = np.ascontiguousarray(problem.field.map_clearance >= problem.min_clearance)
+    ends = []
+    for point in (problem.start, problem.goal):
+        mask = np.zeros((h, w), dtype=bool)
+        cost = np.zeros((h, w))
+        r0, c0 = problem.cell(point)
+        for r in range(max(r0 - 1, 0), min(r0 + 2, h)):
+            for c in range(max(c0 - 1, 0), min(c0 + 2, w)):
+                if free[r, c] and problem.segment_feasible(point, (float(c), float(r))):
+                    mask[r, c] = True
+                    cost[r, c] = math.dist(point, (c, r))
+        if not mask.any():
+            return None
+        ends.append((mask, cost))
+    f = problem.field
+    cells = _grid_route(f.occ, f.dist, f.near_y, f.near_x, free, ends[0][0], ends[0][1], ends[1][0], ends[1][1],
+                        problem.min_clearance, problem.min_segment, SAMPLE_STEP)
+    if len(cells) == 0:
+        return None
+    points = np.vstack([problem.start, cells[:, ::-1].astype(np.float64), problem.goal])
+    keep = [0]
+    at = 0
+    while at < len(points) - 1:
+        nxt = at + 1
+        for j in range(at + 2, len(points)):
+            if problem.segment_check(points[at], points[j]) < 0.0:
+                break
+            nxt = j
+        keep.append(nxt)
+        at = nxt
+    path = points[keep]
+    if (problem.path_clearances(path) < 0).any():  # a piece shorter than min_segment
+        return None
+    path[0] = problem.start
+    path[-1] = problem.goal
+    return path
 
 
 @njit(cache=True)
@@ -162,73 +254,41 @@ class Roadmap:
     def _medial_nodes(problem: Problem, spacing: float) -> np.ndarray:
         """One node per bucket: the medial cell of largest clearance (the first on ties)."""
         rows, cols = problem.medial_cells
-        clear = problem.field.map_clearance[rows, cols]
-        bucket = (rows // spacing).astype(np.int64) * (int(problem.grid.width // spacing) + 1) \
-            + (cols // spacing).astype(np.int64)
-        order = np.lexsort((-clear, bucket))
-        first = np.ones(len(order), dtype=bool)
-        first[1:] = bucket[order][1:] != bucket[order][:-1]
-        pick = np.sort(order[first])
+        per_row = int(problem.grid.width // spacing) + 1
+        n_buckets = (int(problem.grid.height // spacing) + 1) * per_row
+        pick = _bucket_best(rows, cols, problem.field.map_clearance, float(spacing), per_row, n_buckets)
         nodes = np.column_stack([cols[pick], rows[pick]]).astype(np.float64)
         at_end = (nodes == problem.start).all(axis=1) | (nodes == problem.goal).all(axis=1)
         return nodes[~at_end]
 
     def _edges(self, problem: Problem, radius: float) -> np.ndarray:
-        """Feasible node pairs within ``radius``; then, while the start and the goal lie in
-        different components, the smaller of the two is bridged to another component (see
-        :meth:`_bridge`), which may add nodes."""
+        """Feasible node pairs within ``radius``; then, when the start and the goal lie in
+        different components, the pulled grid route between them (:func:`grid_route`) is added:
+        its vertices become nodes, joined in turn and to every node within ``radius`` that a
+        feasible segment reaches."""
         pairs = cKDTree(self.xy).query_pairs(radius, output_type="ndarray").astype(np.int64)
         pairs = pairs[self._feasible(problem, pairs)]
-        for _ in range(len(self.xy)):
-            labels = self._components(pairs, len(self.xy))
-            if labels[0] == labels[1]:
-                break
-            small = labels[0] if (labels == labels[0]).sum() <= (labels == labels[1]).sum() else labels[1]
-            extra = self._bridge(problem, labels == small, radius)
-            if extra is None:
-                break
-            pairs = np.vstack([pairs, extra])
+        labels = self._components(pairs, len(self.xy))
+        if labels[0] != labels[1]:
+            route = grid_route(problem)
+            if route is not None:
+                pairs = np.vstack([pairs, self._add_route(problem, route, radius)])
         return np.unique(pairs, axis=0) if len(pairs) else pairs.reshape(0, 2)
 
-    def _bridge(self, problem: Problem, side: np.ndarray, radius: float) -> np.ndarray | None:
-        """Join the component ``side`` (a node mask) to another one along the shortest 4-connected
-        chain of feasible cells, thinned greedily into segments of at most ``radius`` that are
-        exactly feasible; the chain's interior points become nodes. None when no chain exists."""
-        h, w = problem.grid.height, problem.grid.width
-        cells = np.clip(np.floor(self.xy + 0.5).astype(np.int64), 0, [w - 1, h - 1])
-        seed = np.zeros((h, w), dtype=bool)
-        seed[cells[side, 1], cells[side, 0]] = True
-        target = np.zeros((h, w), dtype=bool)
-        target[cells[~side, 1], cells[~side, 0]] = True
-        target &= ~seed
-        free = problem.field.map_clearance >= problem.min_clearance
-        chain = _grid_chain(free | seed | target, seed, target)
-        if len(chain) == 0:
-            return None
-        first = np.flatnonzero(side & (cells[:, 0] == chain[0, 1]) & (cells[:, 1] == chain[0, 0]))[0]
-        last = np.flatnonzero(~side & (cells[:, 0] == chain[-1, 1]) & (cells[:, 1] == chain[-1, 0]))[0]
-        points = np.vstack([self.xy[first], chain[1:-1, ::-1].astype(np.float64), self.xy[last]])
-        ids = [first]
-        at = 0
-        new_nodes = []
-        while at < len(points) - 1:
-            nxt = at
-            for j in range(at + 1, len(points)):
-                if math.dist(points[at], points[j]) > radius:
-                    break
-                if problem.segment_check(points[at], points[j]) >= 0.0:
-                    nxt = j
-            if nxt == at:
-                return None
-            if nxt == len(points) - 1:
-                ids.append(last)
-            else:
-                new_nodes.append(points[nxt])
-                ids.append(len(self.xy) + len(new_nodes) - 1)
-            at = nxt
-        if new_nodes:
-            self.xy = np.vstack([self.xy, new_nodes])
-        return np.sort(np.array([ids[:-1], ids[1:]], dtype=np.int64).T, axis=1)
+    def _add_route(self, problem: Problem, route: np.ndarray, radius: float) -> np.ndarray:
+        """Add the interior vertices of a feasible start-goal polyline as nodes; return the new
+        edges: the route's segments, and its new nodes' feasible pairs within ``radius``."""
+        n = len(self.xy)
+        inner = route[1:-1]
+        self.xy = np.vstack([self.xy, inner])
+        ids = np.concatenate([[0], np.arange(n, n + len(inner)), [1]]).astype(np.int64)
+        chain = np.sort(np.column_stack([ids[:-1], ids[1:]]), axis=1)
+        if len(inner) == 0:
+            return chain
+        near = cKDTree(self.xy[:n]).query_ball_point(inner, radius)
+        extra = np.array([(j, n + i) for i, js in enumerate(near) for j in js], dtype=np.int64).reshape(-1, 2)
+        extra = extra[self._feasible(problem, extra)]
+        return np.vstack([chain, extra])
 
     @staticmethod
     def _components(pairs: np.ndarray, n: int) -> np.ndarray:
@@ -303,6 +363,21 @@ class RoadmapRestart:
         """A roadmap path, or None when the roadmap does not join start and goal (no RRT*)."""
         roadmap = self.roadmap(problem)
         return roadmap.sample(rng, self.noise) if roadmap.connected else None
+
+    def seeds(self) -> Callable[[Problem, np.random.Generator], np.ndarray | None]:
+        """A path source for an initial population: its first call returns the roadmap's shortest
+        path (no noise), later calls :meth:`draw` (varied paths); None when the roadmap does not
+        join start and goal."""
+        first = [True]
+
+        def source(problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
+            if first[0]:
+                first[0] = False
+                roadmap = self.roadmap(problem)
+                return roadmap.shortest(roadmap.lengths) if roadmap.connected else None
+            return self.draw(problem, rng)
+
+        return source
 
     def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
         path = self.draw(problem, rng)

@@ -236,32 +236,34 @@ def _rewire(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_s
 
 
 @njit(cache=True)
-def _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, span_y):  # noqa: ANN001, ANN202, PLR0913
+def _sample(u, it, cell_x, cell_y, med_x, med_y, share, x0, y0, span_x, span_y):  # noqa: ANN001, ANN202, PLR0913
     """A uniform sample over the free cells (a uniform cell index plus a uniform offset inside the
     cell, both from one uniform), or over the whole map when no cells are given. With ``share > 0``
-    a uniform below ``share`` picks among the ``n_medial`` medial-axis cells stored after the
-    ``n_cells`` free ones instead (the same one uniform, rescaled)."""
+    a uniform below ``share`` picks among the medial-axis cells ``med_x``/``med_y`` instead (the
+    same one uniform, rescaled)."""
     v = u[it, 0]
-    first = 0
-    count = n_cells
+    xs = cell_x
+    ys = cell_y
+    n_medial = med_x.shape[0]
     if n_medial > 0 and share > 0.0:
         if v < share:
             v = v / share
-            first = n_cells
-            count = n_medial
+            xs = med_x
+            ys = med_y
         else:
             v = (v - share) / (1.0 - share)
+    count = xs.shape[0]
     if count > 0:
         pick = v * count
         c = min(int(pick), count - 1)
-        return cell_x[first + c] - 0.5 + (pick - c), cell_y[first + c] - 0.5 + u[it, 1]
+        return xs[c] - 0.5 + (pick - c), ys[c] - 0.5 + u[it, 1]
     return x0 + v * span_x, y0 + u[it, 1] * span_y
 
 
 @njit(cache=True)
 def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, state,  # noqa: ANN001, ANN201, PLR0913
-          u, i0, i1, gx, gy, x0, y0, span_x, span_y, cell_x, cell_y, n_medial, share, step, shrink, goal_bias, gamma,
-          r, min_len, h, near_buf, key_buf, stack_buf):
+          u, i0, i1, gx, gy, x0, y0, span_x, span_y, cell_x, cell_y, med_x, med_y, share, step, shrink, goal_bias,
+          gamma, r, min_len, h, near_buf, key_buf, stack_buf):
     """Grow the tree for iterations ``i0 .. i1 - 1``; return the goal leaf, -1 or -2.
 
     The tree lives in preallocated arrays (``state[0]`` is the node count, ``state[1]`` the
@@ -275,7 +277,6 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
         when the node arrays are full.
     """
     capacity = xs.shape[0]
-    n_cells = cell_x.shape[0] - n_medial
     box = state[2:7]
     n = state[0]
     step2 = step * step
@@ -288,7 +289,7 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
             qx = gx
             qy = gy
         else:
-            qx, qy = _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, span_y)
+            qx, qy = _sample(u, it, cell_x, cell_y, med_x, med_y, share, x0, y0, span_x, span_y)
         k = n
         m = _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head, link, box, k,
                     qx, qy, step, shrink, gamma, r, min_len, h, near_buf, key_buf)
@@ -312,7 +313,7 @@ def _grow(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib
 
 @njit(cache=True)
 def _grow_bi(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, link, state,  # noqa: ANN001, ANN201, PLR0913
-             u, i0, i1, x0, y0, span_x, span_y, cell_x, cell_y, n_medial, share, step, shrink, goal_bias, gamma, r,
+             u, i0, i1, x0, y0, span_x, span_y, cell_x, cell_y, med_x, med_y, share, step, shrink, goal_bias, gamma, r,
              min_len, h, near_buf, key_buf, stack_buf):
     """Bidirectional RRT*: a tree from the start (root node 0) and one from the goal (root node 1)
     take turns to extend (even iterations the start's); after each extension the new node tries
@@ -327,7 +328,6 @@ def _grow_bi(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_
         -2 when the node arrays are full.
     """
     capacity = xs.shape[0]
-    n_cells = cell_x.shape[0] - n_medial
     box_a = state[2:7]
     box_b = state[7:12]
     n = state[0]
@@ -342,7 +342,7 @@ def _grow_bi(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_
             qx = xs[0] if from_goal else xs[1]
             qy = ys[0] if from_goal else ys[1]
         else:
-            qx, qy = _sample(u, it, n_cells, cell_x, cell_y, n_medial, share, x0, y0, span_x, span_y)
+            qx, qy = _sample(u, it, cell_x, cell_y, med_x, med_y, share, x0, y0, span_x, span_y)
         k = n
         if from_goal:
             m = _extend(occ, dist, near_y, near_x, xs, ys, parent, cost, first_child, next_sib, head_b, link, box_b,
@@ -556,11 +556,9 @@ class RRTStar:
             cell_y, cell_x = problem.sampling_cells
         else:
             cell_y = cell_x = np.empty(0, dtype=np.int32)
-        n_medial = 0
+        med_y = med_x = np.empty(0, dtype=np.int32)
         if self.medial_share > 0 and self.sample_free:
             med_y, med_x = problem.medial_cells
-            if len(med_y):
-                cell_y, cell_x, n_medial = np.concatenate([cell_y, med_y]), np.concatenate([cell_x, med_x]), len(med_y)
         shape = (int(grid.height // step) + 1, int(grid.width // step) + 1)
         # nodes, iterations; per tree: bucket rows and columns spanned, size; the bridge (bidirectional)
         state = np.array([roots, 0] + [0, 0, 0, 0, 1] * roots + [-1, -1] * (roots - 1), dtype=np.int64)
@@ -574,7 +572,7 @@ class RRTStar:
             head[b0, c0] = t
             state[2 + 5 * t:6 + 5 * t] = (b0, b0, c0, c0)
             heads.append(head)
-        common = (cell_x, cell_y, n_medial, float(self.medial_share), step, int(self.shrink), float(self.goal_bias),
+        common = (cell_x, cell_y, med_x, med_y, float(self.medial_share), step, int(self.shrink), float(self.goal_bias),
                   gamma, problem.min_clearance, problem.min_segment, SAMPLE_STEP, near_buf, key_buf, stack_buf)
         box = (-0.5, -0.5, float(grid.width), float(grid.height))
         arrays = (f.occ, f.dist, f.near_y, f.near_x, xs, ys, parent, cost, first_child, next_sib, *heads, link, state)

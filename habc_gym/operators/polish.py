@@ -33,6 +33,7 @@ path now and then (D_VA: 3.57 after 1 s, 3.72 after 50 s).
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -55,8 +56,19 @@ def resample(points: np.ndarray, spacing: float) -> np.ndarray:
     return out
 
 
+def _late(deadline: float | None) -> bool:
+    return deadline is not None and time.perf_counter() >= deadline
+
+
+def _sweeps_per_call(n: int, sweeps: int, deadline: float | None) -> int:
+    """Sweeps per kernel call: all of them without a deadline; under one, about 20,000 vertex
+    visits per call (a few ms), so that the deadline is checked often. Sweeps that follow one
+    that moved nothing move nothing either, so splitting a call changes no result."""
+    return sweeps if deadline is None else max(1, min(sweeps, 20_000 // max(n, 1)))
+
+
 def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: float = 0.1, tol: float = 0.01,
-                    attempts: int = 100) -> tuple[np.ndarray, np.ndarray]:
+                    attempts: int = 100, deadline: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Raise the smallest clearance of a densely sampled polyline as far as pushing its vertices
     away from the obstacles can (:func:`habc_gym.geometry.kernels.widen_band`).
 
@@ -67,7 +79,8 @@ def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: 
     after ``attempts`` attempts. Small asks move only the vertices around the bottleneck, so the
     rest of the path stays where the search put it. Returns the pushed copy and its exact segment
     clearances (returned as they are when a piece of the path is infeasible); the endpoints do not
-    move."""
+    move. With a ``deadline`` (a ``time.perf_counter()`` value) it stops there, keeping what the
+    pushes so far gained (every push keeps the path feasible)."""
     f = problem.field
     best = np.array(pts, dtype=np.float64)
     clear = problem.path_clearances(best)
@@ -76,13 +89,20 @@ def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: 
         return best, clear
     cap = min(problem.clearance_exact(best[0]), problem.clearance_exact(best[-1]))
     delta = first
+    chunk = _sweeps_per_call(len(best), sweeps, deadline)
     for _ in range(attempts):
-        if delta < tol or low >= cap:
+        if delta < tol or low >= cap or _late(deadline):
             break
         target = min(cap, low + delta)
         cand, cand_clear = best.copy(), clear.copy()
-        got = kernels.widen_band(f.occ, f.dist, f.near_y, f.near_x, cand, cand_clear, target, problem.min_clearance,
-                                 problem.min_segment, SAMPLE_STEP, sweeps)
+        done = 0
+        while True:
+            before = None if chunk >= sweeps else cand.copy()
+            got = kernels.widen_band(f.occ, f.dist, f.near_y, f.near_x, cand, cand_clear, target,
+                                     problem.min_clearance, problem.min_segment, SAMPLE_STEP, min(chunk, sweeps - done))
+            done += chunk
+            if done >= sweeps or got >= target or _late(deadline) or np.array_equal(before, cand):
+                break
         if got > low:
             best, clear, low = cand, cand_clear, got
         delta = min(0.3, 1.5 * delta) if got >= target - 1e-9 else 0.5 * delta
@@ -94,14 +114,15 @@ def route_score(problem: Problem, z: Individual) -> float:
     return z.objective - problem.weights.smoothness * z.smoothness
 
 
-def polish_returned(problem: Problem, best: Individual,
-                    route: Individual | None = None) -> tuple[Individual, str, int]:
+def polish_returned(problem: Problem, best: Individual, route: Individual | None = None,
+                    deadline: float | None = None) -> tuple[Individual, str, int]:
     """The path a polishing run returns: ``best`` polished, or ``route`` polished when it scores a
-    better route than ``best`` and ends lower. Returns ``(path, "best" or "route", evaluations)``."""
-    polish = BandPolish()
+    better route than ``best`` and ends lower. Returns ``(path, "best" or "route", evaluations)``.
+    With a ``deadline`` (``time.perf_counter()``) the polish stops there with the best so far."""
+    polish = BandPolish(deadline=deadline)
     out, evals = polish(problem, best, None)
     source = "best"
-    if route is not None and route_score(problem, route) < route_score(problem, best):
+    if route is not None and route_score(problem, route) < route_score(problem, best) and not _late(deadline):
         other, more = polish(problem, route, None)
         evals += more
         if other.objective < out.objective:
@@ -120,13 +141,16 @@ class BandPolish(Operator):
             too long to resample every ``spacing`` px within it is resampled more coarsely.
         widen: raise the path's clearance before the first relaxation (step 1; off: the band
             keeps the input's ``mindis``).
+        deadline: a ``time.perf_counter()`` value at which the polish stops and returns the best
+            path so far (a seconds budget's share; None: never look at the clock). Its kernels
+            are then called a few sweeps at a time, which changes no result.
     """
 
     name = "band_polish"
     deterministic = True
 
     def __init__(self, spacing: float = 2.0, rounds: int = 10, sweeps: int = 3, max_vertices: int = 3000,
-                 widen: bool = True) -> None:
+                 widen: bool = True, deadline: float | None = None) -> None:
         if not (math.isfinite(spacing) and spacing > 0):
             raise InputError(f"polish spacing={spacing!r}: expected a number > 0 (px)")
         for name, value in (("rounds", rounds), ("sweeps", sweeps), ("max_vertices", max_vertices)):
@@ -138,6 +162,7 @@ class BandPolish(Operator):
         self.sweeps = sweeps
         self.max_vertices = max_vertices
         self.widen = bool(widen)
+        self.deadline = deadline
 
     def _resample(self, problem: Problem, z: Individual) -> np.ndarray | None:
         """The path resampled every ``spacing`` px, or more coarsely where that would exceed
@@ -155,8 +180,14 @@ class BandPolish(Operator):
 
     def _relax(self, problem: Problem, pts: np.ndarray, need: float) -> None:
         f = problem.field
-        kernels.relax_band(f.occ, f.dist, f.near_y, f.near_x, pts, need, problem.min_clearance,
-                           problem.min_segment, SAMPLE_STEP, self.sweeps, 0.5)
+        chunk = _sweeps_per_call(len(pts), self.sweeps, self.deadline)
+        done = 0
+        while done < self.sweeps and not (done and _late(self.deadline)):
+            moved = kernels.relax_band(f.occ, f.dist, f.near_y, f.near_x, pts, need, problem.min_clearance,
+                                       problem.min_segment, SAMPLE_STEP, min(chunk, self.sweeps - done), 0.5)
+            done += chunk
+            if moved == 0:
+                break
 
     def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
         if len(z.points) < 2 or z.mindis <= 0:
@@ -167,11 +198,13 @@ class BandPolish(Operator):
             return z, 0
         need = z.mindis
         if self.widen:
-            pts, clear = raise_clearance(problem, pts)
+            pts, clear = raise_clearance(problem, pts, deadline=self.deadline)
             need = max(need, float(clear.min()))
         self._relax(problem, pts, need)
         best, evals = self._score(problem, pts, z), 1
         for _ in range(self.rounds):
+            if _late(self.deadline):
+                break
             angles = kernels.turn_angles(pts)
             if len(angles) == 0 or angles.max() <= 0.0:
                 break

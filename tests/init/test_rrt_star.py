@@ -128,10 +128,11 @@ def test_medial_share_picks_medial_cells_below_the_share_and_free_cells_above() 
     cell_x = np.array([10, 20, 30, 7, 8], dtype=np.int32)  # three free cells, then two medial ones
     cell_y = np.array([1, 2, 3, 70, 80], dtype=np.int32)
     u = np.array([[0.0, 0.5, 0], [0.39, 0.5, 0], [0.41, 0.5, 0], [0.999, 0.5, 0]])
-    got = [_sample(u, i, 3, cell_x, cell_y, 2, 0.4, 0.0, 0.0, 1.0, 1.0) for i in range(4)]
+    free_x, free_y, med_x, med_y = cell_x[:3], cell_y[:3], cell_x[3:], cell_y[3:]
+    got = [_sample(u, i, free_x, free_y, med_x, med_y, 0.4, 0.0, 0.0, 1.0, 1.0) for i in range(4)]
     assert [round(y) for _, y in got] == [70, 80, 1, 3]
     # share 0: the paper's uniform pick over the free cells, medial cells ignored
-    plain = [_sample(u, i, 3, cell_x, cell_y, 0, 0.0, 0.0, 0.0, 1.0, 1.0) for i in range(4)]
+    plain = [_sample(u, i, free_x, free_y, med_x, med_y, 0.0, 0.0, 0.0, 1.0, 1.0) for i in range(4)]
     assert [round(y) for _, y in plain] == [1, 2, 2, 3]
     for x, y in got + plain:
         assert any(abs(x - cx) <= 0.5 and abs(y - cy) <= 0.5 for cx, cy in zip(cell_x, cell_y, strict=True))
