@@ -129,6 +129,9 @@ def warm_up() -> None:
         HABCGA(problem, cfg, Budget(generations=3), seed=0).run()
     HABCGA(problem, load_preset("fast").replace(pop_size=4, init_attempts=1, rrt_iterations=1,
                                                   rrt_max_iterations=1), Budget(seconds=0.05), seed=0).run()
+    from habc_gym.init.roadmap import grid_route
+
+    grid_route(problem)
 
 
 def _plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: Sequence[float], name: str | None,

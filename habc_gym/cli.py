@@ -130,6 +130,10 @@ def _plan(args: argparse.Namespace) -> int:
     if overrides:
         config = config.replace(**overrides)
     grid = _grid_for(args)
+    if args.seconds is not None:  # load the compiled kernels before the budget's clock starts
+        from habc_gym.api import warm_up
+
+        warm_up()
     try:
         result = plan(grid, args.start, args.goal, instance=args.instance, config=config,
                       generations=args.generations, evaluations=args.evaluations, seconds=args.seconds,

@@ -139,7 +139,7 @@ class HABCGA:
             elif roadmap is not None and roadmap.fallback is self.rrt:
                 roadmap.fallback = rrt
         self.rrt = rrt
-        if roadmap is not None:
+        if roadmap is not None and self.clock.left(SEARCH_SHARE) > 0:
             roadmap.roadmap(self.problem)  # built here (once per problem), not inside a generation
         self.population = [Individual.build(self.problem, p) for p in paths]
         self.evaluations += len(self.population)

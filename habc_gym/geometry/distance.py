@@ -83,17 +83,25 @@ def _feature_transform(obstacle):  # noqa: ANN001, ANN202
     h, w = obstacle.shape
     near_y = np.empty((h, w), dtype=np.int32)
     near_x = np.empty((h, w), dtype=np.int32)
-    for c in prange(w):  # along each column first
-        g = np.empty(h, dtype=np.int64)
-        fr = np.empty(h, dtype=np.int32)
-        fc = np.empty(h, dtype=np.int32)
-        for r in range(h):
-            fr[r] = r if obstacle[r, c] else -1
-            fc[r] = c
-        _voronoi_line(fr, fc, h, 0, c, g)
-        for r in range(h):
-            near_y[r, c] = fr[r]
-            near_x[r, c] = fc[r]
+    # Along the columns first. There every feature of a line lies on it, so the line's envelope
+    # keeps them all and each cell takes the nearest obstacle of its column, the upper one on a
+    # tie (what _voronoi_line does with d = 0): two sweeps over the rows give it, row-major.
+    for r in range(h):
+        for c in range(w):
+            near_x[r, c] = c
+            if obstacle[r, c]:
+                near_y[r, c] = r
+            else:
+                near_y[r, c] = near_y[r - 1, c] if r > 0 else -1
+    below = np.full(w, -1, dtype=np.int32)
+    for r in range(h - 1, -1, -1):
+        for c in range(w):
+            if obstacle[r, c]:
+                below[c] = r
+            up = near_y[r, c]
+            down = below[c]
+            if down >= 0 and (up < 0 or down - r < r - up):
+                near_y[r, c] = down
     dist = np.empty((h, w))
     for r in prange(h):  # then along each row, over the columns' features
         g = np.empty(w, dtype=np.int64)
@@ -134,27 +142,42 @@ def cells_where(mask):  # noqa: ANN001, ANN201
 def component_of(mask, r0, c0):  # noqa: ANN001, ANN201
     """The 8-connected component of ``mask`` holding cell ``(r0, c0)``, as a boolean array (empty
     when that cell is not in ``mask``): what ``scipy.ndimage.label`` with a full 3 x 3 structure
-    gives as ``labels == labels[r0, c0]``, by one flood fill."""
+    gives as ``labels == labels[r0, c0]``, by one span flood fill (a row run at a time)."""
     h, w = mask.shape
     out = np.zeros((h, w), dtype=np.bool_)
     if not mask[r0, c0]:
         return out
-    stack = np.empty(h * w, dtype=np.int64)
-    top = 0
-    stack[top] = r0 * w + c0
-    top += 1
-    out[r0, c0] = True
+    stack = np.empty(1024, dtype=np.int64)
+    stack[0] = r0 * w + c0
+    top = 1
     while top > 0:
         top -= 1
         k = stack[top]
         r = k // w
         c = k - r * w
-        for rr in range(max(r - 1, 0), min(r + 2, h)):
-            for cc in range(max(c - 1, 0), min(c + 2, w)):
-                if mask[rr, cc] and not out[rr, cc]:
-                    out[rr, cc] = True
-                    stack[top] = rr * w + cc
+        if out[r, c]:
+            continue
+        lo = c
+        while lo > 0 and mask[r, lo - 1] and not out[r, lo - 1]:
+            lo -= 1
+        hi = c
+        while hi < w - 1 and mask[r, hi + 1] and not out[r, hi + 1]:
+            hi += 1
+        out[r, lo:hi + 1] = True
+        for nr in (r - 1, r + 1):
+            if nr < 0 or nr >= h:
+                continue
+            inside = False
+            for cc in range(max(lo - 1, 0), min(hi + 2, w)):
+                ok = mask[nr, cc] and not out[nr, cc]
+                if ok and not inside:  # the start of a run: one seed for it
+                    if top == stack.shape[0]:
+                        grown = np.empty(2 * top, dtype=np.int64)
+                        grown[:top] = stack
+                        stack = grown
+                    stack[top] = nr * w + cc
                     top += 1
+                inside = ok
     return out
 
 

@@ -80,7 +80,7 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
         if deadline is not None:
             now = time.perf_counter()
             if paths and soft_deadline is not None and now >= soft_deadline:
-                return _fill(problem, paths, size, rng, fallback), rrt
+                return _fill(problem, paths, size, rng, fallback, deadline), rrt
             end = soft_deadline if paths and soft_deadline is not None else deadline
             if now >= deadline:
                 late = True  # out of time: the fallback's turn, then failure
@@ -115,11 +115,13 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
 
 
 def _fill(problem: Problem, paths: list[np.ndarray], size: int, rng: np.random.Generator,
-          fallback: PathSource | None) -> list[np.ndarray]:
-    """``paths`` completed to ``size``: from ``fallback`` where it gives paths, else by repeating
-    the paths found in turn (the search diversifies copies)."""
+          fallback: PathSource | None, deadline: float) -> list[np.ndarray]:
+    """``paths`` completed to ``size``: from ``fallback`` while it gives paths and ``deadline`` has
+    not passed, else by repeating the paths found in turn (the search diversifies copies)."""
     found = len(paths)
     while len(paths) < size:
+        if time.perf_counter() >= deadline:
+            fallback = None
         extra = None if fallback is None else fallback(problem, rng)
         if extra is None:
             fallback = None

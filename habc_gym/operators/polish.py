@@ -60,11 +60,15 @@ def _late(deadline: float | None) -> bool:
     return deadline is not None and time.perf_counter() >= deadline
 
 
+#: Under a deadline, vertex visits per kernel call (a few ms), so that the clock is read often.
+VISITS_PER_CALL = 20_000
+
+
 def _sweeps_per_call(n: int, sweeps: int, deadline: float | None) -> int:
-    """Sweeps per kernel call: all of them without a deadline; under one, about 20,000 vertex
-    visits per call (a few ms), so that the deadline is checked often. Sweeps that follow one
-    that moved nothing move nothing either, so splitting a call changes no result."""
-    return sweeps if deadline is None else max(1, min(sweeps, 20_000 // max(n, 1)))
+    """Sweeps per kernel call: all of them without a deadline; under one, about
+    :data:`VISITS_PER_CALL` vertex visits (at least one sweep). A sweep that follows one that
+    moved nothing moves nothing either, so splitting a call changes no result."""
+    return sweeps if deadline is None else max(1, min(sweeps, VISITS_PER_CALL // max(n, 1)))
 
 
 def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: float = 0.1, tol: float = 0.01,
@@ -182,7 +186,7 @@ class BandPolish(Operator):
         f = problem.field
         chunk = _sweeps_per_call(len(pts), self.sweeps, self.deadline)
         done = 0
-        while done < self.sweeps and not (done and _late(self.deadline)):
+        while done < self.sweeps and not _late(self.deadline):
             moved = kernels.relax_band(f.occ, f.dist, f.near_y, f.near_x, pts, need, problem.min_clearance,
                                        problem.min_segment, SAMPLE_STEP, min(chunk, self.sweeps - done), 0.5)
             done += chunk
@@ -190,7 +194,7 @@ class BandPolish(Operator):
                 break
 
     def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
-        if len(z.points) < 2 or z.mindis <= 0:
+        if len(z.points) < 2 or z.mindis <= 0 or _late(self.deadline):
             return z, 0
         shortest = max(problem.min_segment, 1e-6)
         pts = self._resample(problem, z)

@@ -1,0 +1,75 @@
+"""The numba feature transform, cell lists and start component against scipy/numpy, bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import ndimage
+
+from habc_gym.geometry.distance import ClearanceField, _feature_transform, cells_where, component_of
+
+
+def _grid(seed: int, h: int, w: int, density: float, blocks: bool) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    if blocks:  # block-shaped obstacles: many equidistant obstacles, so many ties
+        occ = np.kron(rng.random((h // 3 + 1, w // 3 + 1)) < density, np.ones((3, 3), dtype=bool))[:h, :w]
+    else:
+        occ = rng.random((h, w)) < density
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True  # the field's padding ring
+    return np.ascontiguousarray(occ)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10_000), h=st.integers(2, 45), w=st.integers(2, 45),
+       density=st.floats(0.0, 0.7), blocks=st.booleans())
+def test_feature_transform_is_scipys_bit_for_bit(seed: int, h: int, w: int, density: float, blocks: bool) -> None:
+    occ = _grid(seed, h, w, density, blocks)
+    dist, (near_y, near_x) = ndimage.distance_transform_edt(~occ, return_indices=True)
+    got_dist, got_y, got_x = _feature_transform(occ)
+    assert np.array_equal(got_y, near_y) and np.array_equal(got_x, near_x)  # same nearest obstacle, ties too
+    assert np.array_equal(got_dist, dist)
+    assert got_y.dtype == np.int32 and got_dist.dtype == np.float64
+
+
+def test_clearance_field_matches_the_scipy_construction() -> None:
+    occ = _grid(3, 70, 90, 0.1, False)[1:-1, 1:-1]
+    field = ClearanceField(occ)
+    padded = np.ones((occ.shape[0] + 2, occ.shape[1] + 2), dtype=bool)
+    padded[1:-1, 1:-1] = occ
+    dist, (near_y, near_x) = ndimage.distance_transform_edt(~padded, return_indices=True)
+    assert np.array_equal(field.dist, dist) and np.array_equal(field.near_y, near_y)
+    assert np.array_equal(field.near_x, near_x) and np.array_equal(field.occ, padded.astype(np.uint8))
+    assert not field.dist.flags.writeable
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_medial_axis_is_the_numpy_formula(seed: int) -> None:
+    occ = _grid(seed, 50, 40, 0.15, seed % 2 == 0)[1:-1, 1:-1]
+    field = ClearanceField(occ)
+    ny = field.near_y[1:-1, 1:-1].astype(np.int64)
+    nx = field.near_x[1:-1, 1:-1].astype(np.int64)
+    h, w = ny.shape
+    for gap in (2.0 * np.sqrt(2.0), 1.0, 3.5):
+        want = np.zeros((h, w), dtype=bool)
+        for dy, dx in ((0, 1), (1, 0)):
+            jump = (ny[:h - dy, :w - dx] - ny[dy:, dx:]) ** 2 + (nx[:h - dy, :w - dx] - nx[dy:, dx:]) ** 2 > gap * gap
+            want[:h - dy, :w - dx] |= jump
+            want[dy:, dx:] |= jump
+        want &= field.map_clearance > 0
+        assert np.array_equal(field.medial_axis(gap), want)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_cells_where_and_component_of_agree_with_numpy_and_ndimage(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    mask = rng.random((37, 53)) < 0.55
+    rows, cols = cells_where(mask)
+    want_r, want_c = np.nonzero(mask)
+    assert np.array_equal(rows, want_r) and np.array_equal(cols, want_c) and rows.dtype == np.int32
+    labels, _ = ndimage.label(mask, structure=np.ones((3, 3), dtype=int))
+    for r, c in zip(rows[::97], cols[::97], strict=True):
+        assert np.array_equal(component_of(mask, r, c), labels == labels[r, c])
+    off = np.argwhere(~mask)[0]
+    assert not component_of(mask, *off).any()

@@ -1,0 +1,96 @@
+"""Seconds budgets: one clock from the call to the result, stage deadlines, and no clock at all
+under generation budgets. No test asserts a speed: each checks what a deadline makes the code do."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import habc_gym
+from habc_gym.budget import INIT_SHARE, POLISH_SHARE, SEARCH_SHARE, Budget, Clock
+from habc_gym.config import preset
+from habc_gym.errors import NoFeasiblePath
+from habc_gym.grid.io import load_map
+from habc_gym.individual import Individual
+from habc_gym.init import RRTStar, grow_population
+from habc_gym.operators import polish as polish_module
+from habc_gym.operators.polish import BandPolish
+from habc_gym.planner import HABCGA
+
+MAZE = Path(__file__).resolve().parents[1] / "maps" / "maze512-1-0.map"
+
+
+def test_the_clock_has_deadlines_only_for_seconds_budgets() -> None:
+    assert Clock(Budget(generations=3)).at(0.5) is None
+    assert Clock(Budget(generations=3)).left() == float("inf")
+    clock = Clock(Budget(seconds=2.0), started=100.0)
+    assert clock.at(INIT_SHARE) == 100.0 + 2.0 * INIT_SHARE
+    assert 0 < INIT_SHARE < SEARCH_SHARE < POLISH_SHARE < 1
+
+
+def test_a_passed_deadline_with_no_path_fails_at_once_naming_the_time_budget(gap_problem) -> None:  # noqa: ANN001
+    past = time.perf_counter() - 1.0
+    with pytest.raises(NoFeasiblePath, match="time budget"):
+        grow_population(gap_problem, RRTStar(iterations=500), 5, np.random.default_rng(0),
+                        soft_deadline=past, deadline=past)
+
+
+def test_past_the_soft_deadline_the_population_is_completed_from_the_paths_found(random_problem) -> None:  # noqa: ANN001
+    calls = []
+
+    class Once(RRTStar):  # the first run gives a path; then the soft deadline has passed
+        def __call__(self, problem, rng):  # noqa: ANN001, ANN204
+            calls.append(1)
+            return super().__call__(problem, rng)
+
+    soon = time.perf_counter() + 1e-6
+    paths, _ = grow_population(random_problem, Once(iterations=3000), 6, np.random.default_rng(1),
+                               soft_deadline=soon, deadline=time.perf_counter() + 60)
+    assert len(paths) == 6 and len(calls) == 1
+    assert all(random_problem.path_feasible(p) for p in paths)
+    assert all(np.array_equal(p, paths[0]) for p in paths)  # no fallback: copies
+
+
+def test_generation_budgets_never_read_the_deadlines(random_problem) -> None:  # noqa: ANN001
+    """The same seed gives the same result whatever the clock says (no stage looks at it)."""
+    cfg = preset("fast").replace(pop_size=8)
+    a = HABCGA(random_problem, cfg, Budget(generations=6), seed=3).run()
+    b = HABCGA(random_problem, cfg, Budget(generations=6), seed=3, started=time.perf_counter() - 1e6).run()
+    assert np.array_equal(a.path, b.path) and a.objective == b.objective
+
+
+def _polish_input(random_problem) -> Individual:  # noqa: ANN001
+    planner = HABCGA(random_problem, preset("paper").replace(pop_size=6), Budget(generations=3), seed=2)
+    planner.run()
+    return planner.best
+
+
+def test_a_polish_split_into_short_kernel_calls_gives_the_same_path(random_problem, monkeypatch) -> None:  # noqa: ANN001
+    z = _polish_input(random_problem)
+    whole, _ = BandPolish()(random_problem, z, None)
+    monkeypatch.setattr(polish_module, "VISITS_PER_CALL", 7)  # one sweep per call
+    split, _ = BandPolish(deadline=time.perf_counter() + 600)(random_problem, z, None)
+    assert np.array_equal(whole.points, split.points) and whole.objective == split.objective
+
+
+def test_a_polish_past_its_deadline_stops_with_a_feasible_path_no_worse(random_problem) -> None:  # noqa: ANN001
+    z = _polish_input(random_problem)
+    out, _ = BandPolish(deadline=time.perf_counter() - 1.0)(random_problem, z, None)
+    assert random_problem.path_feasible(np.array(out.points)) and out.objective <= z.objective
+
+
+def test_paper_says_no_within_a_seconds_budget_on_a_one_pixel_maze() -> None:
+    start = time.perf_counter()
+    with pytest.raises(NoFeasiblePath, match="within the time budget|RRT\\* runs"):
+        habc_gym.plan(MAZE, (161, 461), (166, 475), preset="paper", seconds=0.5, seed=0)
+    assert time.perf_counter() - start < 60  # not the 100 escalating RRT* runs of a generation budget
+
+
+def test_fast_finds_a_path_in_the_one_pixel_maze_from_the_roadmap(checker) -> None:  # noqa: ANN001
+    result = habc_gym.plan(MAZE, (161, 461), (166, 475), preset="fast", generations=5, seed=0)
+    occ = load_map(MAZE).occupied
+    report = checker.check(occ, {"path": np.asarray(result.path).tolist()})
+    assert report["feasible"] and abs(report["objective"] - result.objective) <= 1e-9
