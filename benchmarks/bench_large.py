@@ -10,8 +10,10 @@ into a disc of radius ``grow`` px (sparse obstacles, as on a large outdoor or wa
 start and the goal sit near two opposite corners. Each side runs in its own process (so that the
 peak resident memory is that run's) through ``habc_gym.plan(map, start, goal, seconds=S)``.
 
-Columns: ``map s``: building the map array (not planned, not counted); ``first path s``: seconds
-from the call to the initial population (so a first path; problem and distance field included);
+Columns: ``field s``: building the problem (distance field) from the array; ``first path s``:
+seconds from the call to the initial population (so a first path; the problem included), both
+with the process's CPU seconds in brackets (on a loaded machine the CPU time estimates an idle
+machine's wall time; the distance field's threads add theirs);
 ``init s``: the population alone; ``seconds``: the run's ``seconds`` (the whole call; budget held
 when <= 1.05 S + 0.05); ``gens``, ``gen/s`` and ``ms/gen``: generations of the search and their
 rate; ``peak RSS MB``: the process's peak resident memory (``ru_maxrss``, as ``/usr/bin/time -v``
@@ -70,19 +72,35 @@ def endpoints(occ: np.ndarray, margin: int = 20) -> tuple[tuple[float, float], t
 
 
 def run_one(side: int, seconds: float, preset: str, seed: int) -> dict:
+    """What ``habc_gym.plan(occ, start, goal, preset=..., seconds=...)`` does, step by step, so that
+    the CPU time to the first path can be read too (on a loaded machine it estimates the wall time
+    of an idle one, the distance field's threads aside)."""
     import habc_gym
+    from habc_gym.budget import Budget
+    from habc_gym.grid.gridmap import GridMap
+    from habc_gym.planner import HABCGA
+    from habc_gym.problem import Problem
 
     habc_gym.warm_up()
     t = time.perf_counter()
     occ = make_map(side, seed)
     start, goal = endpoints(occ)
     map_s = time.perf_counter() - t
-    result = habc_gym.plan(occ, start, goal, preset=preset, seconds=seconds, seed=seed)
+    cfg = habc_gym.preset(preset)
+    started, cpu0 = time.perf_counter(), time.process_time()
+    problem = Problem(GridMap(occ), start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
+                      min_segment=cfg.min_segment)
+    field_s, field_cpu = time.perf_counter() - started, time.process_time() - cpu0
+    planner = HABCGA(problem, cfg, Budget(seconds=seconds), seed=seed, started=started)
+    planner.initialise()
+    first_cpu = time.process_time() - cpu0
+    result = planner.run()
     first = result.history[0]["seconds"]
     gens = result.generations
     search = result.history[-1]["seconds"] - first
     straight = math.dist(start, goal)
-    return {"side": side, "map_s": map_s, "first_path_s": first, "init_s": result.init_seconds,
+    return {"side": side, "map_s": map_s, "field_s": field_s, "field_cpu": field_cpu, "first_path_s": first,
+            "first_path_cpu": first_cpu, "init_s": result.init_seconds,
             "seconds": result.seconds, "budget": seconds, "gens": gens,
             "gen_per_s": gens / search if search > 0 else 0.0, "ms_per_gen": 1e3 * search / gens if gens else math.nan,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "f": result.objective,
@@ -111,12 +129,13 @@ def main(argv: list[str] | None = None) -> int:
             continue
         rows.append(json.loads(out.stdout.strip().splitlines()[-1]))
     print(f"preset {args.preset}, budget {args.seconds:g} s, seed {args.seed}\n")
-    print("| side | obstacles | map s | first path s | init s | seconds | held | gens | gen/s | ms/gen "
+    print("| side | obstacles | field s (CPU) | first path s (CPU) | init s | seconds | held | gens | gen/s | ms/gen "
           "| peak RSS MB | f | L | mindis | straight | L/straight |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         held = "yes" if r["seconds"] <= 1.05 * r["budget"] + 0.05 else "NO"
-        print(f"| {r['side']} | {100 * r['obstacles']:.1f} % | {r['map_s']:.2f} | {r['first_path_s']:.2f} | "
+        print(f"| {r['side']} | {100 * r['obstacles']:.1f} % | {r['field_s']:.2f} ({r['field_cpu']:.2f}) | "
+              f"{r['first_path_s']:.2f} ({r['first_path_cpu']:.2f}) | "
               f"{r['init_s']:.2f} | {r['seconds']:.2f} | {held} | {r['gens']} | {r['gen_per_s']:.0f} | "
               f"{r['ms_per_gen']:.2f} | {r['peak_rss_mb']:.0f} | {r['f']:.4f} | {r['length']:.0f} | "
               f"{r['mindis']:.2f} | {r['straight']:.0f} | {r['ratio']:.4f} |")

@@ -83,7 +83,7 @@ INIT_SHARE = 0.4
 SEARCH_SHARE = 0.85
 #: The share by which the final polish stops (checked between its kernel calls, which are kept
 #: short under a deadline); the exact evaluation of the returned path follows.
-POLISH_SHARE = 0.96
+POLISH_SHARE = 0.92
 
 
 class Clock:

@@ -8,8 +8,11 @@ generation (:meth:`HABCGA.set_params`), which is how the Gymnasium environment d
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections import Counter
+from collections.abc import Iterator
+from contextlib import contextmanager
 from functools import partial
 from typing import Any
 
@@ -25,6 +28,25 @@ from habc_gym.operators.polish import polish_returned, route_score
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
+
+
+class _UntilDeadline:
+    """An RRT* configuration whose runs end by ``deadline`` (``time.perf_counter()``): each run is
+    capped to the time left, and none starts after it (it returns None at once)."""
+
+    def __init__(self, rrt: RRTStar, deadline: float) -> None:
+        self.rrt = rrt
+        self.deadline = deadline
+
+    def __getattr__(self, name: str) -> Any:  # step_for, iterations ...: the wrapped configuration's
+        return getattr(self.rrt, name)
+
+    def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
+        left = self.deadline - time.perf_counter()
+        if left <= 0:
+            return None
+        cap = left if self.rrt.time_cap is None else min(self.rrt.time_cap, left)
+        return dataclasses.replace(self.rrt, time_cap=cap)(problem, rng)
 
 
 class HABCGA:
@@ -171,7 +193,8 @@ class HABCGA:
         pop = self.onlooker(pop, ctx)
         for ind in pop:
             ind.stagnation = 0 if ind.objective < ind.reference else ind.stagnation + 1
-        pop = self.scout(pop, ctx)
+        with self._restarts_until(self.clock.at(SEARCH_SHARE)):
+            pop = self.scout(pop, ctx)
         self.population = pop
         self.generation += 1
         self.evaluations += ctx.evaluations
@@ -182,6 +205,25 @@ class HABCGA:
         self.seconds = self.clock.elapsed() if self.clock.seconds is not None else self.seconds + self._last_generation
         self._log()
         return ctx.stats
+
+    @contextmanager
+    def _restarts_until(self, deadline: float | None) -> Iterator[None]:
+        """With a deadline (a seconds budget), the scout's RRT* runs stop there (each run capped to
+        the time left, none started after it); without one nothing changes."""
+        source = getattr(self.scout, "source", None)
+        if deadline is None or source is None:
+            yield
+            return
+        target, attr = (source, "fallback") if isinstance(source, RoadmapRestart) else (self.scout, "source")
+        rrt = getattr(target, attr)
+        if not isinstance(rrt, RRTStar):
+            yield
+            return
+        setattr(target, attr, _UntilDeadline(rrt, deadline))
+        try:
+            yield
+        finally:
+            setattr(target, attr, rrt)
 
     def run(self) -> PlanResult:
         """Initialise, step until the budget is spent, return the result."""

@@ -59,8 +59,8 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     otherwise) bound the wall time: every RRT* run is capped to end by the deadline in force; once
     ``soft_deadline`` has passed with at least one path found, the rest of the population comes
     from ``fallback`` (with none, the paths found are repeated in turn); at ``deadline`` with none
-    found, ``fallback`` gets one last try before "no feasible path". Without deadlines nothing
-    reads the clock.
+    found it is "no feasible path" (within the time budget), the fallback untried. Without
+    deadlines nothing reads the clock.
 
     Returns:
         The paths and the RRT* configuration in force at the end (the scout phase reuses it).
@@ -93,7 +93,7 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
             continue
         failures += 1
         if failures >= max_attempts or late:
-            extra = None if fallback is None else fallback(problem, rng)
+            extra = None if fallback is None or late else fallback(problem, rng)
             if extra is not None:
                 paths.append(extra)
                 while len(paths) < size:
@@ -103,12 +103,12 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
                 f"no feasible path found on {problem.grid.source} from start "
                 f"({problem.start[0]:g}, {problem.start[1]:g}) to goal ({problem.goal[0]:g}, "
                 f"{problem.goal[1]:g}): "
-                + (f"none within the time budget ({len(paths)} of {size} paths found)"
+                + (f"none within the time budget ({failures} RRT* runs failed; a larger budget may find one)"
                    if late else
                    f"{failures} RRT* runs of up to {rrt.iterations} iterations each "
-                   f"failed ({len(paths)} of {size} paths found)")
-                + ("; nor does the roadmap join them" if fallback is not None else
-                   "; init_fallback=roadmap (preset fast) also tries a roadmap that follows 1 px corridors"))
+                   f"failed ({len(paths)} of {size} paths found)"
+                   + ("; nor does the roadmap join them" if fallback is not None else
+                      "; init_fallback=roadmap (preset fast) also tries a roadmap that follows 1 px corridors")))
         if max_iterations is not None and rrt.iterations < max_iterations:
             rrt = dataclasses.replace(rrt, iterations=min(2 * rrt.iterations, max_iterations))
     return paths, rrt
