@@ -94,3 +94,19 @@ def test_fast_finds_a_path_in_the_one_pixel_maze_from_the_roadmap(checker) -> No
     occ = load_map(MAZE).occupied
     report = checker.check(occ, {"path": np.asarray(result.path).tolist()})
     assert report["feasible"] and abs(report["objective"] - result.objective) <= 1e-9
+
+
+def test_scout_restarts_stop_at_the_search_deadline_and_the_source_is_restored(random_problem) -> None:  # noqa: ANN001
+    from habc_gym.planner import _UntilDeadline
+
+    rrt = RRTStar(iterations=2000)
+    assert _UntilDeadline(rrt, time.perf_counter() - 1.0)(random_problem, np.random.default_rng(0)) is None
+    later = _UntilDeadline(rrt, time.perf_counter() + 60.0)
+    assert later.step_for(random_problem) == rrt.step_for(random_problem)
+    assert later(random_problem, np.random.default_rng(0)) is not None
+    planner = HABCGA(random_problem, preset("paper").replace(pop_size=6, stag_max=1), Budget(seconds=30.0), seed=1)
+    planner.initialise()
+    source = planner.scout.source
+    for _ in range(3):
+        planner.step()
+    assert planner.scout.source is source

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 
 @njit(cache=True)
@@ -73,13 +73,13 @@ def _voronoi_line(fr, fc, n, d, coor, g):  # noqa: ANN001, ANN202
         fc[ii] = ec[l]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _feature_transform(obstacle):  # noqa: ANN001, ANN202
     """``(dist, near_y, near_x)`` of a boolean grid: for every cell its nearest obstacle cell and
     the distance to it. The same arrays as ``scipy.ndimage.distance_transform_edt(~obstacle,
     return_indices=True)``, bit for bit (the same separable algorithm and tie rules, pinned by
-    the tests), in a fraction of its time and memory; the lines of each pass are independent and
-    run in parallel, which changes no result."""
+    the tests), in a fraction of its time and memory. Serial: numba's parallel threads keep
+    spinning after a parallel loop and slowed the single-threaded planner that follows."""
     h, w = obstacle.shape
     near_y = np.empty((h, w), dtype=np.int32)
     near_x = np.empty((h, w), dtype=np.int32)
@@ -103,7 +103,7 @@ def _feature_transform(obstacle):  # noqa: ANN001, ANN202
             if down >= 0 and (up < 0 or down - r < r - up):
                 near_y[r, c] = down
     dist = np.empty((h, w))
-    for r in prange(h):  # then along each row, over the columns' features
+    for r in range(h):  # then along each row, over the columns' features
         g = np.empty(w, dtype=np.int64)
         _voronoi_line(near_y[r], near_x[r], w, 1, r, g)
         for c in range(w):
