@@ -13,11 +13,13 @@ peak resident memory is that run's) through ``habc_gym.plan(map, start, goal, se
 Columns: ``field s``: building the problem (distance field) from the array; ``first path s``:
 seconds from the call to the initial population (so a first path; the problem included), both
 with the process's CPU seconds in brackets (on a loaded machine the CPU time estimates an idle
-machine's wall time; the distance field's threads add theirs);
+machine's wall time);
 ``init s``: the population alone; ``seconds``: the run's ``seconds`` (the whole call; budget held
 when <= 1.05 S + 0.05); ``gens``, ``gen/s`` and ``ms/gen``: generations of the search and their
-rate; ``peak RSS MB``: the process's peak resident memory (``ru_maxrss``, as ``/usr/bin/time -v``
-reports it); ``f``, ``L``, ``mindis``; ``straight``: the straight line's length; ``L/straight``.
+rate; ``ms/gen (100 gens)``: a second run on the same problem with a budget of 100 generations
+(from its own initial population), for a per-generation cost that does not depend on how far
+the timed search got; ``peak RSS MB``: the process's peak resident memory (``ru_maxrss``, as
+``/usr/bin/time -v`` reports it); ``f``, ``L``, ``mindis``; ``straight``: the straight line's length; ``L/straight``.
 """
 
 from __future__ import annotations
@@ -92,10 +94,21 @@ def run_one(side: int, seconds: float, preset: str, seed: int) -> dict:
                       min_segment=cfg.min_segment)
     field_s, field_cpu = time.perf_counter() - started, time.process_time() - cpu0
     planner = HABCGA(problem, cfg, Budget(seconds=seconds), seed=seed, started=started)
-    planner.initialise()
+    try:
+        planner.initialise()
+    except habc_gym.NoFeasiblePath:
+        return {"side": side, "failed": time.perf_counter() - started, "budget": seconds,
+                "field_s": field_s, "field_cpu": field_cpu, "obstacles": float(occ.mean()),
+                "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
     first_cpu = time.process_time() - cpu0
     result = planner.run()
     first = result.history[0]["seconds"]
+    # the per-generation cost at a fixed budget: 100 generations from a fresh population
+    fixed = HABCGA(problem, cfg, Budget(generations=100), seed=seed)
+    fixed.initialise()
+    t = time.perf_counter()
+    fixed.run()
+    fixed_ms = 1e3 * (time.perf_counter() - t) / 100
     gens = result.generations
     search = result.history[-1]["seconds"] - first
     straight = math.dist(start, goal)
@@ -105,7 +118,7 @@ def run_one(side: int, seconds: float, preset: str, seed: int) -> dict:
             "gen_per_s": gens / search if search > 0 else 0.0, "ms_per_gen": 1e3 * search / gens if gens else math.nan,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "f": result.objective,
             "length": result.length, "mindis": result.mindis, "straight": straight,
-            "ratio": result.length / straight, "obstacles": float(occ.mean())}
+            "ratio": result.length / straight, "obstacles": float(occ.mean()), "fixed_ms": fixed_ms}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -130,15 +143,21 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(json.loads(out.stdout.strip().splitlines()[-1]))
     print(f"preset {args.preset}, budget {args.seconds:g} s, seed {args.seed}\n")
     print("| side | obstacles | field s (CPU) | first path s (CPU) | init s | seconds | held | gens | gen/s | ms/gen "
-          "| peak RSS MB | f | L | mindis | straight | L/straight |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| ms/gen (100 gens) | peak RSS MB | f | L | mindis | straight | L/straight |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
+        if "failed" in r:
+            print(f"| {r['side']} | {100 * r['obstacles']:.1f} % | {r['field_s']:.2f} ({r['field_cpu']:.2f}) | "
+                  f"no path in time: NoFeasiblePath after {r['failed']:.2f} s | | | "
+                  f"{'yes' if r['failed'] <= 1.05 * r['budget'] + 0.05 else 'NO'} | | | | | "
+                  f"{r['peak_rss_mb']:.0f} | | | | | |")
+            continue
         held = "yes" if r["seconds"] <= 1.05 * r["budget"] + 0.05 else "NO"
         print(f"| {r['side']} | {100 * r['obstacles']:.1f} % | {r['field_s']:.2f} ({r['field_cpu']:.2f}) | "
               f"{r['first_path_s']:.2f} ({r['first_path_cpu']:.2f}) | "
               f"{r['init_s']:.2f} | {r['seconds']:.2f} | {held} | {r['gens']} | {r['gen_per_s']:.0f} | "
-              f"{r['ms_per_gen']:.2f} | {r['peak_rss_mb']:.0f} | {r['f']:.4f} | {r['length']:.0f} | "
-              f"{r['mindis']:.2f} | {r['straight']:.0f} | {r['ratio']:.4f} |")
+              f"{r['ms_per_gen']:.2f} | {r['fixed_ms']:.2f} | {r['peak_rss_mb']:.0f} | {r['f']:.4f} | "
+              f"{r['length']:.0f} | {r['mindis']:.2f} | {r['straight']:.0f} | {r['ratio']:.4f} |")
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1) + "\n")
     return 0
