@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -47,7 +48,9 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
             ``"paper"`` reproduces the paper.
         config: explicit settings.
         generations, evaluations, seconds: the budget (at most one; default
-            :data:`~habc_gym.budget.DEFAULT_GENERATIONS` generations).
+            :data:`~habc_gym.budget.DEFAULT_GENERATIONS` generations). ``seconds`` is the whole
+            wall time of this call: reading the map and building the problem, the initial
+            population, the search and the polish.
         seed: seed of the run (same seed and generation/evaluation budget: same result, bit for bit).
         weights: objective weights (Eq. 9), overriding the preset's.
         unknown: ``"occupied"`` (default) or ``"free"``: how unknown cells of ROS maps count.
@@ -75,6 +78,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
     """
     from habc_gym.planner import HABCGA
 
+    started = time.perf_counter()
     if seed is not None and not (is_integer(seed) and seed >= 0):
         raise InputError(f"seed={seed!r}: expected an integer >= 0 or None")
     if config is not None and not isinstance(config, PlannerConfig):
@@ -113,6 +117,27 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         return plan_with_policy(controller, grid, start, goal, cfg, budget, seed, label=label, name=name)
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
                       min_segment=cfg.min_segment)
-    result = HABCGA(problem, cfg, budget, seed=seed, callback=callback).run()
+    result = HABCGA(problem, cfg, budget, seed=seed, callback=callback, started=started).run()
     result.instance = name
     return result
+
+
+def warm_up() -> None:
+    """Load every compiled kernel the planner uses (both presets, the roadmap, RRT*, the polish)
+    by planning once on a tiny map, so that the first :func:`plan` of a process does not pay for
+    it (numba loads each kernel from its cache on first use: about a second in all, which a
+    seconds budget would otherwise count). The CLI calls it before ``plan``; results never
+    depend on it."""
+    from habc_gym.planner import HABCGA
+
+    occ = np.zeros((24, 24), dtype=bool)
+    occ[4:20, 11:13] = True  # a wall between start and goal: RRT* and the roadmap both run
+    problem = Problem(GridMap(occ), (3, 12), (20, 12))
+    for name in ("paper", "fast"):
+        cfg = load_preset(name).replace(pop_size=4)
+        HABCGA(problem, cfg, Budget(generations=3), seed=0).run()
+    HABCGA(problem, load_preset("fast").replace(pop_size=4, init_attempts=1, rrt_iterations=1,
+                                                  rrt_max_iterations=1), Budget(seconds=0.05), seed=0).run()
+    from habc_gym.init.roadmap import grid_route
+
+    grid_route(problem)

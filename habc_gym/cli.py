@@ -179,6 +179,10 @@ def _plan(args: argparse.Namespace) -> int:
     grid = _grid_for(args)
     if args.scen is not None:
         args.start, args.goal = _scenario(args.scen, args.scen_index, grid, Path(args.map).name)
+    if args.seconds is not None:  # load the compiled kernels before the budget's clock starts
+        from habc_gym.api import warm_up
+
+        warm_up()
     progress = None if args.quiet or not _is_terminal(sys.stderr) else Progress(sys.stderr)
     try:
         result = plan(grid, args.start, args.goal, instance=args.instance, config=config,

@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import time
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from functools import partial
 from typing import Any
 
 import numpy as np
 
-from habc_gym.budget import DEFAULT_GENERATIONS, Budget
+from habc_gym.budget import DEFAULT_GENERATIONS, INIT_SHARE, POLISH_SHARE, SEARCH_SHARE, Budget, Clock
 from habc_gym.config import PlannerConfig
 from habc_gym.errors import InputError
 from habc_gym.individual import Individual
@@ -29,6 +30,25 @@ from habc_gym.operators.simplify import reduce_vertices, simplify
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
+
+
+class _UntilDeadline:
+    """An RRT* configuration whose runs end by ``deadline`` (``time.perf_counter()``): each run is
+    capped to the time left, and none starts after it (it returns None at once)."""
+
+    def __init__(self, rrt: RRTStar, deadline: float) -> None:
+        self.rrt = rrt
+        self.deadline = deadline
+
+    def __getattr__(self, name: str) -> Any:  # step_for, iterations ...: the wrapped configuration's
+        return getattr(self.rrt, name)
+
+    def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
+        left = self.deadline - time.perf_counter()
+        if left <= 0:
+            return None
+        cap = left if self.rrt.time_cap is None else min(self.rrt.time_cap, left)
+        return self.rrt.replace(time_cap=cap)(problem, rng)
 
 
 class HABCGA:
@@ -44,13 +64,18 @@ class HABCGA:
         callback: called as ``callback(planner)`` by :meth:`run` after the initial population and
             after every generation (a progress display; it must not change the planner, and
             draws nothing from its generator, so results do not depend on it).
+        started: the ``time.perf_counter()`` value a seconds budget counts from (default: now;
+            :func:`habc_gym.plan` passes the time of its call, so that building the problem
+            counts too). A seconds budget is the whole wall time to the result: initialisation,
+            search and polish (:class:`~habc_gym.budget.Clock`).
 
     Attributes:
         population: the current paths (after the last generation).
         best: best path found so far (by the search's objective).
         best_route: with ``config.polish``, the path of lowest ``f`` less its smoothness term found
             so far (the polish's second candidate; None otherwise).
-        generation, evaluations: counters; ``seconds`` is wall time spent in the planner.
+        generation, evaluations: counters; ``seconds`` is wall time spent in the planner (with a
+            seconds budget: since ``started``).
         counters: cumulative attempts/successes per operator; ``last_stats`` the last generation's.
         history: best objective after each generation (entry 0: the initial population).
     """
@@ -60,11 +85,13 @@ class HABCGA:
     def __init__(self, problem: Problem, config: PlannerConfig | None = None, budget: Budget | None = None, *,
                  seed: int | None = None, rng: np.random.Generator | None = None,
                  employed: Phase | None = None, onlooker: Phase | None = None, scout: Phase | None = None,
-                 callback: Callable[[HABCGA], None] | None = None) -> None:
+                 callback: Callable[[HABCGA], None] | None = None, started: float | None = None) -> None:
         self.problem = problem
         self.callback = callback
         self.config = config or PlannerConfig()
         self.budget = budget or Budget(generations=DEFAULT_GENERATIONS)
+        self.clock = Clock(self.budget, started)
+        self._last_generation = 0.0
         self.seed = seed
         self.rng = rng if rng is not None else np.random.default_rng(seed)
         cfg = self.config
@@ -129,27 +156,32 @@ class HABCGA:
         roadmap = source if isinstance(source, RoadmapRestart) else None
         fallback = None
         if self.config.init_fallback == "roadmap":
-            fallback = (roadmap or RoadmapRestart.from_config(self.config, fallback=self.rrt)).draw
+            fallback = (roadmap or RoadmapRestart.from_config(self.config, fallback=self.rrt)).seeds()
         paths, rrt = grow_population(self.problem, self.rrt, self.config.pop_size, self.rng,
                                      max_attempts=self.config.init_attempts,
-                                     max_iterations=self.config.rrt_max_iterations, fallback=fallback)
+                                     max_iterations=self.config.rrt_max_iterations, fallback=fallback,
+                                     soft_deadline=self.clock.at(INIT_SHARE), deadline=self.clock.at(SEARCH_SHARE))
         if rrt is not self.rrt and isinstance(self.scout, DualRestartScout):  # keep the level reached
             if source is self.rrt:
                 self.scout.source = rrt
             elif roadmap is not None and roadmap.fallback is self.rrt:
                 roadmap.fallback = rrt
         self.rrt = rrt
-        if roadmap is not None:
+        if roadmap is not None and self.clock.left(SEARCH_SHARE) > 0:
             roadmap.roadmap(self.problem)  # built here (once per problem), not inside a generation
         self.population = [Individual.build(self.problem, p) for p in paths]
         self.evaluations += len(self.population)
         self._update_best()
         self.init_seconds = time.perf_counter() - t0
-        self.seconds += self.init_seconds
+        self.seconds = self.clock.elapsed() if self.clock.seconds is not None else self.seconds + self.init_seconds
         self._log()
 
     def has_next(self) -> bool:
-        """True while the budget allows another generation."""
+        """True while the budget allows another generation (with a seconds budget: while one more
+        generation, as long as the last one, ends before the search's share of it)."""
+        if self.clock.seconds is not None:
+            left = self.clock.left(SEARCH_SHARE)
+            return left > 0 and (not self.initialised or left > self._last_generation)
         return not self.budget.spent(self.generation, self.evaluations, self.seconds)
 
     def step(self, **params: float) -> Counter:
@@ -167,16 +199,37 @@ class HABCGA:
         pop = self.onlooker(pop, ctx)
         for ind in pop:
             ind.stagnation = 0 if ind.objective < ind.reference else ind.stagnation + 1
-        pop = self.scout(pop, ctx)
+        with self._restarts_until(self.clock.at(SEARCH_SHARE)):
+            pop = self.scout(pop, ctx)
         self.population = pop
         self.generation += 1
         self.evaluations += ctx.evaluations
         self.counters.update(ctx.stats)
         self.last_stats = ctx.stats
         self._update_best()
-        self.seconds += time.perf_counter() - t0
+        self._last_generation = time.perf_counter() - t0
+        self.seconds = self.clock.elapsed() if self.clock.seconds is not None else self.seconds + self._last_generation
         self._log()
         return ctx.stats
+
+    @contextmanager
+    def _restarts_until(self, deadline: float | None) -> Iterator[None]:
+        """With a deadline (a seconds budget), the scout's RRT* runs stop there (each run capped to
+        the time left, none started after it); without one nothing changes."""
+        source = getattr(self.scout, "source", None)
+        if deadline is None or source is None:
+            yield
+            return
+        target, attr = (source, "fallback") if isinstance(source, RoadmapRestart) else (self.scout, "source")
+        rrt = getattr(target, attr)
+        if not isinstance(rrt, RRTStar):
+            yield
+            return
+        setattr(target, attr, _UntilDeadline(rrt, deadline))
+        try:
+            yield
+        finally:
+            setattr(target, attr, rrt)
 
     def run(self) -> PlanResult:
         """Initialise, step until the budget is spent, return the result."""
@@ -222,7 +275,8 @@ class HABCGA:
             goal=(float(self.problem.goal[0]), float(self.problem.goal[1])),
             path=path, objective=exact.objective, length=exact.length, mindis=exact.mindis,
             smoothness=exact.smoothness, feasible=True, generations=self.generation,
-            evaluations=self.evaluations, seconds=self.seconds + sum(
+            evaluations=self.evaluations,
+            seconds=self.clock.elapsed() if self.clock.seconds is not None else self.seconds + sum(
                 step["seconds"] for step in (polish, simplified) if step is not None),
             seed=self.seed, history=list(self.history), counters=dict(self.counters),
             settings=self._settings_record(), budget=self.budget.to_dict(), map=self.problem.grid.source,
@@ -252,7 +306,8 @@ class HABCGA:
             return self.best, None
         if self._polished is None or self._polished[0] is not self.best or self._polished[1] is not self.best_route:
             t0 = time.perf_counter()
-            new, source, evals = polish_returned(self.problem, self.best, self.best_route, self.polisher)
+            new, source, evals = polish_returned(self.problem, self.best, self.best_route, self.polisher,
+                                                 deadline=self.clock.at(POLISH_SHARE))
             record = {"objective_before": self.best.objective, "vertices_before": len(self.best.points),
                       "polished": source, "evaluations": evals, "seconds": time.perf_counter() - t0}
             self._polished = (self.best, self.best_route, new, record)

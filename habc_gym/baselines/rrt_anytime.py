@@ -50,7 +50,7 @@ def _grow_anytime(geo, xs, ys, parent, cost, first_child, next_sib, head, link, 
             qx = gx
             qy = gy
         else:
-            qx, qy = _sample(u, it, cell_x.shape[0], cell_x, cell_y, 0, 0.0, x0, y0, span_x, span_y)
+            qx, qy = _sample(u, it, cell_x, cell_y, cell_x[:0], cell_y[:0], 0.0, x0, y0, span_x, span_y)
         k = n
         m = _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k,
                     qx, qy, step, shrink, gamma, near_buf, key_buf)
