@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+from numba import njit
 from scipy import ndimage
 
 from habc_gym.grid.gridmap import GridMap
@@ -132,14 +133,20 @@ def pick_endpoints(occupied: np.ndarray, clearance: float, rng: np.random.Genera
 def _irregular(n: int, rng: np.random.Generator) -> np.ndarray:
     img = np.zeros((n, n), np.uint8)
     target = rng.uniform(0.12, 0.3)
-    while img.mean() / 255 < target:
+    filled = 0  # occupied cells, counted inside each polygon's box (the fill's share, as img.mean() / 255)
+    while 255 * filled / (n * n) / 255 < target:
         cx, cy = rng.uniform(0, n, 2)
         radius = rng.uniform(0.015, 0.07) * n
         k = int(rng.integers(5, 11))
         angles = np.sort(rng.uniform(0, 2 * np.pi, k))
         radii = radius * rng.uniform(0.45, 1.0, k)
-        pts = np.stack([cx + radii * np.cos(angles), cy + radii * np.sin(angles)], axis=1)
-        cv2.fillPoly(img, [np.round(pts).astype(np.int32)], 255)
+        pts = np.round(np.stack([cx + radii * np.cos(angles), cy + radii * np.sin(angles)], axis=1)).astype(np.int32)
+        x0, y0 = (max(0, int(v)) for v in pts.min(axis=0))
+        x1, y1 = (min(n, int(v) + 1) for v in pts.max(axis=0))
+        box = img[y0:y1, x0:x1]
+        before = int(np.count_nonzero(box))
+        cv2.fillPoly(img, [pts], 255)
+        filled += int(np.count_nonzero(box)) - before
     return img > 0
 
 
@@ -279,18 +286,11 @@ def _slam(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     reach = 0.35 * n
     angles = np.linspace(0, 2 * np.pi, 720, endpoint=False)
     steps = np.arange(0, reach, 0.7)
+    dx = steps[None, :] * np.cos(angles)[:, None]
+    dy = steps[None, :] * np.sin(angles)[:, None]
     for _ in range(int(rng.integers(25, 45))):  # scans from poses spread over the floor
         i = int(rng.integers(len(xs)))
-        px = xs[i] + steps[None, :] * np.cos(angles)[:, None]
-        py = ys[i] + steps[None, :] * np.sin(angles)[:, None]
-        cx = np.clip(np.round(px).astype(np.int64), 0, n - 1)
-        cy = np.clip(np.round(py).astype(np.int64), 0, n - 1)
-        blocked = walls[cy, cx]
-        first = np.where(blocked.any(axis=1), blocked.argmax(axis=1), len(steps))
-        seen = np.arange(len(steps))[None, :] < first[:, None]
-        known[cy[seen], cx[seen]] = True
-        rays = first < len(steps)
-        hit[cy[rays, first[rays]], cx[rays, first[rays]]] = True
+        _scan(walls, float(xs[i]), float(ys[i]), dx, dy, known, hit)
     known = ndimage.binary_closing(known, iterations=1)
     occ = walls & ndimage.binary_dilation(hit, iterations=2)
     ragged = ndimage.binary_dilation(occ, iterations=1) & (rng.random((n, n)) < 0.25)
@@ -298,6 +298,22 @@ def _slam(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     occ = occ | ragged | speckle
     unknown = ~known & ~occ
     return occ, unknown
+
+
+@njit(cache=True)
+def _scan(walls, x, y, dx, dy, known, hit):  # noqa: ANN001, ANN202
+    """One laser scan from ``(x, y)``: ray ``r`` walks the cells ``round((x, y) + (dx, dy)[r, k])``
+    (clipped into the map) for ``k = 0, 1, ...``; the cells before its first wall become known, that
+    wall is hit."""
+    n = walls.shape[0]
+    for r in range(dx.shape[0]):
+        for k in range(dx.shape[1]):
+            cx = min(max(int(np.rint(x + dx[r, k])), 0), n - 1)
+            cy = min(max(int(np.rint(y + dy[r, k])), 0), n - 1)
+            if walls[cy, cx]:
+                hit[cy, cx] = True
+                break
+            known[cy, cx] = True
 
 
 _MAKERS = {"irregular": _irregular, "street": _street, "forest": _forest, "indoor": _indoor, "maze": _maze}
