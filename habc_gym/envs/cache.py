@@ -5,7 +5,8 @@ every env of a vector env (and every evaluation env) plays the same instances, s
 repository instances and map files are kept once per process, keyed by the target and the
 settings that shape the problem (weights, ``min_clearance``, ``min_segment``), the
 :data:`SHARED_MAX` most recently used of them. In-memory maps have no stable key: each env keeps
-its own.
+its own. Generated maps (one per episode, never played twice) are built by :func:`prepare_once`
+and stored nowhere: the env holds the current episode's alone.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from habc_gym.envs.features import instance_descriptors
 from habc_gym.envs.targets import Target, load_problem
 from habc_gym.problem import Problem
 
-__all__ = ["SHARED_MAX", "PreparedProblem", "prepare"]
+__all__ = ["SHARED_MAX", "PreparedProblem", "prepare", "prepare_once"]
 
 SHARED_MAX = 48
 """How many prepared problems the process keeps (least recently used dropped first)."""
@@ -67,8 +68,7 @@ def prepare(target: Target, config: PlannerConfig, local: dict[str, PreparedProb
             return prepared
     elif target.name in local:
         return local[target.name]
-    problem = load_problem(target, config)
-    prepared = PreparedProblem(problem, instance_descriptors(problem))
+    prepared = prepare_once(target, config)
     if key is not None:
         _SHARED[key] = prepared
         while len(_SHARED) > SHARED_MAX:
@@ -76,3 +76,13 @@ def prepare(target: Target, config: PlannerConfig, local: dict[str, PreparedProb
     else:
         local[target.name] = prepared
     return prepared
+
+
+def prepare_once(target: Target, config: PlannerConfig) -> PreparedProblem:
+    """The target's prepared problem under ``config``, built now and stored nowhere (a one-off map).
+
+    Raises:
+        MapError: the target's map file cannot be read.
+    """
+    problem = load_problem(target, config)
+    return PreparedProblem(problem, instance_descriptors(problem))

@@ -7,7 +7,9 @@ spaces (``spaces``), the observation features (``features``), the ``instances`` 
 
 from __future__ import annotations
 
+import copy
 import math
+from bisect import bisect_right
 from collections.abc import Mapping
 from typing import Any, SupportsFloat
 
@@ -18,7 +20,7 @@ from gymnasium.error import ResetNeeded
 from habc_gym.budget import EPISODE_GENERATIONS, Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
-from habc_gym.envs.cache import PreparedProblem, prepare
+from habc_gym.envs.cache import PreparedProblem, prepare, prepare_once
 from habc_gym.envs.control import action_params, action_to_settings, settings_to_action
 from habc_gym.envs.features import population_features
 from habc_gym.envs.spaces import (
@@ -28,25 +30,35 @@ from habc_gym.envs.spaces import (
     observation_features,
     observation_space,
 )
-from habc_gym.envs.targets import Target, repo_target, resolve_targets
+from habc_gym.envs.targets import GENERATED, GeneratedSpec, Target, repo_target, resolve_generated, resolve_targets
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.planner import HABCGA
 
-__all__ = ["CONTROLLERS", "DEFAULT_GENERATIONS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv"]
+__all__ = ["CONTROLLERS", "DEFAULT_GENERATIONS", "GENERATED_ATTEMPTS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv",
+           "budget_used"]
 
 DEFAULT_GENERATIONS = EPISODE_GENERATIONS
 """Generation budget of an episode when none is given (:data:`habc_gym.budget.EPISODE_GENERATIONS`)."""
-REWARDS = ("improvement", "log_improvement", "final")
+REWARDS = ("improvement", "log_improvement", "final", "paired")
 """Valid reward names."""
 CONTROLLERS = (None, "paper")
 """Valid ``controller`` values: None (the agent's actions) or ``"paper"`` (fixed preset settings)."""
 RATE_SMOOTHING = 0.3
 """Weight of the newest generation in the exponentially smoothed operator rates."""
 RENDER_MODES = ("rgb_array",)
+GENERATED_ATTEMPTS = 10
+"""Generated maps drawn in one ``reset`` before giving up (a map is drawn again when the planner
+finds no initial population on it)."""
 
 _N_POP = len(POPULATION_FEATURES)
 _N_INST = len(INSTANCE_FEATURES)
 _OPERATORS = ("crossover", "mutation", "onlooker", "restart")
+
+
+def budget_used(planner: HABCGA) -> float:
+    """Fraction of its budget the planner has used, in [0, 1] (the budget's own measure: the
+    observation's ``budget_used`` and the time axis of the paired reward)."""
+    return planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds)
 
 
 class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -198,7 +210,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     def __init__(self, instances: Any = None, generations: int = DEFAULT_GENERATIONS, action_set: str = "basic",
                  reward: str = "improvement", controller: str | None = None, preset: str = "paper",
                  config: Mapping[str, Any] | PlannerConfig | None = None, render_mode: str | None = None,
-                 render_size: int | None = None) -> None:
+                 render_size: int | None = None, generated: Mapping[str, Any] | None = None) -> None:
         """Check the arguments (see Arguments above) and load in-memory and file maps.
 
         Raises:
@@ -232,9 +244,17 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self.preset = preset
         self.render_mode = render_mode
         self.render_size = render_size
-        self.targets = resolve_targets(instances)
+        self.budget = Budget(generations=self.generations)
+        if reward == "paired" and not self.budget.deterministic:
+            raise InputError(f"reward='paired': needs a deterministic budget, got {self.budget.to_dict()}")
+        self.targets, with_generated = resolve_targets(instances)
+        if generated is not None and not with_generated:
+            raise InputError(f"generated={generated!r}: applies only when instances include 'generated' "
+                             "(instances='generated' or e.g. ['train', 'generated'])")
+        self.generated: GeneratedSpec | None = (resolve_generated(generated, mixed=bool(self.targets))
+                                                if with_generated else None)
         self._by_name = {t.name: t for t in self.targets}
-        self.instance_names: tuple[str, ...] = tuple(self._by_name)
+        self.instance_names: tuple[str, ...] = tuple(self._by_name) + ((GENERATED,) if with_generated else ())
         self._local: dict[str, PreparedProblem] = {}
         for target in self.targets:  # in-memory and file maps: load now, so a bad map fails here
             if target.instance is None:
@@ -273,11 +293,13 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_applied: dict[str, float] = {}
         self._settings: dict[str, float] = {}
         self._done = False
+        self._paper_used: list[float] = []
+        self._paper_best: list[float] = []
+        self._phi = 0.0
 
-    def _start(self, target: Target, seed: int | None) -> HABCGA:
-        prepared = self._prepare(target)
-        planner = HABCGA(prepared.problem, self.config, Budget(generations=self.generations), seed=seed,
-                         rng=self.np_random)
+    def _start(self, target: Target, seed: int | None, prepared: PreparedProblem | None = None) -> HABCGA:
+        prepared = prepared if prepared is not None else self._prepare(target)
+        planner = HABCGA(prepared.problem, self.config, self.budget, seed=seed, rng=self.np_random)
         declared = {p.name: p for p in planner.tunables}
         for param in self.action_params:
             got = declared.get(param.name)
@@ -309,9 +331,14 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._planner = None
         self._reset_episode_state()
         skipped: list[str] = []
-        if "instance" in options:
+        spec = self.generated
+        if "instance" in options and isinstance(options["instance"], str) and options["instance"] == GENERATED:
+            planner, target = self._start_generated(spec or resolve_generated(None, mixed=False), seed, skipped)
+        elif "instance" in options:
             target = self._target(options["instance"])
             planner = self._start(target, seed)
+        elif spec is not None and (not self.targets or spec.share >= 1.0 or self.np_random.random() < spec.share):
+            planner, target = self._start_generated(spec, seed, skipped)
         else:
             candidates = list(self.targets)
             while True:
@@ -337,10 +364,51 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._settings = planner.params
         self._last_applied = self._applied()
         self._last_action = settings_to_action(self.action_params, self._last_applied).astype(np.float64)
+        if self.reward_name == "paired":
+            self._run_paper(planner)
+            self._phi = self._potential(planner)
         info = self._get_info()
         info["skipped"] = tuple(skipped)
         info["init_seconds"] = planner.init_seconds
         return self._get_obs(), info
+
+    def _start_generated(self, spec: GeneratedSpec, seed: int | None, skipped: list[str]) -> tuple[HABCGA, Target]:
+        """Draw generated maps from ``self.np_random`` until the planner initialises on one."""
+        for attempt in range(GENERATED_ATTEMPTS):
+            inst = spec.draw(self.np_random)
+            name = f"gen-{inst.kind}-{inst.grid.width}" + (f"-s{seed}" if seed is not None else "")
+            name += f"-r{attempt}" if attempt else ""
+            target = Target(name, map=inst.grid, start=inst.start, goal=inst.goal)
+            try:
+                return self._start(target, seed, prepare_once(target, self.config)), target
+            except (NoFeasiblePath, InputError):  # no initial population, or endpoints inside min_clearance
+                skipped.append(name)
+        raise NoFeasiblePath(f"no initial population on {GENERATED_ATTEMPTS} generated maps: {', '.join(skipped)}")
+
+    # -- the paired reward -------------------------------------------------------------------------
+    def _run_paper(self, planner: HABCGA) -> None:
+        """Play the paper controller on this episode: a fork of the freshly initialised planner (the
+        same problem object, population and generator state, so the same initial population and
+        the same draws as an env with ``controller="paper"`` and this seed) run to the budget with
+        the config's settings; record its best f against the budget used."""
+        shadow = copy.deepcopy(planner, {id(planner.problem): planner.problem})
+        assert shadow.best is not None
+        used, best = [budget_used(shadow)], [shadow.best.objective]
+        while shadow.has_next():
+            shadow.step()
+            used.append(budget_used(shadow))
+            best.append(shadow.best.objective)
+        self._paper_used, self._paper_best = used, best
+
+    def _paper_at(self, used: float) -> float:
+        """The paper controller's best f once it had used ``used`` of the budget (a step function)."""
+        return self._paper_best[max(0, bisect_right(self._paper_used, used) - 1)]
+
+    def _potential(self, planner: HABCGA) -> float:
+        """``log(f_paper(b) / f_agent)`` at the agent's budget used ``b``."""
+        assert planner.best is not None
+        return (math.log(max(self._paper_at(budget_used(planner)), 1e-300))
+                - math.log(max(planner.best.objective, 1e-300)))
 
     def _applied(self) -> dict[str, float]:
         return {p.name: self._settings[p.name] for p in self.action_params}
@@ -381,6 +449,9 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             reward = (previous - current) / self._scale
         elif self.reward_name == "log_improvement":
             reward = math.log(max(previous, 1e-300)) - math.log(max(current, 1e-300))
+        elif self.reward_name == "paired":
+            phi = self._potential(planner)
+            reward, self._phi = phi - self._phi, phi
         else:
             reward = (self._best_hist[0] - current) / self._scale if terminated else 0.0
         info = self._get_info()
@@ -398,7 +469,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         pop = population_features(data, stag_max)
         hist, scale = self._best_hist, self._scale
         out = np.empty(len(self._low), dtype=np.float64)
-        out[0] = planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds)
+        out[0] = budget_used(planner)
         out[1] = hist[-1] / scale
         out[2] = pop[0] / scale
         out[3] = pop[1] / scale
@@ -421,7 +492,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         best = planner.best
         # the search scores paths exactly (exact clearances are cached per segment), so the best
         # individual's metrics are the ones ``planner.result()`` and ``habc_gym.plan`` report
-        return {
+        info = {
             "instance": self._name,
             "generation": planner.generation,
             "evaluations": planner.evaluations,
@@ -434,6 +505,10 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             "vertices": int(best.points.shape[0]),
             "settings": dict(self._settings),
         }
+        if self._paper_best:
+            info["paper_objective"] = self._paper_at(budget_used(planner))
+            info["paper_final"] = self._paper_best[-1]
+        return info
 
     @property
     def planner(self) -> HABCGA | None:
