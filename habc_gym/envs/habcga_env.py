@@ -139,8 +139,25 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     in this generation relative to the initial best, so an episode's return is the relative
     improvement ``(f0 - f_final) / f0`` over the initial population. ``"log_improvement"``:
     ``log(best_{t-1}) - log(best_t)`` (return ``log(f0 / f_final)``). ``"final"``: 0 until the last
-    step, then ``(f0 - f_final) / f0``. All use the search's objective of the best path (the value
-    the planner ranks by; never increasing), so every reward is ``>= 0``.
+    step, then ``(f0 - f_final) / f0``. These use the search's objective of the best path (the value
+    the planner ranks by; never increasing), so each of their rewards is ``>= 0``.
+
+    ``reward="paired"``: relative to the paper controller on the same episode. ``reset`` also plays
+    the episode under ``controller="paper"`` (the settings of ``preset`` and ``config``): a fork of
+    the freshly initialised planner (same problem object, same initial population, same generator
+    state, so exactly the run an env with ``controller="paper"`` makes with this seed), run to the
+    budget, recording its best ``f`` against the budget used (``budget_used``, the budget's own
+    measure). With ``f_paper(b)`` that best at budget ``b`` (a step function: its value at the last
+    record at or below ``b``), ``b_t`` the agent's budget used after step ``t`` and
+    ``Phi_t = log(f_paper(b_t) / f_agent_t)``, the reward is ``Phi_t - Phi_{t-1}``. ``Phi_0 = 0``
+    (same initial population), so the return telescopes to ``log(f_paper_final / f_agent_final)``:
+    positive exactly when the agent beat the paper controller on this very map and seed. Under
+    ``controller="paper"`` every reward is exactly 0. Pairing removes what the map and the initial
+    population contribute to the return (most of its variance across episodes), leaving the
+    controller's effect; the cost is a second planner run per episode, made at ``reset`` (about
+    doubling an episode's time; the RRT* population is not built twice). The agent's own episode
+    (observations, paths) is bit-identical to the one it plays under any other reward. Needs a
+    deterministic budget.
 
     ## Starting State
 
@@ -149,6 +166,20 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     instance) and builds the planner with ``rng=self.np_random``, which draws the RRT* initial
     population from it. That generator is the only source of randomness: the same seed and the same
     actions give bit-identical observations, rewards and paths, in any process.
+
+    With ``"generated"`` among the instances, ``reset`` plays a fresh random map
+    (:mod:`habc_gym.grid.generate`: one of the paper's six kinds, a start and a goal that a path
+    joins), drawn from ``self.np_random`` as ``generated`` says: the kind uniformly from
+    ``kinds``, the side uniformly in ``sides``, then the map and its endpoints. Beside fixed
+    instances, an episode plays a generated map with probability ``share`` (one draw of
+    ``self.np_random``), else a fixed instance as above. The same seed gives the same map (for the
+    same ``instances`` and ``generated``); unseeded resets draw new ones. ``info["instance"]`` is
+    ``gen-<kind>-<side>`` (``-s<seed>`` added after a seeded reset). Generated problems are kept
+    by no cache (only the running episode holds its map). ``options={"instance": "generated"}``
+    plays a generated map in any env (its ``generated`` spec, else every kind at 200-1000 px). A
+    generated map on which no initial population is found, or whose endpoints lie within
+    ``min_clearance`` of an obstacle, is drawn again (``info["skipped"]``), up to
+    :data:`GENERATED_ATTEMPTS` maps.
 
     An instance on which no initial population can be found (``NoFeasiblePath``) is skipped: the env
     draws again from the remaining instances (``info["skipped"]`` lists the failures of this reset;
@@ -172,7 +203,10 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     ``(n, 2)`` array, bit for bit; not an array because Gymnasium's vector envs stack array infos
     into one array and paths differ in length), its ``length``, ``mindis`` (exact), ``smoothness``
     and ``vertices``, and ``settings`` (the planner settings used by this
-    step; after ``reset`` the initial ones). ``reset`` adds ``skipped`` and ``init_seconds``. The last
+    step; after ``reset`` the initial ones). With ``reward="paired"``: ``paper_objective`` (the
+    paper controller's best ``f`` at the budget the agent has used) and ``paper_final`` (its final
+    ``f``; compare with the last step's ``best_objective``). ``reset`` adds ``skipped`` and
+    ``init_seconds``. The last
     step adds ``seconds`` (planner wall time of the episode); wall time is kept out of the other
     steps so that their info is deterministic.
 
@@ -180,29 +214,39 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ```python
     gym.make("HABCGA-v0", instances=None, generations=100, action_set="basic", reward="improvement",
-             controller=None, preset="paper", config=None, render_mode=None, render_size=None)
+             controller=None, preset="paper", config=None, render_mode=None, render_size=None,
+             generated=None)
     ```
 
     - `instances`: None (the 24 paper instances, ``A_MD`` ... ``F_VA``); a split name of
       ``configs/splits.yml`` (``"train"``, ``"test"``, ``"all"``) or one instance name; or a list of
       instance names, ``{"map": path, "start": (x, y), "goal": (x, y), "name": optional}`` dicts or
       ``(map, start, goal)`` tuples (``map`` may also be a ``GridMap`` or a boolean array; such maps
-      break ``spec.to_json()``).
+      break ``spec.to_json()``). ``"generated"`` (alone or as a list entry) adds fresh generated
+      maps; a list may also name splits (``["train", "generated"]``).
     - `generations`: generation budget of an episode (integer >= 1).
     - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (every tunable).
-    - `reward`: ``"improvement"``, ``"log_improvement"`` or ``"final"``.
+    - `reward`: ``"improvement"``, ``"log_improvement"``, ``"final"`` or ``"paired"``.
     - `controller`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
       ``preset`` and ``config``, which for the default preset are the paper's).
     - `preset`: planner preset name (``configs/planner/<name>.yml``).
     - `config`: a dict of ``PlannerConfig`` overrides (``{"pop_size": 30}``), or a ``PlannerConfig``.
     - `render_mode`: None or ``"rgb_array"`` (map, population, best path, start and goal).
     - `render_size`: side of the rendered frame in pixels (None: the map's size).
+    - `generated`: with ``"generated"`` among the instances, which maps to draw: None (every kind,
+      sides 200-1000) or a dict with optional ``kinds`` (a kind or a list of
+      ``irregular, street, forest, indoor, maze, slam``), ``sides`` (a side, or ``[low, high]``
+      inclusive, px) and, beside fixed instances only, ``share`` (probability of a generated map
+      per episode, in (0, 1], default 0.5). Example:
+      ``gym.make("HABCGA-v0", instances=["train", "generated"], generated={"kinds": ["maze",
+      "indoor"], "sides": [200, 600], "share": 0.75}, reward="paired")``.
 
     Bad arguments raise ``habc_gym.errors.InputError`` with a one-line message.
 
     ## Version History
 
-    - v0: initial version (observation of 22 + k features, actions from the declared tunables).
+    - v0: initial version (observation of 22 + k features, actions from the declared tunables);
+      generated maps and the paired reward added without changing the spaces or other modes.
     """
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 10}
