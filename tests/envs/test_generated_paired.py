@@ -199,3 +199,14 @@ def test_paired_shadow_is_the_paper_controllers_episode(instances) -> None:
 def test_paired_checkers_pass() -> None:
     gym_check_env(make(reward="paired").unwrapped)
     sb3_check_env(make(instances=["B_MD"], reward="paired"))
+
+
+def test_pickled_env_draws_the_same_maps_and_paper_runs() -> None:
+    import pickle
+
+    env = make(reward="paired")
+    _, info = env.reset(seed=8)
+    clone = pickle.loads(pickle.dumps(env.unwrapped))
+    _, again = clone.reset(seed=8)
+    assert again["instance"] == info["instance"] and again["best_path"] == info["best_path"]
+    assert again["paper_final"] == info["paper_final"]
