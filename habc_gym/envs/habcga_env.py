@@ -157,7 +157,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     controller's effect; the cost is a second planner run per episode, made at ``reset`` (about
     doubling an episode's time; the RRT* population is not built twice). The agent's own episode
     (observations, paths) is bit-identical to the one it plays under any other reward. Needs a
-    deterministic budget.
+    deterministic budget. The return telescopes when undiscounted; with ``gamma < 1`` an early
+    lead weighs more than a late one.
 
     ## Starting State
 
