@@ -1,4 +1,4 @@
-"""Compare a trained controller with the paper's settings: ``python agents/evaluate.py``; see habc_gym.rl.evaluate."""
+"""Compare a trained policy with the paper's settings: ``python agents/evaluate.py``; see habc_gym.rl.evaluate."""
 import sys
 from pathlib import Path
 

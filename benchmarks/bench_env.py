@@ -46,7 +46,7 @@ def env_rate(name: str, generations: int, episodes: int, paper: bool, preset: st
     """Median env steps/s over episodes (reset excluded: it builds the RRT* population), and the
     median share of the step's time spent outside the planner's generation (the wrapper's cost),
     timed inside the same steps."""
-    env = gym.make("HABCGA-v0", instances=[name], generations=generations, controller="paper" if paper else None,
+    env = gym.make("HABCGA-v0", instances=[name], generations=generations, policy="paper" if paper else None,
                    preset=preset)
     rates, shares = [], []
     for ep in range(episodes):

@@ -4,7 +4,7 @@
     python benchmarks/bench_generated.py [--preset fast] [--generations 100] [--seeds 2] [--sides 200 500 1000]
 
 Prints a Markdown table of medians over ``seeds`` maps of every kind per side: the whole ``reset``
-with ``reward="improvement"`` and with ``reward="paired"`` (which also plays the paper controller's
+with ``reward="improvement"`` and with ``reward="paired"`` (which also plays the paper policy's
 episode), the part of the former spent outside the RRT* population (map, endpoints, problem,
 observation), the RRT* population itself, and one episode of random actions after the reset.
 """

@@ -4,7 +4,7 @@ Names:
     ``HABC-GA``                    the paper's algorithm and settings (preset ``paper``);
     ``HABC-GA:PRESET``             HABC-GA under a named preset (``HABC-GA:fast``);
     ``HABC-GA+static:PC,PM,STAG``  HABC-GA with fixed ``p_c``, ``p_m``, ``stag_max``;
-    ``HABC-GA+policy:PATH.zip``    HABC-GA driven by a trained controller (``learned``: the shipped
+    ``HABC-GA+policy:PATH.zip``    HABC-GA driven by a trained policy (``learned``: the shipped
                                    one), one decision per generation;
     and every name added with :func:`register` (ablations, peers, RRT*, OMPL).
 
@@ -82,7 +82,7 @@ def run_algorithm(name: str, problem: Problem, budget: Budget, seed: int | None 
     return result
 
 
-# -- HABC-GA and its controllers ------------------------------------------------------------------
+# -- HABC-GA and its policies ------------------------------------------------------------------
 def run_habcga(problem: Problem, budget: Budget, seed: int | None, config: PlannerConfig, **phases) -> PlanResult:
     """HABC-GA with ``config`` on ``problem`` (its weights and clearance are the problem's);
     ``phases`` replace the employed, onlooker or scout phase (the ablations)."""
@@ -112,10 +112,10 @@ def _policy_runner(problem: Problem, budget: Budget, seed: int | None, arg: str)
     from habc_gym.rl import resolve_policy
 
     require_generation_budget(budget, arg)
-    controller, label = resolve_policy(arg)
+    model, label = resolve_policy(arg)
     cfg = preset("paper").replace(weights=problem.weights, min_clearance=problem.min_clearance,
                                   min_segment=problem.min_segment)
-    return plan_with_policy(controller, problem.grid, problem.start, problem.goal, cfg, budget, seed, label=label)
+    return plan_with_policy(model, problem.grid, problem.start, problem.goal, cfg, budget, seed, label=label)
 
 
 register("HABC-GA", _preset_runner, "HABC-GA with the paper's settings, or under a named preset: HABC-GA:fast",
@@ -123,7 +123,7 @@ register("HABC-GA", _preset_runner, "HABC-GA with the paper's settings, or under
 register("HABC-GA+static", _static_runner, "HABC-GA with fixed p_c, p_m, stag_max: HABC-GA+static:0.6,0.8,15",
          argument="required")
 register("HABC-GA+policy", _policy_runner,
-         "HABC-GA under a trained controller: HABC-GA+policy:learned or HABC-GA+policy:PATH.zip", argument="required")
+         "HABC-GA under a trained policy: HABC-GA+policy:learned or HABC-GA+policy:PATH.zip", argument="required")
 
 
 # -- ablations (habc_gym/phases/ablations.py) -----------------------------------------------------

@@ -54,9 +54,9 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         seed: seed of the run (same seed and generation/evaluation budget: same result, bit for bit).
         weights: objective weights (Eq. 9), overriding the preset's.
         unknown: ``"occupied"`` (default) or ``"free"``: how unknown cells of ROS maps count.
-        policy: the controller that sets ``p_c``, ``p_m``, ``stag_max`` each generation:
+        policy: the policy that sets ``p_c``, ``p_m``, ``stag_max`` each generation:
             ``"paper"`` (default: the preset's fixed settings, no environment involved),
-            ``"learned"`` (the shipped trained controller ``agents/policies/ppo_habcga.zip``), a path
+            ``"learned"`` (the shipped trained policy ``agents/policies/ppo_habcga.zip``), a path
             to a ``.zip`` saved by ``agents/train.py`` (PPO, A2C or SAC, detected), or an object with
             SB3's ``predict`` (an SB3 model, ``habc_gym.envs.control.StaticPolicy``...). Any policy but
             ``"paper"`` runs through ``HABCGA-v0`` on this one problem (the same observations it was
@@ -113,8 +113,8 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         from habc_gym.rl import resolve_policy
 
         require_generation_budget(budget, policy)
-        controller, label = resolve_policy(policy)
-        return plan_with_policy(controller, grid, start, goal, cfg, budget, seed, label=label, name=name)
+        model, label = resolve_policy(policy)
+        return plan_with_policy(model, grid, start, goal, cfg, budget, seed, label=label, name=name)
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
                       min_segment=cfg.min_segment)
     result = HABCGA(problem, cfg, budget, seed=seed, callback=callback, started=started).run()

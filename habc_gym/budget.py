@@ -16,7 +16,7 @@ DEFAULT_GENERATIONS = 500
 EPISODE_GENERATIONS = 100
 """The generation budget of one ``HABCGA-v0`` episode when none is given. Shorter than
 :data:`DEFAULT_GENERATIONS` on purpose: training runs thousands of episodes, and the shipped
-controller was trained (and is evaluated) on 100-generation episodes; its observations
+policy was trained (and is evaluated) on 100-generation episodes; its observations
 (``budget_used``) and the elite schedule are fractions of the episode, so a policy trained at one
 length is only tested at that length."""
 

@@ -128,8 +128,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"write a picture of the path here ({', '.join(FIGURE_SUFFIXES)})")
     p.add_argument("--quiet", action="store_true", help="print nothing on success (no progress line either)")
     p.add_argument("--policy", default="paper", metavar="paper|learned|PATH.zip",
-                   help="controller of p_c, p_m, stag_max: paper (the paper's fixed settings, default), learned "
-                        "(the shipped trained controller) or a model .zip from agents/train.py (generation "
+                   help="policy of p_c, p_m, stag_max: paper (the paper's fixed settings, default), learned "
+                        "(the shipped trained policy) or a model .zip from agents/train.py (generation "
                         "budgets only)")
 
     b = sub.add_parser("bound", help="lower bound of f on a map or built-in instances (w1 L* + w2 / C*)")
@@ -150,8 +150,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 _RL_COMMANDS = {
-    "train": "train an SB3 controller on HABCGA-v0 (agents/train.py; see habc-gym train --help)",
-    "evaluate": "compare a trained controller with the paper's settings (agents/evaluate.py)",
+    "train": "train an SB3 policy on HABCGA-v0 (agents/train.py; see habc-gym train --help)",
+    "evaluate": "compare a trained policy with the paper's settings (agents/evaluate.py)",
 }
 
 

@@ -34,15 +34,15 @@ from habc_gym.envs.targets import GENERATED, GeneratedSpec, Target, repo_target,
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.planner import HABCGA
 
-__all__ = ["CONTROLLERS", "DEFAULT_GENERATIONS", "GENERATED_ATTEMPTS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv",
+__all__ = ["POLICY_MODES", "DEFAULT_GENERATIONS", "GENERATED_ATTEMPTS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv",
            "budget_used"]
 
 DEFAULT_GENERATIONS = EPISODE_GENERATIONS
 """Generation budget of an episode when none is given (:data:`habc_gym.budget.EPISODE_GENERATIONS`)."""
 REWARDS = ("improvement", "log_improvement", "final", "paired")
 """Valid reward names."""
-CONTROLLERS = (None, "paper")
-"""Valid ``controller`` values: None (the agent's actions) or ``"paper"`` (fixed preset settings)."""
+POLICY_MODES = (None, "paper")
+"""Valid ``policy`` values: None (the agent's actions) or ``"paper"`` (fixed preset settings)."""
 RATE_SMOOTHING = 0.3
 """Weight of the newest generation in the exponentially smoothed operator rates."""
 RENDER_MODES = ("rgb_array",)
@@ -73,8 +73,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     ``p_m``, ``stag_max`` (and, with ``action_set="extended"``, ``elite_power`` and
     ``onlooker_greedy``) that makes the best path's objective ``f`` (paper Eq. 9) fall fast.
 
-    With ``controller="paper"`` actions are checked but ignored and the preset's settings are
-    applied, so ``gym.make("HABCGA-v0", instances=["B_MD"], generations=50, controller="paper")``
+    With ``policy="paper"`` actions are checked but ignored and the preset's settings are
+    applied, so ``gym.make("HABCGA-v0", instances=["B_MD"], generations=50, policy="paper")``
     with ``reset(seed=s)`` reproduces ``habc_gym.plan(instance="B_MD", preset="paper", generations=50,
     seed=s)`` and ``habc-gym plan --instance B_MD --preset paper --generations 50 --seed s`` exactly
     (best path and objective).
@@ -143,19 +143,19 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     step, then ``(f0 - f_final) / f0``. These use the search's objective of the best path (the value
     the planner ranks by; never increasing), so each of their rewards is ``>= 0``.
 
-    ``reward="paired"``: relative to the paper controller on the same episode. ``reset`` also plays
-    the episode under ``controller="paper"`` (the settings of ``preset`` and ``config``): a fork of
+    ``reward="paired"``: relative to the paper policy on the same episode. ``reset`` also plays
+    the episode under ``policy="paper"`` (the settings of ``preset`` and ``config``): a fork of
     the freshly initialised planner (same problem object, same initial population, same generator
-    state, so exactly the run an env with ``controller="paper"`` makes with this seed), run to the
+    state, so exactly the run an env with ``policy="paper"`` makes with this seed), run to the
     budget, recording its best ``f`` against the budget used (``budget_used``, the budget's own
     measure). With ``f_paper(b)`` that best at budget ``b`` (a step function: its value at the last
     record at or below ``b``), ``b_t`` the agent's budget used after step ``t`` and
     ``Phi_t = log(f_paper(b_t) / f_agent_t)``, the reward is ``Phi_t - Phi_{t-1}``. ``Phi_0 = 0``
     (same initial population), so the return telescopes to ``log(f_paper_final / f_agent_final)``:
-    positive exactly when the agent beat the paper controller on this very map and seed. Under
-    ``controller="paper"`` every reward is exactly 0. Pairing removes what the map and the initial
+    positive exactly when the agent beat the paper policy on this very map and seed. Under
+    ``policy="paper"`` every reward is exactly 0. Pairing removes what the map and the initial
     population contribute to the return (most of its variance across episodes), leaving the
-    controller's effect; the cost is a second planner run per episode, made at ``reset`` (about
+    policy's effect; the cost is a second planner run per episode, made at ``reset`` (about
     doubling an episode's time; the RRT* population is not built twice). The agent's own episode
     (observations, paths) is bit-identical to the one it plays under any other reward. Needs a
     deterministic budget. The return telescopes when undiscounted; with ``gamma < 1`` an early
@@ -199,14 +199,14 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     ## Info
 
     ``reset`` and ``step``: ``instance``, ``generation``, ``evaluations``, ``best_objective`` (exact
-    ``f`` of the best path, as ``habc_gym.plan`` reports it), ``search_objective`` (the search's
-    ``f``, used by the reward; the same value, since the search scores exactly), ``best_path``
+    ``f`` of the best path, as ``habc_gym.plan`` reports it; the search scores exactly, so it is
+    also the value the reward uses), ``best_path``
     (the best path as a tuple of ``(x, y)`` float pairs: ``np.asarray(info["best_path"])`` is the
     ``(n, 2)`` array, bit for bit; not an array because Gymnasium's vector envs stack array infos
     into one array and paths differ in length), its ``length``, ``mindis`` (exact), ``smoothness``
     and ``vertices``, and ``settings`` (the planner settings used by this
     step; after ``reset`` the initial ones). With ``reward="paired"``: ``paper_objective`` (the
-    paper controller's best ``f`` at the budget the agent has used) and ``paper_final`` (its final
+    paper policy's best ``f`` at the budget the agent has used) and ``paper_final`` (its final
     ``f``; compare with the last step's ``best_objective``). ``reset`` adds ``skipped`` and
     ``init_seconds``. The last
     step adds ``seconds`` (planner wall time of the episode); wall time is kept out of the other
@@ -216,7 +216,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ```python
     gym.make("HABCGA-v0", instances=None, generations=100, action_set="basic", reward="improvement",
-             controller=None, preset="paper", config=None, render_mode=None, render_size=None,
+             policy=None, preset="paper", config=None, render_mode=None, render_size=None,
              generated=None)
     ```
 
@@ -229,7 +229,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     - `generations`: generation budget of an episode (integer >= 1).
     - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (every tunable).
     - `reward`: ``"improvement"``, ``"log_improvement"``, ``"final"`` or ``"paired"``.
-    - `controller`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
+    - `policy`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
       ``preset`` and ``config``, which for the default preset are the paper's).
     - `preset`: planner preset name (``configs/planner/<name>.yml``).
     - `config`: a dict of ``PlannerConfig`` overrides (``{"pop_size": 30}``), or a ``PlannerConfig``.
@@ -254,7 +254,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 10}
 
     def __init__(self, instances: Any = None, generations: int = DEFAULT_GENERATIONS, action_set: str = "basic",
-                 reward: str = "improvement", controller: str | None = None, preset: str = "paper",
+                 reward: str = "improvement", policy: str | None = None, preset: str = "paper",
                  config: Mapping[str, Any] | PlannerConfig | None = None, render_mode: str | None = None,
                  render_size: int | None = None, generated: Mapping[str, Any] | None = None) -> None:
         """Check the arguments (see Arguments above) and load in-memory and file maps.
@@ -267,8 +267,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             raise InputError(f"generations={generations!r}: expected an integer >= 1")
         if not isinstance(reward, str) or reward not in REWARDS:
             raise InputError(f"reward={reward!r}: expected one of {', '.join(REWARDS)}")
-        if controller not in CONTROLLERS:
-            raise InputError(f"controller={controller!r}: expected None (the agent's actions) or 'paper'")
+        if policy not in POLICY_MODES:
+            raise InputError(f"policy={policy!r}: expected None (the agent's actions) or 'paper'")
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise InputError(f"render_mode={render_mode!r}: expected None or one of {', '.join(RENDER_MODES)}")
         if render_size is not None and (isinstance(render_size, bool) or not isinstance(render_size, int)
@@ -286,7 +286,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self.action_set = action_set
         self.action_params = action_params(action_set)
         self.reward_name = reward
-        self.controller = controller
+        self.policy = policy
         self.preset = preset
         self.render_mode = render_mode
         self.render_size = render_size
@@ -433,9 +433,9 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     # -- the paired reward -------------------------------------------------------------------------
     def _run_paper(self, planner: HABCGA) -> None:
-        """Play the paper controller on this episode: a fork of the freshly initialised planner (the
+        """Play the paper policy on this episode: a fork of the freshly initialised planner (the
         same problem object, population and generator state, so the same initial population and
-        the same draws as an env with ``controller="paper"`` and this seed) run to the budget with
+        the same draws as an env with ``policy="paper"`` and this seed) run to the budget with
         the config's settings; record its best f against the budget used."""
         shadow = copy.deepcopy(planner, {id(planner.problem): planner.problem})
         assert shadow.best is not None
@@ -447,7 +447,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._paper_used, self._paper_best = used, best
 
     def _paper_at(self, used: float) -> float:
-        """The paper controller's best f once it had used ``used`` of the budget (a step function)."""
+        """The paper policy's best f once it had used ``used`` of the budget (a step function)."""
         return self._paper_best[max(0, bisect_right(self._paper_used, used) - 1)]
 
     def _potential(self, planner: HABCGA) -> float:
@@ -460,7 +460,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         return {p.name: self._settings[p.name] for p in self.action_params}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
-        """Apply the action's settings (ignored with ``controller="paper"``) and run one generation.
+        """Apply the action's settings (ignored with ``policy="paper"``) and run one generation.
 
         Raises:
             habc_gym.errors.ActionError: the action is malformed or out of range.
@@ -472,7 +472,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._done:
             raise ResetNeeded("HABCGA-v0: the episode is over (generation budget spent): call reset()")
         settings = action_to_settings(self.action_params, action)
-        stats = planner.step() if self.controller == "paper" else planner.step(**settings)
+        stats = planner.step() if self.policy == "paper" else planner.step(**settings)
         self._settings = planner.params
         applied = self._applied()
         if applied != self._last_applied:
@@ -543,7 +543,6 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             "generation": planner.generation,
             "evaluations": planner.evaluations,
             "best_objective": best.objective,
-            "search_objective": best.objective,
             "best_path": tuple(map(tuple, best.points.tolist())),
             "length": best.length,
             "mindis": best.mindis,

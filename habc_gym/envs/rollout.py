@@ -1,4 +1,4 @@
-"""A controller playing ``HABCGA-v0``: the one rollout loop of the project.
+"""A policy playing ``HABCGA-v0``: the one rollout loop of the project.
 
 :func:`run_episode` plays one deterministic episode (one ``predict`` per generation) and returns an
 :class:`Episode`. :func:`plan_with_policy` runs it on one problem and returns the planner's
@@ -76,18 +76,18 @@ def policy_label(policy: Any) -> str:
 
 
 def require_generation_budget(budget: Budget, policy: Any) -> None:
-    """Raise :class:`InputError` unless ``budget`` counts generations (a controller decides once
+    """Raise :class:`InputError` unless ``budget`` counts generations (a policy decides once
     per generation, so an episode needs a known number of them)."""
     if budget.generations is None:
         given = f"seconds={budget.seconds:g}" if budget.seconds is not None else f"evaluations={budget.evaluations}"
         raise InputError(f"policy {policy_label(policy)}: only a generation budget is supported with a learned "
-                         f"controller (got {given}); give generations=N")
+                         f"policy (got {given}); give generations=N")
 
 
 def plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: Sequence[float],
                      config: PlannerConfig, budget: Budget, seed: int | None, *, label: str | None = None,
                      name: str | None = None) -> PlanResult:
-    """HABC-GA under a controller: ``HABCGA-v0`` on this one problem, one ``predict`` per generation.
+    """HABC-GA under a policy: ``HABCGA-v0`` on this one problem, one ``predict`` per generation.
 
     Args:
         policy: an object with SB3's ``predict`` (an SB3 model, a :mod:`habc_gym.envs.control`

@@ -1,4 +1,4 @@
-"""Named instance splits (``configs/splits.yml``): which instances train a controller, which test it.
+"""Named instance splits (``configs/splits.yml``): which instances train a policy, which test it.
 
 ``get_split("train")`` and ``get_split("test")`` read the committed file; ``"all"`` is every
 instance of :data:`habc_gym.instances.INSTANCE_NAMES`. The file is checked when read: known

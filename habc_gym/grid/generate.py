@@ -1,6 +1,6 @@
 """Seeded random maps of the paper's six environment kinds, with a start and a goal that a path joins.
 
-Training a controller on 16 fixed instances teaches it those instances; these generators give a
+Training a policy on 16 fixed instances teaches it those instances; these generators give a
 fresh map per episode, of the same kinds as the paper's Fig. 2, at sides from 200 to 1000 px:
 
 - ``irregular``: scattered irregular (star-shaped) obstacles (map A);

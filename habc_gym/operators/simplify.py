@@ -1,4 +1,4 @@
-"""Fewer vertices for the returned path: drop the ones a controller does not need.
+"""Fewer vertices for the returned path: drop the ones a path-following robot controller does not need.
 
 Not the paper's. The polish (:mod:`habc_gym.operators.polish`) resamples the path every 2 px and
 subdivides its corners, so a polished path has hundreds to thousands of vertices, most of them on

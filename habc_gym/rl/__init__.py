@@ -1,4 +1,4 @@
-"""Stable-Baselines3 agents for ``HABCGA-v0``: training, evaluation and loading trained controllers.
+"""Stable-Baselines3 agents for ``HABCGA-v0``: training, evaluation and loading trained policies.
 
 - :mod:`habc_gym.rl.train` (``agents/train.py``, ``habc-gym train``): rl-zoo style training.
 - :mod:`habc_gym.rl.evaluate` (``agents/evaluate.py``, ``habc-gym evaluate``): learned vs paper,
@@ -26,7 +26,7 @@ from habc_gym.rl.args import ArgParser, run_main
 __all__ = ["SHIPPED_MODEL", "ArgParser", "check_spaces", "detect_algo", "load_model", "resolve_policy", "run_main"]
 
 SHIPPED_MODEL = _paths.REPO_ROOT / "agents" / "policies" / "ppo_habcga.zip"
-"""The trained controller shipped with the repository (``policy="learned"``)."""
+"""The trained policy shipped with the repository (``policy="learned"``)."""
 
 
 def detect_algo(path: str | os.PathLike) -> str:
@@ -81,7 +81,7 @@ def load_model(path: str | os.PathLike, env: Any = None, algo: str | None = None
 
 
 def resolve_policy(policy: Any) -> tuple[Any, str]:
-    """A controller for ``habc_gym.plan(..., policy=...)`` and its label.
+    """A policy for ``habc_gym.plan(..., policy=...)`` and its label.
 
     Args:
         policy: ``"learned"`` (:data:`SHIPPED_MODEL`), a path to a ``.zip`` saved by
@@ -90,7 +90,7 @@ def resolve_policy(policy: Any) -> tuple[Any, str]:
             by ``plan`` itself, without an env.
 
     Returns:
-        ``(controller, label)``; ``label`` is ``"learned"``, the path as given, or the class name.
+        ``(policy, label)``; ``label`` is ``"learned"``, the path as given, or the class name.
 
     Raises:
         InputError: a missing or unloadable file, or anything else.

@@ -1,4 +1,4 @@
-"""Evaluate a learned controller against the paper's settings, random actions and the best static setting.
+"""Evaluate a learned policy against the paper's settings, random actions and the best static setting.
 
     python agents/evaluate.py [--model agents/policies/ppo_habcga.zip] [--split test] [--seeds 5]
                               [--generations 100] [--static P_C P_M STAG_MAX] [--out DIR]
@@ -69,7 +69,7 @@ SEARCH_SEED = 1000
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser."""
-    p = ArgParser(prog="evaluate", description="Compare a learned HABC-GA controller with fixed and random ones.")
+    p = ArgParser(prog="evaluate", description="Compare a learned HABC-GA policy with fixed and random ones.")
     p.add_argument("--model", type=Path, default=SHIPPED_MODEL, help=f"trained .zip (default {SHIPPED_MODEL.name})")
     p.add_argument("--algo", choices=("ppo", "sac", "a2c"), help="algorithm of --model (default: detected)")
     where = p.add_mutually_exclusive_group()
@@ -223,7 +223,7 @@ def _resolve_setup(args: argparse.Namespace) -> _Setup:
 
     instances = tuple(get_instance(n).name for n in args.instances) if args.instances else get_split(args.split)
     env_kwargs = parse_kwargs_tokens(args.env_kwargs, "--env-kwargs")
-    for key in ("instances", "generations", "action_set", "controller"):
+    for key in ("instances", "generations", "action_set", "policy"):
         if key in env_kwargs:
             raise InputError(f"--env-kwargs: {key!r} is set by evaluate (use --instances/--split, --generations)")
     if args.static is not None and not float(args.static[2]).is_integer():

@@ -1,4 +1,4 @@
-"""``agents/evaluate.py`` and the trained controller as a product: ``plan(..., policy=...)``, ``--policy``."""
+"""``agents/evaluate.py`` and the trained policy as a product: ``plan(..., policy=...)``, ``--policy``."""
 
 from __future__ import annotations
 

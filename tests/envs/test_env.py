@@ -194,7 +194,7 @@ def paper_episode(seed: int, generations: int, actions: np.ndarray | None = None
 @pytest.mark.slow
 def test_paper_mode_equals_plan_and_cli(tmp_path: Path) -> None:
     seed = 4
-    info = paper_episode(seed, 50, controller="paper")
+    info = paper_episode(seed, 50, policy="paper")
     result = plan(instance=NAME, preset="paper", generations=50, seed=seed)
     assert np.array_equal(np.asarray(info["best_path"]), result.path)
     assert info["best_objective"] == result.objective and info["length"] == result.length
@@ -209,9 +209,9 @@ def test_paper_mode_equals_plan_and_cli(tmp_path: Path) -> None:
     assert data["path"] == [list(p) for p in info["best_path"]] and data["objective"] == info["best_objective"]
 
 
-def test_paper_controller_ignores_actions_and_paper_policy_matches() -> None:
-    a = paper_episode(2, 20, fixed_actions(20, seed=1), controller="paper")
-    b = paper_episode(2, 20, -np.ones((20, 3), np.float32), controller="paper")
+def test_the_paper_mode_ignores_actions_and_the_paper_policy_matches() -> None:
+    a = paper_episode(2, 20, fixed_actions(20, seed=1), policy="paper")
+    b = paper_episode(2, 20, -np.ones((20, 3), np.float32), policy="paper")
     assert a["best_path"] == b["best_path"] and a["best_objective"] == b["best_objective"]
     assert a["settings"] == {"p_c": 0.6, "p_m": 0.8, "stag_max": 15, "elite_power": 1.0, "onlooker_greedy": 1.0}
     env = gym.make(ENV_ID, instances=[NAME], generations=20)
@@ -291,8 +291,8 @@ def test_pickle_with_in_memory_map() -> None:
     (["a", "b", "c"], "'a'"),
 ])
 def test_bad_action_raises_action_error(action: object, fragment: str) -> None:
-    for controller in (None, "paper"):
-        env = make(controller=controller)
+    for policy in (None, "paper"):
+        env = make(policy=policy)
         env.reset(seed=0)
         with pytest.raises(ActionError) as err:
             env.step(action)
@@ -316,7 +316,7 @@ def test_action_within_tolerance_is_accepted() -> None:
     ({"action_set": "full"}, "full"),
     ({"generations": 0}, "generations=0"),
     ({"generations": 2.5}, "generations=2.5"),
-    ({"controller": "expert"}, "expert"),
+    ({"policy": "expert"}, "expert"),
     ({"config": {"pop_sizes": 3}}, "pop_sizes"),
     ({"preset": "nonexistent"}, "nonexistent"),
 ])
@@ -406,13 +406,13 @@ def test_terminated_exactly_after_budget() -> None:
 def test_reward_sums_to_the_relative_improvement(reward: str) -> None:
     env = make(generations=25, reward=reward)
     _, info = env.reset(seed=6)
-    f0 = info["search_objective"]
+    f0 = info["best_objective"]
     rewards = []
     for action in fixed_actions(25):
         _, r, terminated, _, info = env.step(action)
         assert r >= 0.0
         rewards.append(r)
-    f_final = info["search_objective"]
+    f_final = info["best_objective"]
     assert f_final < f0 and f_final == env.unwrapped.planner.best.objective
     expected = math.log(f0 / f_final) if reward == "log_improvement" else (f0 - f_final) / f0
     assert math.isclose(sum(rewards), expected, rel_tol=1e-12, abs_tol=1e-15)
@@ -425,7 +425,7 @@ def test_info_keys() -> None:
     _, info = env.reset(seed=0)
     assert {"skipped", "init_seconds"} <= set(info)
     _, _, _, _, info = env.step(np.zeros(3, np.float32))
-    for key in ("best_objective", "search_objective", "best_path", "length", "mindis", "smoothness", "vertices",
+    for key in ("best_objective", "best_path", "length", "mindis", "smoothness", "vertices",
                 "evaluations", "generation", "instance", "settings"):
         assert key in info, key
     path = np.asarray(info["best_path"])

@@ -49,7 +49,7 @@ def test_plan_with_the_paper_policy_is_plan_bit_for_bit() -> None:
     assert got.settings["policy"] == "PaperPolicy" and got.settings["schedule"] == [paper_settings()] * 7
 
 
-def test_a_learned_controller_needs_a_generation_budget_before_anything_is_loaded(tmp_path: Path) -> None:
+def test_a_learned_policy_needs_a_generation_budget_before_anything_is_loaded(tmp_path: Path) -> None:
     inst = get_instance(NAME)
     problem = Problem(instance_grid(NAME), inst.start, inst.goal)
     with pytest.raises(InputError, match=r"policy '.*missing\.zip': only a generation budget .*evaluations=50"):

@@ -97,7 +97,7 @@ def test_a_second_runner_on_the_same_dir_is_refused(tmp_path: Path, maps: Path) 
 
 def test_bad_input_during_a_run_stops_with_one_line(tmp_path: Path, maps: Path,
                                                    capsys: pytest.CaptureFixture) -> None:
-    # a controller needs a generation budget: only the run can tell
+    # a policy needs a generation budget: only the run can tell
     path = write_config(tmp_path, algorithms=["HABC-GA+policy:learned"], budget={"evaluations": 50}, seeds=1)
     assert main(["experiment", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
     err = capsys.readouterr().err
