@@ -16,7 +16,7 @@ import reference_geometry
 
 from habc_gym.grid.gridmap import GridMap
 from habc_gym.individual import Individual
-from habc_gym.init import RRTStar, initial_population
+from habc_gym.init import RRTStar, grow_population
 from habc_gym.problem import Problem
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -106,7 +106,7 @@ def make_problem_fn(occ: np.ndarray | GridMap, start: tuple[float, float], goal:
 
 def population_fn(problem: Problem, size: int, seed: int, iterations: int = 2000) -> list[Individual]:
     """``size`` fresh Individuals from seeded RRT* runs."""
-    paths = initial_population(problem, RRTStar(iterations=iterations), size, np.random.default_rng(seed))
+    paths = grow_population(problem, RRTStar(iterations=iterations), size, np.random.default_rng(seed))[0]
     return [Individual.build(problem, p) for p in paths]
 
 

@@ -1,8 +1,8 @@
 """Initial population: RRT* runs (paper Section 4.1); the scout phase's best-of-k restart and its
 roadmap alternative."""
 
-from habc_gym.init.population import best_of, grow_population, initial_population
+from habc_gym.init.population import best_of, grow_population
 from habc_gym.init.roadmap import Roadmap, RoadmapRestart
 from habc_gym.init.rrt_star import RRTStar
 
-__all__ = ["RRTStar", "Roadmap", "RoadmapRestart", "best_of", "grow_population", "initial_population"]
+__all__ = ["RRTStar", "Roadmap", "RoadmapRestart", "best_of", "grow_population"]

@@ -17,33 +17,16 @@ from habc_gym.problem import Problem
 PathSource = Callable[[Problem, np.random.Generator], "np.ndarray | None"]
 
 
-def initial_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator,
-                       max_attempts: int | None = None) -> list[np.ndarray]:
-    """Run RRT* until ``size`` feasible paths exist (SPEC.md, "Initialisation: RRT*").
-
-    Args:
-        problem: the planning problem.
-        rrt: the RRT* configuration; each call is one run.
-        size: number of paths wanted (the population size).
-        rng: the source of every random number.
-        max_attempts: failed runs allowed before giving up; None means ``5 * size``.
-
-    Returns:
-        ``size`` paths, each float64 ``(n, 2)`` from ``problem.start`` to ``problem.goal``.
-
-    Raises:
-        NoFeasiblePath: at once when the goal is provably unreachable, or after ``max_attempts``
-            failed runs (Problem 1: "report failure").
-        InputError: when ``size`` or ``max_attempts`` is negative.
-    """
-    return grow_population(problem, rrt, size, rng, max_attempts=max_attempts)[0]
-
-
 def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator, *,
                     max_attempts: int | None = None, max_iterations: int | None = None,
                     fallback: PathSource | None = None, soft_deadline: float | None = None,
                     deadline: float | None = None) -> tuple[list[np.ndarray], RRTStar]:
-    """:func:`initial_population` with an escalating per-run iteration budget.
+    """Run RRT* until ``size`` feasible paths exist (SPEC.md, "Initialisation: RRT*"), with an
+    escalating per-run iteration budget; returns the paths (each float64 ``(n, 2)`` from
+    ``problem.start`` to ``problem.goal``) and the RRT* configuration reached.
+
+    ``max_attempts`` failed runs are allowed (None: ``5 * size``) before "no feasible path"
+    (Problem 1: "report failure"; at once when the goal is provably unreachable).
 
     After each failed run the next run gets twice the iterations, up to ``max_iterations`` (None:
     never escalate). Deterministic: the schedule depends only on which runs failed. Maps with long

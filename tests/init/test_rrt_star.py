@@ -11,7 +11,7 @@ import pytest
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.geometry.distance import ClearanceField
 from habc_gym.grid.gridmap import GridMap
-from habc_gym.init import RRTStar, best_of, initial_population
+from habc_gym.init import RRTStar, best_of, grow_population
 from habc_gym.init.reference import reference_rrt_star
 from habc_gym.init.rrt_star import _CHUNK, _sample
 from habc_gym.problem import Problem
@@ -306,7 +306,7 @@ def test_parameters_are_validated_and_declared() -> None:
 # -- population -------------------------------------------------------------------------------
 def test_initial_population_has_exactly_size_feasible_paths() -> None:
     p = gap_problem()
-    pop = initial_population(p, RRTStar(), 12, np.random.default_rng(1))
+    pop = grow_population(p, RRTStar(), 12, np.random.default_rng(1))[0]
     assert len(pop) == 12
     for path in pop:
         assert_good_path(p, path)
@@ -315,8 +315,8 @@ def test_initial_population_has_exactly_size_feasible_paths() -> None:
 
 def test_initial_population_is_reproducible() -> None:
     p = gap_problem()
-    a = initial_population(p, RRTStar(), 4, np.random.default_rng(9))
-    b = initial_population(p, RRTStar(), 4, np.random.default_rng(9))
+    a = grow_population(p, RRTStar(), 4, np.random.default_rng(9))[0]
+    b = grow_population(p, RRTStar(), 4, np.random.default_rng(9))[0]
     assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
 
 
@@ -338,7 +338,7 @@ def test_walled_off_goal_is_reported_at_once() -> None:
     counting = _Counting(RRTStar())
     t0 = time.perf_counter()
     with pytest.raises(NoFeasiblePath, match="unreachable"):
-        initial_population(p, counting, 10, np.random.default_rng(0))  # type: ignore[arg-type]
+        grow_population(p, counting, 10, np.random.default_rng(0))[0]  # type: ignore[arg-type]
     assert counting.calls == 0
     assert time.perf_counter() - t0 < 1.0
 
@@ -348,19 +348,19 @@ def test_hard_goal_with_tiny_budget_fails_after_max_attempts() -> None:
     assert not p.provably_unreachable()
     counting = _Counting(RRTStar(iterations=30))
     with pytest.raises(NoFeasiblePath) as info:
-        initial_population(p, counting, 3, np.random.default_rng(0), max_attempts=4)  # type: ignore[arg-type]
+        grow_population(p, counting, 3, np.random.default_rng(0), max_attempts=4)[0]  # type: ignore[arg-type]
     assert counting.calls == 4
     message = str(info.value)
     assert "\n" not in message
     for part in ("<hard>", "(5, 5)", "(5, 55)", "4 RRT* runs", "30 iterations"):
         assert part in message
     with pytest.raises(NoFeasiblePath, match="15 RRT"):  # default: 5 * size
-        initial_population(p, RRTStar(iterations=30), 3, np.random.default_rng(0))
+        grow_population(p, RRTStar(iterations=30), 3, np.random.default_rng(0))[0]
 
 
 def test_hard_goal_is_found_with_a_real_budget() -> None:
     p = hard_problem()
-    pop = initial_population(p, RRTStar(iterations=6000), 3, np.random.default_rng(0))
+    pop = grow_population(p, RRTStar(iterations=6000), 3, np.random.default_rng(0))[0]
     for path in pop:
         assert_good_path(p, path)
         assert all(54 <= x <= 57 for x in [

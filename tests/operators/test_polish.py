@@ -15,7 +15,7 @@ from habc_gym.config import PlannerConfig, preset
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.geometry import reference
 from habc_gym.individual import Individual
-from habc_gym.init import RRTStar, initial_population
+from habc_gym.init import RRTStar, grow_population
 from habc_gym.operators._polish_kernels import relax_band, relax_band_reference, widen_band, widen_band_reference
 from habc_gym.operators.polish import BandPolish, polish_returned, raise_clearance, resample, route_score
 from habc_gym.planner import HABCGA
@@ -66,7 +66,7 @@ def test_hypothesis_widening_keeps_every_promise(seed, density, extra, maps) -> 
     occ = maps.random_map(seed=seed, density=density)
     prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL)
     try:
-        path = initial_population(prob, RRTStar(iterations=1500), 1, np.random.default_rng(seed))[0]
+        path = grow_population(prob, RRTStar(iterations=1500), 1, np.random.default_rng(seed))[0][0]
     except NoFeasiblePath:
         return  # a map with no path (dense maps block the corners): nothing to widen
     pts = resample(path, 2.0)
@@ -149,7 +149,7 @@ def test_polish_keeps_mindis_and_never_worsens_f(random_world, checker) -> None:
 def test_polish_respects_min_segment_and_max_vertices(maps) -> None:  # noqa: ANN001
     occ = maps.random_map()
     prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL, min_segment=3.0)
-    paths = initial_population(prob, RRTStar(iterations=2000, step=6.0), 4, np.random.default_rng(2))
+    paths = grow_population(prob, RRTStar(iterations=2000, step=6.0), 4, np.random.default_rng(2))[0]
     pop = [Individual.build(prob, p) for p in paths]
     for z in pop:
         out, _ = BandPolish()(prob, z, np.random.default_rng(0))

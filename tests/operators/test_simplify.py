@@ -15,7 +15,7 @@ from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig, preset
 from habc_gym.errors import InputError
 from habc_gym.individual import Individual
-from habc_gym.init import RRTStar, initial_population
+from habc_gym.init import RRTStar, grow_population
 from habc_gym.operators.polish import BandPolish
 from habc_gym.operators.simplify import reduce_vertices, simplify
 from habc_gym.planner import HABCGA
@@ -23,7 +23,7 @@ from habc_gym.planner import HABCGA
 
 def polished_paths(maps, occ: np.ndarray, seed: int, count: int = 3):  # noqa: ANN001, ANN201
     prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL)
-    paths = initial_population(prob, RRTStar(iterations=2000), count, np.random.default_rng(seed))
+    paths = grow_population(prob, RRTStar(iterations=2000), count, np.random.default_rng(seed))[0]
     return prob, [BandPolish()(prob, Individual.build(prob, p), None)[0].points for p in paths]
 
 
