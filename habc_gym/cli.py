@@ -207,7 +207,7 @@ def _plan(args: argparse.Namespace) -> int:
         from habc_gym.render import save_path_figure
 
         title = (f"{result.instance or Path(result.map).name}\nf={result.objective:.4f}  L={result.length:.1f}  "
-                 f"mindis={result.mindis:.2f}  turn={result.smoothness:.3f}  n={result.vertices}")
+                 f"mindis={result.mindis:.2f}  smoothness={result.smoothness:.3f}  n={result.vertices}")
         save_path_figure(grid, result.path, result.start, result.goal, args.figure, title=title)
     if not args.quiet:
         print(f"{result.instance or result.map}: f={result.objective:.4f} length={result.length:.2f} "

@@ -46,7 +46,7 @@ class Individual:
         clear = np.ascontiguousarray(clear, dtype=np.float64)
         if len(clear) != len(points) - 1 or len(clear) == 0:
             raise ValueError("Individual.build needs a path of >= 2 points with one clearance per segment")
-        length, turn, mindis, zero = kernels.path_stats(points, clear)
+        length, smoothness, mindis, zero = kernels.path_stats(points, clear)
         if mindis < 0:
             raise ValueError("Individual.build needs a feasible path (a segment has clearance -1)")
         if zero:  # SPEC: consecutive duplicate points are dropped
@@ -55,15 +55,15 @@ class Individual:
             clear = clear[keep]
         points.setflags(write=False)
         clear.setflags(write=False)
-        return cls(points, clear, length, mindis, turn, problem.weights.objective(length, mindis, turn))
+        return cls(points, clear, length, mindis, smoothness, problem.weights.objective(length, mindis, smoothness))
 
     @classmethod
-    def from_stats(cls, problem: Problem, points: np.ndarray, clear: np.ndarray, length: float, turn: float,
+    def from_stats(cls, problem: Problem, points: np.ndarray, clear: np.ndarray, length: float, smoothness: float,
                    mindis: float) -> Individual:
         """An individual whose metrics a kernel already computed (no duplicate points allowed)."""
         points.setflags(write=False)
         clear.setflags(write=False)
-        return cls(points, clear, length, mindis, turn, problem.weights.objective(length, mindis, turn))
+        return cls(points, clear, length, mindis, smoothness, problem.weights.objective(length, mindis, smoothness))
 
     def inherit(self, parent: Individual) -> Individual:
         """Take the parent's stagnation counter and reference (a child continues its lineage)."""

@@ -132,8 +132,8 @@ class Problem:
     # -- objective ------------------------------------------------------------------------------
     def metrics(self, path: np.ndarray, mindis: float) -> Metrics:
         """Metrics of a path whose ``mindis`` is known."""
-        length, turn = kernels.length_and_turn(path)
-        return Metrics(length, mindis, turn, self.weights.objective(length, mindis, turn))
+        length, smoothness = kernels.length_and_smoothness(path)
+        return Metrics(length, mindis, smoothness, self.weights.objective(length, mindis, smoothness))
 
     def evaluate(self, path: np.ndarray, exact: bool = True) -> Metrics | None:
         """Metrics of a path, or None when it is infeasible (an infeasible path has no ``f``)."""

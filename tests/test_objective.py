@@ -57,31 +57,31 @@ def test_l_shaped_path_has_smoothness_half_pi() -> None:
 ])
 def test_consecutive_duplicates_are_ignored_by_smoothness(path) -> None:  # noqa: ANN001
     path = np.array(path, dtype=np.float64)
-    length, turn = kernels.length_and_turn(path)
+    length, smoothness = kernels.length_and_smoothness(path)
     assert length == 30.0
-    assert turn == pytest.approx(math.pi / 2, abs=1e-12)
-    assert reference.length_and_turn(path) == pytest.approx((30.0, math.pi / 2), abs=1e-12)
+    assert smoothness == pytest.approx(math.pi / 2, abs=1e-12)
+    assert reference.length_and_smoothness(path) == pytest.approx((30.0, math.pi / 2), abs=1e-12)
 
 
 @pytest.mark.parametrize("path", [[(5, 5), (20, 5)], [(5, 5), (5, 5), (20, 5)], [(5, 5), (12, 5), (20, 5)],
                                   [(5, 5), (12, 5), (12, 5), (20, 5)]])
 def test_straight_paths_with_or_without_duplicates_have_smoothness_zero(path) -> None:  # noqa: ANN001
-    assert kernels.length_and_turn(np.array(path, dtype=np.float64)) == pytest.approx((15.0, 0.0), abs=1e-12)
+    assert kernels.length_and_smoothness(np.array(path, dtype=np.float64)) == pytest.approx((15.0, 0.0), abs=1e-12)
 
 
 def test_u_turn_gives_pi(checker) -> None:  # noqa: ANN001
     path = np.array([(5.0, 20.0), (30.0, 20.0), (10.0, 20.0)])
-    length, turn = kernels.length_and_turn(path)
+    length, smoothness = kernels.length_and_smoothness(path)
     assert length == 45.0
-    assert turn == pytest.approx(math.pi, abs=1e-12)
+    assert smoothness == pytest.approx(math.pi, abs=1e-12)
     assert checker.max_turn(path) == pytest.approx(math.pi, abs=1e-12)
 
 
 def test_smoothness_is_the_largest_turn_not_the_sum() -> None:
     path = np.array([(0.0, 0.0), (10.0, 0.0), (20.0, 10.0), (20.0, 20.0)])  # two turns of pi/4
-    assert kernels.length_and_turn(path)[1] == pytest.approx(math.pi / 4, abs=1e-12)
+    assert kernels.length_and_smoothness(path)[1] == pytest.approx(math.pi / 4, abs=1e-12)
     path = np.array([(0.0, 0.0), (10.0, 0.0), (10.0, 10.0), (30.0, 10.0 + 20 * math.sqrt(3))])  # pi/2 then pi/6
-    assert kernels.length_and_turn(path)[1] == pytest.approx(math.pi / 2, abs=1e-12)
+    assert kernels.length_and_smoothness(path)[1] == pytest.approx(math.pi / 2, abs=1e-12)
 
 
 def test_weights_are_honoured() -> None:

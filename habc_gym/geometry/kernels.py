@@ -348,7 +348,7 @@ def path_min_clearance(geo, path, stop):
 
 
 @njit(cache=True)
-def length_and_turn(path):  # noqa: ANN001, ANN201
+def length_and_smoothness(path):  # noqa: ANN001, ANN201
     """``(Length, Smoothness)`` of a polyline: sum of segment lengths and the largest turning angle.
 
     Zero-length segments (consecutive duplicate points) are skipped, so ``[S, T]`` turns 0.
@@ -467,9 +467,9 @@ def inner_centroid(path):  # noqa: ANN001, ANN201
 @njit(cache=True)
 def path_stats(points, clear):  # noqa: ANN001, ANN201
     """``(length, smoothness, mindis, has_zero_segment)`` of a path with known segment clearances."""
-    length, turn = length_and_turn(points)
+    length, smoothness = length_and_smoothness(points)
     mindis = np.inf
     for i in range(clear.shape[0]):
         if clear[i] < mindis:
             mindis = clear[i]
-    return length, turn, mindis, has_zero_segment(points)
+    return length, smoothness, mindis, has_zero_segment(points)

@@ -36,7 +36,7 @@ def path_mindis(path: np.ndarray, occupied: np.ndarray) -> float:
     return min(segment_distance(a, b, pts) for a, b in zip(path[:-1], path[1:], strict=True))
 
 
-def length_and_turn(path: np.ndarray) -> tuple[float, float]:
+def length_and_smoothness(path: np.ndarray) -> tuple[float, float]:
     """``(Length, Smoothness)`` by the SPEC's definitions, in plain numpy."""
     seg = np.diff(np.asarray(path, dtype=np.float64), axis=0)
     norms = np.linalg.norm(seg, axis=1)

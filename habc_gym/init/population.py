@@ -9,7 +9,7 @@ from collections.abc import Callable
 import numpy as np
 
 from habc_gym.errors import InputError, NoFeasiblePath
-from habc_gym.geometry.kernels import length_and_turn
+from habc_gym.geometry.kernels import length_and_smoothness
 from habc_gym.init.rrt_star import RRTStar
 from habc_gym.problem import Problem
 
@@ -138,8 +138,8 @@ def best_of(problem: Problem, rrt: PathSource, k: int, rng: np.random.Generator)
             continue
         stop = 0.0
         if best is not None and weights.safety > 0:
-            length, turn = length_and_turn(path)
-            room = best_f - (weights.length * length + weights.smoothness * turn)
+            length, smoothness = length_and_smoothness(path)
+            room = best_f - (weights.length * length + weights.smoothness * smoothness)
             margin = 1e-9 * abs(best_f)
             if room < -margin:
                 continue  # loses whatever its clearance

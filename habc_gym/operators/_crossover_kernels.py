@@ -9,7 +9,7 @@ import math
 import numpy as np
 from numba import njit
 
-from habc_gym.geometry.kernels import length_and_turn, segment_check
+from habc_gym.geometry.kernels import length_and_smoothness, segment_check
 
 
 @njit(cache=True)
@@ -53,9 +53,9 @@ def join_paths(a, a_clear, i, b, b_clear, j, link_clear):
     else:
         clear[i] = link_clear
         clear[i + 1:] = b_clear[j:]
-    length, turn = length_and_turn(pts)
+    length, smoothness = length_and_smoothness(pts)
     mindis = np.inf
     for t in range(n - 1):
         if clear[t] < mindis:
             mindis = clear[t]
-    return pts, clear, length, turn, mindis
+    return pts, clear, length, smoothness, mindis

@@ -43,5 +43,6 @@ class PathCrossover(Operator):
 
 def _join(problem: Problem, head: Individual, i: int, tail: Individual, j: int, link_clear: float) -> Individual:
     """``head[:i+1] + tail[j:]`` joined by the link head[i]-tail[j] (dropped if it has length 0)."""
-    pts, clear, length, turn, mindis = join_paths(head.points, head.clear, i, tail.points, tail.clear, j, link_clear)
-    return Individual.from_stats(problem, pts, clear, length, turn, mindis)
+    pts, clear, length, smoothness, mindis = join_paths(head.points, head.clear, i, tail.points, tail.clear, j,
+                                                         link_clear)
+    return Individual.from_stats(problem, pts, clear, length, smoothness, mindis)

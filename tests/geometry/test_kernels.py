@@ -357,12 +357,12 @@ def test_length_and_turn_matches_reference_and_checker(checker) -> None:  # noqa
     for _ in range(200):
         n = int(rng.integers(2, 8))
         path = rng.integers(0, 6, size=(n, 2)).astype(float)  # small grid: duplicates, U-turns, collinear
-        length, turn = kernels.length_and_turn(path)
-        ref_len, ref_turn = reference.length_and_turn(path)
+        length, smoothness = kernels.length_and_smoothness(path)
+        ref_len, ref_smoothness = reference.length_and_smoothness(path)
         assert length == pytest.approx(ref_len, abs=1e-12)
-        assert turn == pytest.approx(ref_turn, abs=1e-9)
-        assert turn == pytest.approx(checker.max_turn(path), abs=1e-9)
-        assert 0.0 <= turn <= math.pi
+        assert smoothness == pytest.approx(ref_smoothness, abs=1e-9)
+        assert smoothness == pytest.approx(checker.max_turn(path), abs=1e-9)
+        assert 0.0 <= smoothness <= math.pi
 
 
 def tie_map() -> np.ndarray:
