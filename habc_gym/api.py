@@ -20,17 +20,18 @@ from habc_gym.result import PlanResult
 
 
 def make_budget(generations: int | None = None, evaluations: int | None = None,
-                seconds: float | None = None) -> Budget:
-    """A Budget from at most one of the three (default: :data:`DEFAULT_GENERATIONS` generations)."""
-    if generations is None and evaluations is None and seconds is None:
+                seconds: float | None = None, checks: int | None = None) -> Budget:
+    """A Budget from at most one of the four (default: :data:`DEFAULT_GENERATIONS` generations)."""
+    if generations is None and evaluations is None and seconds is None and checks is None:
         generations = DEFAULT_GENERATIONS
-    return Budget(generations=generations, evaluations=evaluations, seconds=seconds)
+    return Budget(generations=generations, evaluations=evaluations, seconds=seconds, checks=checks)
 
 
 def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Sequence[float] | None = None,
          goal: Sequence[float] | None = None, *, instance: str | None = None, preset: str = "paper",
          config: PlannerConfig | None = None, generations: int | None = None, evaluations: int | None = None,
-         seconds: float | None = None, seed: int | None = 0, weights: Weights | None = None,
+         seconds: float | None = None, checks: int | None = None, seed: int | None = 0,
+         weights: Weights | None = None,
          unknown: str = "occupied", policy: Any = "paper", **settings: Any) -> PlanResult:
     """Plan a path with HABC-GA.
 
@@ -40,9 +41,11 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         instance: a built-in instance name (``"A_MD"`` ... ``"F_VA"``) giving map, start and goal.
         preset: planner preset name (``configs/planner/<name>.yml``); ignored when ``config`` is given.
         config: explicit settings.
-        generations, evaluations, seconds: the budget (at most one; default
-            :data:`~habc_gym.budget.DEFAULT_GENERATIONS` generations).
-        seed: seed of the run (same seed and generation/evaluation budget: same result, bit for bit).
+        generations, evaluations, seconds, checks: the budget (at most one; default
+            :data:`~habc_gym.budget.DEFAULT_GENERATIONS` generations); ``checks`` is the
+            deterministic cost budget (:class:`~habc_gym.budget.Budget`).
+        seed: seed of the run (same seed and generation/evaluation/checks budget: same result, bit
+            for bit).
         weights: objective weights (Eq. 9), overriding the preset's.
         unknown: ``"occupied"`` (default) or ``"free"``: how unknown cells of ROS maps count.
         policy: the controller that sets ``p_c``, ``p_m``, ``stag_max`` each generation:
@@ -84,7 +87,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         settings["weights"] = weights
     if settings:
         cfg = cfg.replace(**settings)
-    budget = make_budget(generations, evaluations, seconds)
+    budget = make_budget(generations, evaluations, seconds, checks)
     if not (isinstance(policy, str) and policy == "paper"):
         from habc_gym.envs.rollout import plan_with_policy, require_generation_budget
         from habc_gym.rl import resolve_policy

@@ -1,4 +1,4 @@
-"""Budgets: generations, evaluations or seconds. ``epsilon`` of the elite selection follows it."""
+"""Budgets: generations, evaluations, checks or seconds. ``epsilon`` of the elite selection follows it."""
 
 from __future__ import annotations
 
@@ -20,25 +20,35 @@ controller was trained (and is evaluated) on 100-generation episodes; its observ
 length is only tested at that length."""
 
 
+#: The kinds of budget, in the order messages list them.
+KINDS = ("generations", "evaluations", "seconds", "checks")
+
+
 @dataclass(frozen=True)
 class Budget:
-    """Exactly one of ``generations``, ``evaluations``, ``seconds``.
+    """Exactly one of ``generations``, ``evaluations``, ``seconds``, ``checks``.
 
-    With a generation or evaluation budget the run is bit-identical for the same seed; a budget in
-    seconds (the paper's protocol: 50 s) depends on the machine. An evaluation budget is checked
-    between generations, so the last generation may overrun it by one generation's evaluations.
+    With a generation, evaluation or checks budget the run is bit-identical for the same seed; a
+    budget in seconds (the paper's protocol: 50 s) depends on the machine. An evaluation or checks
+    budget is checked between generations, so the last generation may overrun it by one
+    generation's worth.
+
+    ``checks`` is a deterministic stand-in for time: the weighted count of the segment checks (and
+    the few other costly steps) made by every part of a run (RRT*, the roadmap, the operators, the
+    restarts, the polish), see :data:`habc_gym.geometry.model.CHECK_WEIGHTS`.
     """
 
     generations: int | None = None
     evaluations: int | None = None
     seconds: float | None = None
+    checks: int | None = None
 
     def __post_init__(self) -> None:
-        given = [k for k in ("generations", "evaluations", "seconds") if getattr(self, k) is not None]
+        given = [k for k in KINDS if getattr(self, k) is not None]
         if len(given) != 1:
             raise InputError(
-                f"budget: expected exactly one of generations, evaluations, seconds; got {given or 'none'}")
-        for key in ("generations", "evaluations"):
+                f"budget: expected exactly one of {', '.join(KINDS)}; got {given or 'none'}")
+        for key in ("generations", "evaluations", "checks"):
             value = getattr(self, key)
             if value is not None and (not is_integer(value) or value < 1):
                 raise InputError(f"{key}={value!r}: expected an integer >= 1")
@@ -48,8 +58,8 @@ class Budget:
 
     @property
     def kind(self) -> str:
-        """``"generations"``, ``"evaluations"`` or ``"seconds"``."""
-        for key in ("generations", "evaluations", "seconds"):
+        """``"generations"``, ``"evaluations"``, ``"seconds"`` or ``"checks"``."""
+        for key in KINDS:
             if getattr(self, key) is not None:
                 return key
         raise AssertionError("unreachable")
@@ -59,19 +69,21 @@ class Budget:
         """True unless the budget is wall-clock time."""
         return self.seconds is None
 
-    def fraction(self, generations: int, evaluations: int, seconds: float) -> float:
+    def fraction(self, generations: int, evaluations: int, seconds: float, checks: int = 0) -> float:
         """Fraction of the budget used, in [0, 1]."""
         if self.generations is not None:
             used = generations / self.generations
         elif self.evaluations is not None:
             used = evaluations / self.evaluations
+        elif self.checks is not None:
+            used = checks / self.checks
         else:
             used = seconds / float(self.seconds)  # type: ignore[arg-type]
         return min(1.0, max(0.0, used))
 
-    def spent(self, generations: int, evaluations: int, seconds: float) -> bool:
+    def spent(self, generations: int, evaluations: int, seconds: float, checks: int = 0) -> bool:
         """True when no further generation should run."""
-        return self.fraction(generations, evaluations, seconds) >= 1.0
+        return self.fraction(generations, evaluations, seconds, checks) >= 1.0
 
     def to_dict(self) -> dict[str, float]:
         """``{kind: value}``."""

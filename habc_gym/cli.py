@@ -75,6 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     budget.add_argument("--seconds", type=_positive_float, help="wall-clock budget (not reproducible)")
     budget.add_argument("--generations", type=_positive_int, help=f"generation budget (default {DEFAULT_GENERATIONS})")
     budget.add_argument("--evaluations", type=_positive_int, help="objective-evaluation budget")
+    budget.add_argument("--checks", type=_positive_int,
+                        help="cost budget in weighted segment checks (deterministic, tracks time)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--preset", default="paper", help="planner preset in configs/planner (default paper)")
     p.add_argument("--config", type=Path, help="YAML file of planner settings (overrides the preset)")
@@ -135,7 +137,7 @@ def _plan(args: argparse.Namespace) -> int:
     try:
         result = plan(grid, args.start, args.goal, instance=args.instance, config=config,
                       generations=args.generations, evaluations=args.evaluations, seconds=args.seconds,
-                      seed=args.seed, unknown=args.unknown, policy=args.policy)
+                      checks=args.checks, seed=args.seed, unknown=args.unknown, policy=args.policy)
     except NoFeasiblePath as exc:
         if args.out is not None:
             _write_json(args.out, {"feasible": False, "reason": str(exc), "map": args.map, "instance": args.instance,
@@ -154,7 +156,8 @@ def _plan(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(f"{result.instance or result.map}: f={result.objective:.4f} length={result.length:.2f} "
               f"mindis={result.mindis:.3f} smoothness={result.smoothness:.4f} vertices={result.vertices} "
-              f"generations={result.generations} evaluations={result.evaluations} seconds={result.seconds:.2f}"
+              f"generations={result.generations} evaluations={result.evaluations} checks={result.checks} "
+              f"seconds={result.seconds:.2f}"
               + ("" if label == "paper" else f" policy={label}")
               + ("" if result.polish is None else
                  f" (polished from f={result.polish['objective_before']:.4f}, "

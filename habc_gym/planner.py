@@ -18,6 +18,8 @@ import numpy as np
 from habc_gym.budget import DEFAULT_GENERATIONS, Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.errors import InputError
+from habc_gym.geometry.kernels import N_TALLY, T_EVALS
+from habc_gym.geometry.model import checks_of
 from habc_gym.individual import Individual
 from habc_gym.init import RoadmapRestart, RRTStar, grow_population
 from habc_gym.operators.base import Param
@@ -46,6 +48,10 @@ class HABCGA:
         best_route: with ``config.polish``, the path of lowest ``f`` less its smoothness term found
             so far (the polish's second candidate; None otherwise).
         generation, evaluations: counters; ``seconds`` is wall time spent in the planner.
+        checks: the cost of the search so far in checks (:class:`~habc_gym.budget.Budget`): the
+            difference of the problem's geometry tally across the planner's own work
+            (initialisation, generations; the polish apart), every evaluation adding one
+            ``T_EVALS``, so runs sharing a problem never see each other's checks.
         counters: cumulative attempts/successes per operator; ``last_stats`` the last generation's.
         history: best objective after each generation (entry 0: the initial population).
     """
@@ -74,6 +80,8 @@ class HABCGA:
         self.best: Individual | None = None
         self.generation = 0
         self.evaluations = 0
+        self.checks = 0
+        self._cost = np.zeros(N_TALLY, dtype=np.int64)
         self.seconds = 0.0
         self.init_seconds = 0.0
         self.counters: Counter = Counter()
@@ -117,6 +125,7 @@ class HABCGA:
         if self.initialised:
             return
         t0 = time.perf_counter()
+        c0 = self.problem.geometry.snapshot()
         source = getattr(self.scout, "source", None)
         roadmap = source if isinstance(source, RoadmapRestart) else None
         fallback = None
@@ -135,14 +144,16 @@ class HABCGA:
             roadmap.roadmap(self.problem)  # built here (once per problem), not inside a generation
         self.population = [Individual.build(self.problem, p) for p in paths]
         self.evaluations += len(self.population)
+        self.problem.geometry.charge(T_EVALS, len(self.population))
         self._update_best()
+        self._charge(c0)
         self.init_seconds = time.perf_counter() - t0
         self.seconds += self.init_seconds
         self._log()
 
     def has_next(self) -> bool:
         """True while the budget allows another generation."""
-        return not self.budget.spent(self.generation, self.evaluations, self.seconds)
+        return not self.budget.spent(self.generation, self.evaluations, self.seconds, self.checks)
 
     def step(self, **params: float) -> Counter:
         """Run one generation (initialising first if needed); returns that generation's operator stats."""
@@ -150,11 +161,11 @@ class HABCGA:
             self.set_params(**params)
         self.initialise()
         t0 = time.perf_counter()
+        c0 = self.problem.geometry.snapshot()
         for ind in self.population:
             ind.reference = ind.objective
-        ctx = PhaseContext(self.problem, self.rng, dict(self._params),
-                           epsilon=self.budget.fraction(self.generation + 1, self.evaluations, self.seconds),
-                           pop_size=self.config.pop_size)
+        epsilon = self.budget.fraction(self.generation + 1, self.evaluations, self.seconds, self.checks)
+        ctx = PhaseContext(self.problem, self.rng, dict(self._params), epsilon=epsilon, pop_size=self.config.pop_size)
         pop = self.employed(self.population, ctx)
         pop = self.onlooker(pop, ctx)
         for ind in pop:
@@ -163,12 +174,19 @@ class HABCGA:
         self.population = pop
         self.generation += 1
         self.evaluations += ctx.evaluations
+        self.problem.geometry.charge(T_EVALS, ctx.evaluations)
         self.counters.update(ctx.stats)
         self.last_stats = ctx.stats
         self._update_best()
+        self._charge(c0)
         self.seconds += time.perf_counter() - t0
         self._log()
         return ctx.stats
+
+    def _charge(self, before: np.ndarray) -> None:
+        """Add what the problem's tally counted since ``before`` to the run's cost."""
+        self._cost += self.problem.geometry.tally - before
+        self.checks = checks_of(self._cost)
 
     def run(self) -> PlanResult:
         """Initialise, step until the budget is spent, return the result."""
@@ -191,7 +209,7 @@ class HABCGA:
     def _log(self) -> None:
         assert self.best is not None
         self.history.append({"generation": self.generation, "evaluations": self.evaluations,
-                             "seconds": self.seconds, "objective": self.best.objective})
+                             "checks": self.checks, "seconds": self.seconds, "objective": self.best.objective})
 
     def result(self) -> PlanResult:
         """The best path found so far with its exact metrics; with ``config.polish`` the better of
@@ -213,7 +231,8 @@ class HABCGA:
             evaluations=self.evaluations, seconds=self.seconds + (polish["seconds"] if polish else 0.0),
             seed=self.seed, history=list(self.history), counters=dict(self.counters),
             settings=self._settings_record(), budget=self.budget.to_dict(), map=self.problem.grid.source,
-            algorithm=self.algorithm, init_seconds=self.init_seconds, polish=polish)
+            algorithm=self.algorithm, init_seconds=self.init_seconds, polish=polish,
+            checks=self.checks + (polish["checks"] if polish else 0))
 
     def _polish(self) -> tuple[Individual, dict[str, Any] | None]:
         """The path to return and, when polishing, what the polish did (None otherwise)."""
@@ -222,9 +241,13 @@ class HABCGA:
             return self.best, None
         if self._polished is None or self._polished[0] is not self.best or self._polished[1] is not self.best_route:
             t0 = time.perf_counter()
+            c0 = self.problem.geometry.snapshot()
             new, source, evals = polish_returned(self.problem, self.best, self.best_route, self.polisher)
+            self.problem.geometry.charge(T_EVALS, evals)
+            spent = self._cost + self.problem.geometry.tally - c0
             record = {"objective_before": self.best.objective, "vertices_before": len(self.best.points),
-                      "polished": source, "evaluations": evals, "seconds": time.perf_counter() - t0}
+                      "polished": source, "evaluations": evals, "checks": checks_of(spent) - self.checks,
+                      "seconds": time.perf_counter() - t0}
             self._polished = (self.best, self.best_route, new, record)
         return self._polished[2], dict(self._polished[3])
 

@@ -16,7 +16,9 @@ class PlanResult:
     ``objective``, ``length``, ``mindis``, ``safety`` and ``smoothness`` are the exact values of
     the returned path (``mindis`` exact, as ``tools/check_path.py`` computes it). ``history``
     holds, after each generation (entry 0 is the initial population), the best objective found
-    so far (exact, like the search's own scores), with the evaluations and seconds spent by then.
+    so far (exact, like the search's own scores), with the evaluations, checks and seconds spent
+    by then. ``checks`` is the run's whole cost in checks (:class:`~habc_gym.budget.Budget`), the
+    polish's included (the polish record holds its share).
     ``polish`` is None unless the run polished its best path (``PlannerConfig.polish``); then it
     holds the search's own best ``objective_before`` and ``vertices_before``, which path was
     ``polished`` into the result (``"best"`` or ``"route"``), and the ``evaluations`` and
@@ -45,6 +47,7 @@ class PlanResult:
     algorithm: str = "HABC-GA"
     init_seconds: float = 0.0
     polish: dict[str, Any] | None = None
+    checks: int = 0
 
     @property
     def safety(self) -> float:
@@ -74,6 +77,7 @@ class PlanResult:
             "feasible": self.feasible,
             "generations": self.generations,
             "evaluations": self.evaluations,
+            "checks": self.checks,
             "seconds": self.seconds,
             "init_seconds": self.init_seconds,
             "seed": self.seed,

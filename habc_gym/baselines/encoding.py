@@ -44,6 +44,8 @@ from scipy import ndimage
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.errors import InputError, NoFeasiblePath
+from habc_gym.geometry.kernels import T_EVALS
+from habc_gym.geometry.model import checks_of
 from habc_gym.individual import Individual
 from habc_gym.init import RRTStar, grow_population
 from habc_gym.operators.base import Param
@@ -95,6 +97,7 @@ class Search:
         self.seed = seed
         self.algorithm = algorithm
         self.t0 = time.perf_counter()
+        self._tally0 = problem.geometry.snapshot()
         self.generation = 0
         self.evaluations = 0
         self.best_points: np.ndarray | None = None
@@ -108,14 +111,22 @@ class Search:
         """Wall time since the run began (s)."""
         return time.perf_counter() - self.t0
 
+    @property
+    def checks(self) -> int:
+        """The run's cost in checks (:class:`~habc_gym.budget.Budget`): what the problem's geometry
+        counted since the run began, plus the evaluations at their weight, as HABC-GA counts."""
+        spent = self.problem.geometry.tally - self._tally0
+        spent[T_EVALS] += self.evaluations
+        return checks_of(spent)
+
     def spent(self) -> bool:
         """True when no further generation should run."""
-        return self.budget.spent(self.generation, self.evaluations, self.seconds)
+        return self.budget.spent(self.generation, self.evaluations, self.seconds, self.checks)
 
     @property
     def fraction(self) -> float:
         """Fraction of the budget used, in [0, 1] (for schedules such as inertia or cooling)."""
-        return self.budget.fraction(self.generation, self.evaluations, self.seconds)
+        return self.budget.fraction(self.generation, self.evaluations, self.seconds, self.checks)
 
     def count(self, key: str, n: int = 1) -> None:
         """Add ``n`` to counter ``key`` (operator attempts, restarts ...)."""
@@ -146,7 +157,7 @@ class Search:
     def _log(self) -> None:
         if self.best_points is not None:
             self.history.append({"generation": self.generation, "evaluations": self.evaluations,
-                                 "seconds": self.seconds, "objective": self.best_f})
+                                 "checks": self.checks, "seconds": self.seconds, "objective": self.best_f})
 
     def result(self, settings: dict[str, Any] | None = None) -> PlanResult:
         """The best feasible path with its exact metrics; NoFeasiblePath when none was found."""
@@ -165,7 +176,7 @@ class Search:
             smoothness=exact.smoothness, feasible=True, generations=self.generation,
             evaluations=self.evaluations, seconds=self.seconds, seed=self.seed, history=list(self.history),
             counters=dict(self.counters), settings=dict(settings or {}), budget=self.budget.to_dict(),
-            map=p.grid.source, algorithm=self.algorithm, init_seconds=self.init_seconds)
+            map=p.grid.source, algorithm=self.algorithm, init_seconds=self.init_seconds, checks=self.checks)
 
 
 def score_path(problem: Problem, path: np.ndarray) -> Individual | None:

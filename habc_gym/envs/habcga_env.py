@@ -16,6 +16,7 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 
 from habc_gym.budget import EPISODE_GENERATIONS, Budget
+from habc_gym.budget import KINDS as BUDGET_KINDS
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
 from habc_gym.envs.cache import PreparedProblem, prepare
@@ -146,14 +147,15 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Episode End
 
-    ``terminated=True`` after exactly ``generations`` steps (the budget is spent; the observation's
-    ``budget_used`` shows the progress). ``truncated`` is always False: no ``max_episode_steps`` is
-    registered; a TimeLimit wrapper you add may truncate. Stepping a finished episode raises
+    ``terminated=True`` after exactly ``generations`` steps, or with ``budget`` after the step that
+    spends it (the observation's ``budget_used`` shows the progress). ``truncated`` is always False:
+    no ``max_episode_steps`` is registered; a TimeLimit wrapper you add may truncate. Stepping a finished episode raises
     ``gymnasium.error.ResetNeeded``.
 
     ## Info
 
-    ``reset`` and ``step``: ``instance``, ``generation``, ``evaluations``, ``best_objective`` (exact
+    ``reset`` and ``step``: ``instance``, ``generation``, ``evaluations``, ``checks`` (the cost so far,
+    see ``budget``), ``best_objective`` (exact
     ``f`` of the best path, as ``habc_gym.plan`` reports it), ``search_objective`` (the search's
     ``f``, used by the reward; the same value, since the search scores exactly), ``best_path``
     (the best path as a tuple of ``(x, y)`` float pairs: ``np.asarray(info["best_path"])`` is the
@@ -168,7 +170,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ```python
     gym.make("HABCGA-v0", instances=None, generations=100, action_set="basic", reward="improvement",
-             controller=None, preset="paper", config=None, render_mode=None, render_size=None)
+             controller=None, preset="paper", config=None, render_mode=None, render_size=None,
+             budget=None)
     ```
 
     - `instances`: None (the 24 paper instances, ``A_MD`` ... ``F_VA``); a split name of
@@ -176,7 +179,11 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
       instance names, ``{"map": path, "start": (x, y), "goal": (x, y), "name": optional}`` dicts or
       ``(map, start, goal)`` tuples (``map`` may also be a ``GridMap`` or a boolean array; such maps
       break ``spec.to_json()``).
-    - `generations`: generation budget of an episode (integer >= 1).
+    - `generations`: generation budget of an episode (integer >= 1), unless `budget` is given.
+    - `budget`: None (``generations``), a ``Budget`` or a dict of one kind: ``{"checks": N}`` (the
+      deterministic cost budget: weighted segment checks, which track time), ``{"generations": N}``,
+      ``{"evaluations": N}`` or ``{"seconds": s}`` (not reproducible). The episode ends between
+      generations once it is spent; ``budget_used`` and the elite schedule follow its fraction.
     - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (every tunable).
     - `reward`: ``"improvement"``, ``"log_improvement"`` or ``"final"``.
     - `controller`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
@@ -198,7 +205,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     def __init__(self, instances: Any = None, generations: int = DEFAULT_GENERATIONS, action_set: str = "basic",
                  reward: str = "improvement", controller: str | None = None, preset: str = "paper",
                  config: Mapping[str, Any] | PlannerConfig | None = None, render_mode: str | None = None,
-                 render_size: int | None = None) -> None:
+                 render_size: int | None = None, budget: Mapping[str, Any] | Budget | None = None) -> None:
         """Check the arguments (see Arguments above) and load in-memory and file maps.
 
         Raises:
@@ -225,6 +232,17 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             raise InputError(f"config={config!r}: expected None, a dict of planner settings or a PlannerConfig")
         self.config = cfg
         self.generations = int(generations)
+        if budget is None:
+            self.budget = Budget(generations=self.generations)
+        elif isinstance(budget, Budget):
+            self.budget = budget
+        elif isinstance(budget, Mapping):
+            unknown = sorted(set(budget) - set(BUDGET_KINDS))
+            if unknown:
+                raise InputError(f"budget: unknown key {unknown[0]!r}, expected one of {', '.join(BUDGET_KINDS)}")
+            self.budget = Budget(**dict(budget))
+        else:
+            raise InputError(f"budget={budget!r}: expected None, a dict such as {{'checks': 2000000}} or a Budget")
         self.action_set = action_set
         self.action_params = action_params(action_set)
         self.reward_name = reward
@@ -276,7 +294,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _start(self, target: Target, seed: int | None) -> HABCGA:
         prepared = self._prepare(target)
-        planner = HABCGA(prepared.problem, self.config, Budget(generations=self.generations), seed=seed,
+        planner = HABCGA(prepared.problem, self.config, self.budget, seed=seed,
                          rng=self.np_random)
         declared = {p.name: p for p in planner.tunables}
         for param in self.action_params:
@@ -356,7 +374,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         if planner is None:
             raise ResetNeeded("HABCGA-v0: call reset() before step()")
         if self._done:
-            raise ResetNeeded("HABCGA-v0: the episode is over (generation budget spent): call reset()")
+            raise ResetNeeded("HABCGA-v0: the episode is over (budget spent): call reset()")
         settings = action_to_settings(self.action_params, action)
         stats = planner.step() if self.controller == "paper" else planner.step(**settings)
         self._settings = planner.params
@@ -398,7 +416,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         pop = population_features(data, stag_max)
         hist, scale = self._best_hist, self._scale
         out = np.empty(len(self._low), dtype=np.float64)
-        out[0] = planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds)
+        out[0] = planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds, planner.checks)
         out[1] = hist[-1] / scale
         out[2] = pop[0] / scale
         out[3] = pop[1] / scale
@@ -425,6 +443,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             "instance": self._name,
             "generation": planner.generation,
             "evaluations": planner.evaluations,
+            "checks": planner.checks,
             "best_objective": best.objective,
             "search_objective": best.objective,
             "best_path": tuple(map(tuple, best.points.tolist())),

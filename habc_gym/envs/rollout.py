@@ -76,12 +76,12 @@ def policy_label(policy: Any) -> str:
 
 
 def require_generation_budget(budget: Budget, policy: Any) -> None:
-    """Raise :class:`InputError` unless ``budget`` counts generations (a controller decides once
-    per generation, so an episode needs a known number of them)."""
-    if budget.generations is None:
+    """Raise :class:`InputError` unless ``budget`` counts generations or checks (a controller
+    decides once per generation and the episode must be reproducible)."""
+    if budget.generations is None and budget.checks is None:
         given = f"seconds={budget.seconds:g}" if budget.seconds is not None else f"evaluations={budget.evaluations}"
         raise InputError(f"policy {policy_label(policy)}: only a generation budget is supported with a learned "
-                         f"controller (got {given}); give generations=N")
+                         f"controller (got {given}); give generations=N or checks=N")
 
 
 def plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: Sequence[float],
@@ -94,7 +94,7 @@ def plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: S
             policy); ``habc_gym.rl.resolve_policy`` turns a name or a ``.zip`` into one.
         grid, start, goal: the problem.
         config: the planner settings (the policy overrides what it controls, each generation).
-        budget: a generation budget.
+        budget: a generation or checks budget.
         seed: the episode's seed.
         label: the policy's name in the result (default: its class name).
         name: the instance name recorded in the result (None for a plain map).
@@ -113,8 +113,7 @@ def plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: S
     target: dict[str, Any] = {"map": grid, "start": tuple(start), "goal": tuple(goal)}
     if name is not None:
         target["name"] = name
-    env = HABCGAEnv(instances=[target], generations=budget.generations, action_set=policy_action_set(policy),
-                    config=config)
+    env = HABCGAEnv(instances=[target], budget=budget, action_set=policy_action_set(policy), config=config)
     try:
         if hasattr(policy, "observation_space"):
             check_spaces(policy, env, label)

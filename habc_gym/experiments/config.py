@@ -212,10 +212,10 @@ def _seeds(where: str, value: Any) -> tuple[int, ...]:
 def _budget(where: str, value: Any) -> Budget:
     if not isinstance(value, dict) or len(value) != 1:
         raise InputError(f"{where}: budget {value!r}, expected one of {{seconds: S}}, {{evaluations: N}}, "
-                         "{generations: N}")
+                         "{generations: N}, {checks: N}")
     (key, amount), = value.items()
-    if key not in ("seconds", "evaluations", "generations"):
-        raise InputError(f"{where}: budget key {key!r}, expected seconds, evaluations or generations")
+    if key not in ("seconds", "evaluations", "generations", "checks"):
+        raise InputError(f"{where}: budget key {key!r}, expected seconds, evaluations, generations or checks")
     try:
         return Budget(**{key: amount})
     except InputError as exc:

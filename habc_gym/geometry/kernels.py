@@ -43,12 +43,37 @@ _EPS = 1e-9
 SAMPLE_STEP = 0.5
 
 
-def pack(field, min_clearance: float, min_segment: float, step: float = SAMPLE_STEP) -> tuple:
-    """The geometry argument ``geo`` of the kernels: ``(occ, dist, near_y, near_x, r, min_len, h)``
-    of a :class:`~habc_gym.geometry.distance.ClearanceField`, a minimum clearance ``r`` (px), a
-    minimum segment length (px, 0 for none) and a sample step ``h`` (px, at most 1)."""
+#: Slots of the cost tally (``geo[7]``, int64): what the kernels (and a few Python callers) did.
+T_CALLS = 0  #: segment checks (one per segment a kernel looks at)
+T_STEPS = 1  #: samples walked along segments (lookups of the nearest-obstacle arrays)
+T_CELLS = 2  #: cells scanned by the exact square scans
+T_NODES = 3  #: RRT* tree nodes visited (nearest-node bucket search, near set)
+T_ITERS = 4  #: RRT* iterations consumed
+T_RUNS = 5  #: RRT* runs (set-up of the tree arrays)
+T_ARCS = 6  #: roadmap heap pops and arcs relaxed by Dijkstra
+T_EVALS = 7  #: path evaluations (charged by the planner and the peers: building an individual)
+T_DRAWS = 8  #: roadmap Dijkstra searches (the draw's set-up)
+T_ALLOC = 9  #: RRT* iterations drawn up front (the block of uniforms of a run)
+N_TALLY = 10
+
+
+def pack(field, min_clearance: float, min_segment: float, step: float = SAMPLE_STEP,
+         tally: np.ndarray | None = None) -> tuple:
+    """The geometry argument ``geo`` of the kernels: ``(occ, dist, near_y, near_x, r, min_len, h,
+    tally)`` of a :class:`~habc_gym.geometry.distance.ClearanceField`, a minimum clearance ``r``
+    (px), a minimum segment length (px, 0 for none), a sample step ``h`` (px, at most 1) and the
+    cost tally, an int64 array of :data:`N_TALLY` counters (new and zero unless given) that the
+    kernels add to (see :data:`T_CALLS` and the following)."""
+    if tally is None:
+        tally = np.zeros(N_TALLY, dtype=np.int64)
     return (field.occ, field.dist, field.near_y, field.near_x, float(min_clearance), float(min_segment),
-            float(step))
+            float(step), tally)
+
+
+@njit(cache=True, inline="always")
+def charge(geo, slot, amount):
+    """Add ``amount`` to counter ``slot`` of the geometry argument's cost tally."""
+    geo[7][slot] += amount
 
 
 @njit(cache=True, inline="always")
@@ -108,10 +133,11 @@ def _n_samples(length: float, h: float) -> int:
 
 
 @njit(cache=True)
-def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001, ANN202
+def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop, tally):  # noqa: ANN001, ANN202
     """Distance from the segment to the nearest-obstacle features seen at its samples (>= truth).
 
     Returns early, with some value below ``stop``, as soon as a feature closer than ``stop`` is seen.
+    Adds the samples it looks at to ``tally[T_STEPS]``.
     """
     rows, cols = dist.shape
     inside, ax, ay, dx, dy, len2, length, _, _ = _padded_segment(ax, ay, bx, by, rows, cols)
@@ -126,6 +152,7 @@ def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: AN
         sx = ax + t * dx
         sy = ay + t * dy
         if sx < 0.0 or sy < 0.0 or sx > cols - 1.0 or sy > rows - 1.0:
+            tally[T_STEPS] += i + 1
             return 0.0
         i0 = min(int(sy), rows - 2)
         j0 = min(int(sx), cols - 2)
@@ -142,18 +169,21 @@ def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: AN
             if d2 < best2:
                 best2 = d2
                 if d2 < stop2:
+                    tally[T_STEPS] += i + 1
                     return math.sqrt(d2)
+    tally[T_STEPS] += n
     return math.sqrt(best2)
 
 
 @njit(cache=True)
-def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001, ANN202
+def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop, tally):  # noqa: ANN001, ANN202
     """Like :func:`_upper_clearance`, but the walk leaps: from a sample ``s`` whose clearance is at
     least ``lb`` it moves on by ``max(lb - stop, h)``, since no point closer than that to ``s``
     can be closer than ``stop`` to an obstacle; at each sample it measures the nearest cell's
     obstacle against the whole segment. Cheap in open space; the bound is looser than
     :func:`_upper_clearance`'s (fewer features seen), but it still returns early, with a value
-    below ``stop``, as soon as a feature closer than ``stop`` is seen."""
+    below ``stop``, as soon as a feature closer than ``stop`` is seen. Adds the samples it looks
+    at to ``tally[T_STEPS]``."""
     rows, cols = dist.shape
     inside, ax, ay, dx, dy, len2, length, ux, uy = _padded_segment(ax, ay, bx, by, rows, cols)
     if not inside:
@@ -161,7 +191,9 @@ def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001,
     best2 = np.inf
     stop2 = stop * stop
     t = 0.0
+    steps = 0
     while True:
+        steps += 1
         sx = ax + t * ux
         sy = ay + t * uy
         ci = min(max(int(sy + 0.5), 0), rows - 1)
@@ -170,8 +202,10 @@ def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001,
         if d2 < best2:
             best2 = d2
             if d2 < stop2:
+                tally[T_STEPS] += steps
                 return math.sqrt(d2)
         if t >= length:
+            tally[T_STEPS] += steps
             return math.sqrt(best2)
         ex = sx - cj
         ey = sy - ci
@@ -179,7 +213,7 @@ def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001,
 
 
 @njit(cache=True)
-def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, ANN202
+def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop, tally):  # noqa: ANN001, ANN202
     """Exact: smallest obstacle distance below ``radius`` from the segment, or ``radius`` if none.
 
     The radius tightens as closer obstacles are found, so the result is the exact minimum whenever
@@ -191,6 +225,7 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, A
     point within ``lb - best`` of ``s`` can be closer than ``best`` to an obstacle. Where that
     ball is smaller than ``h/2`` the cells within ``best + h/2`` of ``s`` are scanned exactly,
     which settles every point within ``h/2`` of ``s``. Open space costs a few lookups per segment.
+    Adds the points it walks to ``tally[T_STEPS]`` and the cells it scans to ``tally[T_CELLS]``.
     """
     rows, cols = dist.shape
     inside, ax, ay, dx, dy, len2, length, ux, uy = _padded_segment(ax, ay, bx, by, rows, cols)
@@ -200,7 +235,10 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, A
     best2 = radius * radius
     half = 0.5 * h
     done = -half  # every point of the segment up to this arc length is settled
+    steps = 0
+    cells = 0
     while done < length:
+        steps += 1
         t = min(done + half, length)
         sx = ax + t * ux
         sy = ay + t * uy
@@ -217,6 +255,7 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, A
         r1 = min(rows - 1, int(math.ceil(sy + reach)))
         c0 = max(0, int(math.floor(sx - reach)))
         c1 = min(cols - 1, int(math.ceil(sx + reach)))
+        cells += (r1 - r0 + 1) * (c1 - c0 + 1)
         for qy in range(r0, r1 + 1):
             for qx in range(c0, c1 + 1):
                 if occ[qy, qx]:
@@ -225,8 +264,12 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, A
                         best2 = d2
                         best = math.sqrt(d2)
         if best < stop:
+            tally[T_STEPS] += steps
+            tally[T_CELLS] += cells
             return best
         done = t + half
+    tally[T_STEPS] += steps
+    tally[T_CELLS] += cells
     return best
 
 
@@ -238,7 +281,8 @@ def segment_check(geo, ax, ay, bx, by, need=0.0):
     the segment is shorter than ``min_len`` (and not of length 0). With ``need > r`` the check
     also gives up (-1.0) as soon as it sees an obstacle closer than ``need``.
     """
-    occ, dist, near_y, near_x, r, min_len, h = geo
+    occ, dist, near_y, near_x, r, min_len, h, tally = geo
+    tally[T_CALLS] += 1
     dx = bx - ax
     dy = by - ay
     length = math.sqrt(dx * dx + dy * dy)
@@ -248,10 +292,10 @@ def segment_check(geo, ax, ay, bx, by, need=0.0):
     # an upper bound first, from the nearest-obstacle features a leaping walk sees (steps of at
     # least 4 h): a feature closer than ``need`` proves the segment bad (most segments the
     # search tries are), otherwise it is the starting radius of the exact walk
-    upper = _upper_walk(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, need)
+    upper = _upper_walk(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, need, tally)
     if upper < need:
         return -1.0
-    exact = _closer_than(occ, dist, ax, ay, bx, by, upper, h, need)
+    exact = _closer_than(occ, dist, ax, ay, bx, by, upper, h, need, tally)
     if exact < need:
         return -1.0
     return exact
@@ -262,24 +306,26 @@ def segment_feasible(geo, ax, ay, bx, by):
     """Exact verdict only (no clearance value): True when every point of a-b clears ``r`` and the
     segment is not shorter than ``min_len``. Cheaper than :func:`segment_check` where the clearance
     is large, since nothing beyond ``r`` is measured; RRT* uses it."""
-    occ, dist, near_y, near_x, r, min_len, h = geo
+    occ, dist, near_y, near_x, r, min_len, h, tally = geo
+    tally[T_CALLS] += 1
     dx = bx - ax
     dy = by - ay
     length = math.sqrt(dx * dx + dy * dy)
     if 0.0 < length < min_len:
         return False
-    if length > 8.0 * h and _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, r) < r:
+    if length > 8.0 * h and _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, r, tally) < r:
         return False
-    return _closer_than(occ, dist, ax, ay, bx, by, r, h, r) >= r
+    return _closer_than(occ, dist, ax, ay, bx, by, r, h, r, tally) >= r
 
 
 @njit(cache=True)
 def segment_mindis_exact(geo, ax, ay, bx, by):
     """Exact minimum distance from segment a-b to the obstacle centres (a point's clearance when
     a = b); ``geo``'s clearance and segment limits play no part."""
-    occ, dist, near_y, near_x, _, _, h = geo
-    upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, 0.0)
-    return _closer_than(occ, dist, ax, ay, bx, by, upper, h, 0.0)
+    occ, dist, near_y, near_x, _, _, h, tally = geo
+    tally[T_CALLS] += 1
+    upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, 0.0, tally)
+    return _closer_than(occ, dist, ax, ay, bx, by, upper, h, 0.0, tally)
 
 
 @njit(cache=True)
@@ -315,7 +361,7 @@ def path_min_clearance(geo, path, stop):
     radius: a segment clearing more than the best so far costs a few lookups (the scout phase
     ranks raw RRT* paths of dozens of segments by ``f`` with it).
     """
-    occ, dist, near_y, near_x, r, min_len, h = geo
+    occ, dist, near_y, near_x, r, min_len, h, tally = geo
     n = path.shape[0]
     if n < 2:
         return -1.0
@@ -329,9 +375,11 @@ def path_min_clearance(geo, path, stop):
         dx = bx - ax
         dy = by - ay
         length = math.sqrt(dx * dx + dy * dy)
+        tally[T_CALLS] += 1
         if 0.0 < length < min_len:
             return -1.0
-        upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h if length > 8.0 * h else h, lim)
+        upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h if length > 8.0 * h else h, lim,
+                                 tally)
         if upper < r:
             return -1.0
         if upper < best:
@@ -339,7 +387,7 @@ def path_min_clearance(geo, path, stop):
         if best < stop:
             return best
     for i in range(n - 1):
-        best = _closer_than(occ, dist, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1], best, h, lim)
+        best = _closer_than(occ, dist, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1], best, h, lim, tally)
         if best < r:
             return -1.0
         if best < stop:
@@ -405,7 +453,7 @@ def turn_angles(path):  # noqa: ANN001, ANN201
 def nearest_feature(geo, ax, ay, bx, by):
     """``(clearance, t, qx, qy)``: the closest obstacle feature ``q`` seen along a-b and where on the
     segment (``a + t*(b - a)``) the distance to it is smallest. Map coordinates."""
-    _, dist, near_y, near_x, _, _, h = geo
+    _, dist, near_y, near_x, _, _, h, tally = geo
     rows, cols = dist.shape
     pax = ax + 1.0
     pay = ay + 1.0
@@ -415,6 +463,8 @@ def nearest_feature(geo, ax, ay, bx, by):
     dy = by - ay
     len2 = dx * dx + dy * dy
     n = _n_samples(math.sqrt(len2), h)
+    tally[T_CALLS] += 1
+    tally[T_STEPS] += n
     best2 = np.inf
     bqx = 0.0
     bqy = 0.0

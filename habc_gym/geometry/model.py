@@ -16,6 +16,20 @@ import numpy as np
 from habc_gym.geometry import kernels
 from habc_gym.geometry.distance import ClearanceField
 
+#: Weight of each counter of the cost tally (:data:`habc_gym.geometry.kernels.T_CALLS` and the
+#: following) in the ``checks`` count, in units of :data:`CHECK_UNIT`: about the CPU nanoseconds
+#: each costs, fitted (non-negative least squares) so that checks track the planner's time across
+#: the 24 instances, both presets and random controllers (``benchmarks/bench_checks.py``).
+CHECK_WEIGHTS = np.array([53, 80, 1, 5, 179, 359000, 93, 7600, 0, 0], dtype=np.int64)
+#: One check is the weight of one sample walked along a segment (``T_STEPS``).
+CHECK_UNIT = 80
+
+
+def checks_of(tally: np.ndarray) -> int:
+    """The ``checks`` count of a raw tally difference: ``(CHECK_WEIGHTS @ tally) // CHECK_UNIT``
+    (integers throughout, so it is the same number on every machine)."""
+    return int(np.dot(CHECK_WEIGHTS, tally)) // CHECK_UNIT
+
 
 class Geometry:
     """A clearance field with the feasibility model the checks apply.
@@ -28,6 +42,7 @@ class Geometry:
 
     Attributes:
         args: the kernels' geometry argument (:func:`habc_gym.geometry.kernels.pack`).
+        tally: its cost tally (``args[7]``): raw int64 counters the kernels add to.
     """
 
     def __init__(self, field: ClearanceField, min_clearance: float, min_segment: float = 0.0,
@@ -37,6 +52,21 @@ class Geometry:
         self.min_segment = float(min_segment)
         self.step = float(step)
         self.args = kernels.pack(field, self.min_clearance, self.min_segment, self.step)
+        self.tally = self.args[7]
+
+    def snapshot(self) -> np.ndarray:
+        """A copy of :attr:`tally`. A run charges itself ``tally - snapshot`` across its own work
+        (and :func:`checks_of` the sum), so runs sharing one geometry never see each other's checks."""
+        return self.tally.copy()
+
+    def charge(self, slot: int, amount: int) -> None:
+        """Add ``amount`` to counter ``slot`` of the tally (Python callers' own costs)."""
+        self.tally[slot] += amount
+
+    def private(self) -> tuple:
+        """A geometry argument like :attr:`args` with a fresh tally of its own (its last item):
+        for work whose result is shared between runs, built once and charged to each (the roadmap)."""
+        return (*self.args[:7], np.zeros(kernels.N_TALLY, dtype=np.int64))
 
     def clearance(self, point: Sequence[float]) -> float:
         """Exact distance from a point to the nearest obstacle centre."""

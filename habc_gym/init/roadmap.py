@@ -38,7 +38,8 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from habc_gym.errors import InputError
-from habc_gym.geometry.kernels import segment_feasible
+from habc_gym.geometry.kernels import N_TALLY, T_ARCS, T_DRAWS, segment_check, segment_feasible
+from habc_gym.geometry.model import checks_of
 from habc_gym.init.rrt_star import RRTStar
 from habc_gym.params import Configurable, Param
 from habc_gym.problem import Problem
@@ -104,20 +105,23 @@ def _grid_chain(free, seed, target):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def _dijkstra(indptr, target, edge, weight, source, goal, pred, best):  # noqa: ANN001, ANN202
+def _dijkstra(indptr, target, edge, weight, source, goal, pred, best, tally):  # noqa: ANN001, ANN202
     """Shortest path from ``source`` to ``goal`` (``heapq`` of ``(distance, node)``, lazy
     deletion); fills ``pred`` and returns True when ``goal`` is reached. Arc ``a`` (from the node
-    whose ``indptr`` range holds it, to ``target[a]``) weighs ``weight[edge[a]]``."""
+    whose ``indptr`` range holds it, to ``target[a]``) weighs ``weight[edge[a]]``. The arcs
+    relaxed and the heap pops are added to the cost tally ``tally[T_ARCS]``."""
     best[:] = np.inf
     pred[:] = -1
     best[source] = 0.0
     heap = [(0.0, source)]
     while heap:
         d, v = heapq.heappop(heap)
+        tally[T_ARCS] += 1
         if d > best[v]:
             continue  # a stale entry
         if v == goal:
             return True
+        tally[T_ARCS] += indptr[v + 1] - indptr[v]
         for a in range(indptr[v], indptr[v + 1]):
             w = target[a]
             nd = d + weight[edge[a]]
@@ -137,6 +141,8 @@ class Roadmap:
         edges: int64 ``(m, 2)`` node pairs joined by a feasible segment.
         lengths: float64 ``(m,)`` their lengths (px).
         connected: True when some chain of edges joins the start to the goal.
+        tally: the cost tally of building it (its own, not the problem's: the roadmap is shared
+            by every run on the problem, and :class:`RoadmapRestart` charges it to each).
     """
 
     def __init__(self, problem: Problem, spacing: float, radius: float) -> None:
@@ -146,6 +152,8 @@ class Roadmap:
             raise InputError(f"roadmap radius={radius!r}: expected a number > 0 (px)")
         self.start = problem.start
         self.goal = problem.goal
+        self._geo = problem.geometry.private()
+        self.tally = self._geo[7]
         self.xy = np.vstack([problem.start, problem.goal, self._medial_nodes(problem, spacing)])
         self.edges = self._edges(problem, radius)
         self.lengths = np.hypot(*(self.xy[self.edges[:, 0]] - self.xy[self.edges[:, 1]]).T)
@@ -158,7 +166,13 @@ class Roadmap:
         self._indptr = np.searchsorted(tails[order], np.arange(n + 1)).astype(np.int64)
         self._pred = np.empty(n, dtype=np.int64)
         self._best = np.empty(n)
-        self.connected = self.shortest(self.lengths) is not None
+        self.connected = self.shortest(self.lengths, self.tally) is not None
+        del self._geo
+
+    @property
+    def checks(self) -> int:
+        """What building the roadmap cost, in checks."""
+        return checks_of(self.tally)
 
     @staticmethod
     def _medial_nodes(problem: Problem, spacing: float) -> np.ndarray:
@@ -218,7 +232,7 @@ class Roadmap:
             for j in range(at + 1, len(points)):
                 if math.dist(points[at], points[j]) > radius:
                     break
-                if problem.segment_check(points[at], points[j]) >= 0.0:
+                if segment_check(self._geo, *points[at], *points[j]) >= 0.0:
                     nxt = j
             if nxt == at:
                 return None
@@ -240,12 +254,16 @@ class Roadmap:
     def _feasible(self, problem: Problem, pairs: np.ndarray) -> np.ndarray:
         if len(pairs) == 0:
             return np.zeros(0, dtype=bool)
-        return _feasible_pairs(problem.geometry.args, self.xy, np.ascontiguousarray(pairs))
+        return _feasible_pairs(self._geo, self.xy, np.ascontiguousarray(pairs))
 
-    def shortest(self, weights: np.ndarray) -> np.ndarray | None:
-        """The start-goal path of least total ``weights`` (one per edge), or None if there is none."""
+    def shortest(self, weights: np.ndarray, tally: np.ndarray | None = None) -> np.ndarray | None:
+        """The start-goal path of least total ``weights`` (one per edge), or None if there is none;
+        its cost goes to ``tally`` (a geometry argument's cost tally) when given."""
+        if tally is None:
+            tally = np.zeros(N_TALLY, dtype=np.int64)
+        tally[T_DRAWS] += 1
         if not _dijkstra(self._indptr, self._target, self._edge, np.ascontiguousarray(weights, dtype=np.float64),
-                         0, 1, self._pred, self._best):
+                         0, 1, self._pred, self._best, tally):
             return None
         chain = [1]
         while chain[-1] != 0:
@@ -255,11 +273,12 @@ class Roadmap:
         path[-1] = self.goal
         return path
 
-    def sample(self, rng: np.random.Generator, noise: float) -> np.ndarray | None:
+    def sample(self, rng: np.random.Generator, noise: float, tally: np.ndarray | None = None) -> np.ndarray | None:
         """One random start-goal path: the shortest under edge lengths scaled by
-        ``exp(noise * (z_i + z_j) / 2)``, with ``z`` one standard normal per node."""
+        ``exp(noise * (z_i + z_j) / 2)``, with ``z`` one standard normal per node (its cost goes
+        to ``tally`` when given)."""
         scale = np.exp(0.5 * noise * rng.standard_normal(len(self.xy)))
-        return self.shortest(self.lengths * scale[self.edges[:, 0]] * scale[self.edges[:, 1]])
+        return self.shortest(self.lengths * scale[self.edges[:, 0]] * scale[self.edges[:, 1]], tally)
 
 
 #: problem -> {(spacing, radius): Roadmap}; entries go when their problem does.
@@ -295,22 +314,30 @@ class RoadmapRestart(Configurable):
     def __init__(self, fallback: RRTStar, **settings: Any) -> None:
         self.fallback = fallback
         self.configure(settings)
+        self._paid: list[Roadmap] = []
 
     def roadmap(self, problem: Problem) -> Roadmap:
         """The roadmap of ``problem``, built once per problem and settings and shared by every
-        source (an environment's episodes on one instance reuse it)."""
+        source (an environment's episodes on one instance reuse it). Every source pays its
+        building cost (:attr:`Roadmap.tally`) into the problem's tally once, on first use, whether
+        it built the roadmap or found it built: a run's ``checks`` do not depend on which runs
+        came before it on the same problem."""
         spacing = self.spacing if self.spacing is not None else 0.5 * self.fallback.step_for(problem)
         radius = self.radius if self.radius is not None else 2.5 * spacing
         built = _ROADMAPS.setdefault(problem, {})
         key = (float(spacing), float(radius))
         if key not in built:
             built[key] = Roadmap(problem, spacing, radius)
-        return built[key]
+        roadmap = built[key]
+        if not any(paid is roadmap for paid in self._paid):
+            self._paid.append(roadmap)
+            problem.geometry.tally[:] += roadmap.tally
+        return roadmap
 
     def draw(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
         """A roadmap path, or None when the roadmap does not join start and goal (no RRT*)."""
         roadmap = self.roadmap(problem)
-        return roadmap.sample(rng, self.noise) if roadmap.connected else None
+        return roadmap.sample(rng, self.noise, problem.geometry.tally) if roadmap.connected else None
 
     def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
         path = self.draw(problem, rng)

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from habc_gym.geometry.kernels import min_clearance, segment_feasible
+from habc_gym.geometry.kernels import T_ALLOC, T_ITERS, T_NODES, T_RUNS, charge, min_clearance, segment_feasible
 from habc_gym.params import Configurable, Param
 from habc_gym.problem import Problem
 
@@ -44,10 +44,11 @@ _TREE_FULL = -2
 
 
 @njit(cache=True)
-def _nearest(xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
+def _nearest(geo, xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
     """``(node, squared distance)`` of the tree node nearest to q: the bucket grid is searched ring
     by ring, only where the tree has buckets (``box[0]..box[1]`` x ``box[2]..box[3]``), until no
-    farther ring can hold a closer node. Ties go to the lowest index, as a linear scan's would."""
+    farther ring can hold a closer node. Ties go to the lowest index, as a linear scan's would.
+    The buckets and nodes visited are charged to ``geo``'s tally (``T_NODES``)."""
     n_by, n_bx = head.shape
     lo_i = box[0]
     hi_i = box[1]
@@ -59,6 +60,7 @@ def _nearest(xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
     best_d2 = np.inf
     ring = max(lo_i - bi, bi - hi_i, lo_j - bj, bj - hi_j, 0)
     last = max(hi_i - bi, bi - lo_i, hi_j - bj, bj - lo_j)
+    visits = 0
     while True:
         for ri in range(max(bi - ring, lo_i), min(bi + ring, hi_i) + 1):
             edge = ri == bi - ring or ri == bi + ring
@@ -66,7 +68,9 @@ def _nearest(xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
             while rj <= bj + ring:
                 if lo_j <= rj <= hi_j:
                     j = head[ri, rj]
+                    visits += 1
                     while j >= 0:
+                        visits += 1
                         ex = xs[j] - qx
                         ey = ys[j] - qy
                         d2 = ex * ex + ey * ey
@@ -77,6 +81,7 @@ def _nearest(xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
                 rj = rj + 1 if edge or rj == bj + ring else bj + ring
         reach = ring * bucket
         if best_d2 < reach * reach or ring >= last:
+            charge(geo, T_NODES, visits)
             return best, best_d2
         ring += 1
 
@@ -93,7 +98,7 @@ def _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k
     """
     bucket = step
     n_by, n_bx = head.shape
-    best, best_d2 = _nearest(xs, ys, head, link, box, qx, qy, bucket)
+    best, best_d2 = _nearest(geo, xs, ys, head, link, box, qx, qy, bucket)
     if best_d2 == 0.0:
         return -1
     # -- steer
@@ -128,12 +133,14 @@ def _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k
             radius = rg
     radius2 = radius * radius
     m = 0
+    visits = 0
     ci = min(max(int((ny + 0.5) / bucket), 0), n_by - 1)
     cj = min(max(int((nx + 0.5) / bucket), 0), n_bx - 1)
     for ri in range(max(ci - 1, 0), min(ci + 2, n_by)):
         for rj in range(max(cj - 1, 0), min(cj + 2, n_bx)):
             j = head[ri, rj]
             while j >= 0:
+                visits += 1
                 ex = xs[j] - nx
                 ey = ys[j] - ny
                 d2 = ex * ex + ey * ey
@@ -142,6 +149,7 @@ def _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k
                     key_buf[m] = cost[j] + math.sqrt(d2)
                     m += 1
                 j = link[j]
+    charge(geo, T_NODES, visits + m)
     # -- choose parent: the cheapest feasible near node (cost-to-come through it, ties to the
     # lower index), the nearest node as the fallback. Candidates are picked lazily in cost
     # order, since the first or second is usually feasible; a tried one gets key +inf.
@@ -353,9 +361,9 @@ def _grow_bi(geo, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, l
         n += 1
         # -- join the other tree's nearest node (within one step, a feasible segment)
         if from_goal:
-            j, d2 = _nearest(xs, ys, head_a, link, box_a, xs[k], ys[k], step)
+            j, d2 = _nearest(geo, xs, ys, head_a, link, box_a, xs[k], ys[k], step)
         else:
-            j, d2 = _nearest(xs, ys, head_b, link, box_b, xs[k], ys[k], step)
+            j, d2 = _nearest(geo, xs, ys, head_b, link, box_b, xs[k], ys[k], step)
         if d2 <= step2 and (d2 == 0.0 or segment_feasible(geo, xs[k], ys[k], xs[j], ys[j])):
             state[12] = j if from_goal else k
             state[13] = k if from_goal else j
@@ -599,6 +607,9 @@ class RRTStar(Configurable):
                 leaf = kernel(int(state[1]), min(int(state[1]) + _CHUNK, iters))
                 if time.perf_counter() >= deadline:
                     break
+        problem.geometry.charge(T_RUNS, 1)
+        problem.geometry.charge(T_ITERS, int(state[1]))
+        problem.geometry.charge(T_ALLOC, iters)
         n = int(state[0])
         xy = np.column_stack((xs[:n], ys[:n]))
         bridge = int(state[13]) if self.bidirectional and leaf >= 0 else -1

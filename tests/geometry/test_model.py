@@ -53,7 +53,8 @@ def test_a_problem_geometry_carries_the_problem_model(maps, gap40: np.ndarray) -
     geo = prob.geometry
     assert geo.field is prob.field
     assert geo.args[:4] == (prob.field.occ, prob.field.dist, prob.field.near_y, prob.field.near_x)
-    assert geo.args[4:] == (1.5, 0.25, SAMPLE_STEP)
+    assert geo.args[4:7] == (1.5, 0.25, SAMPLE_STEP)
+    assert geo.args[7] is geo.tally and geo.tally.dtype == np.int64
     assert kernels.min_clearance(geo.args) == prob.min_clearance
     assert prob.geometry.args is geo.args  # packed once per problem
     # a looser model on the same field lets through a segment the problem's own model rejects
