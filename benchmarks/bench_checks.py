@@ -110,6 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--presets", nargs="+", default=["paper", "fast"])
     ap.add_argument("--controllers", nargs="+", default=["preset", "random"], choices=["preset", "random"])
     ap.add_argument("--seeds", type=int, default=1)
+    ap.add_argument("--first-seed", type=int, default=0, help="seeds first-seed .. first-seed + seeds - 1")
     ap.add_argument("--generations", type=int, default=40)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--fit", action="store_true", help="fit the tally weights to the times")
@@ -120,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         runs = json.loads(args.load.read_text())
     else:
         tasks = [(name, p, c, s, args.generations) for name in args.instances for p in args.presets
-                 for c in args.controllers for s in range(args.seeds)]
+                 for c in args.controllers for s in range(args.first_seed, args.first_seed + args.seeds)]
         for p in args.presets:
             _warm(p)
         if args.workers > 1:

@@ -23,9 +23,14 @@ around the samples, then refines that bound to the exact value with the square s
 clearance the search caches, and every ``mindis`` it scores, is exact; feasibility is exact too.
 Slow numpy versions of each live in :mod:`habc_gym.geometry.reference` and the tests compare them.
 
-Every segment check of a run, whoever asks it, ends in :func:`segment_check` or
-:func:`segment_feasible` (the path kernels call the former per segment): a count of checks
-belongs there, in ``geo``.
+Every segment check of a run, whoever asks it, ends in :func:`segment_check`,
+:func:`segment_feasible`, :func:`segment_mindis_exact`, :func:`path_min_clearance` or
+:func:`nearest_feature`, so the cost count lives in ``geo`` too: its last item is an int64 *tally*
+(:data:`T_CALLS` ... :data:`T_ALLOC`) to which these kernels add the segments they check, the
+samples they walk and the cells they scan, RRT* the tree nodes it visits, and a few Python callers
+their own costs. The tally is only ever added to, and its counts depend on the inputs alone, so
+it is deterministic; :func:`habc_gym.geometry.model.checks_of` weighs a difference of two tallies
+into the ``checks`` of :class:`habc_gym.budget.Budget`.
 """
 
 from __future__ import annotations
@@ -133,16 +138,16 @@ def _n_samples(length: float, h: float) -> int:
 
 
 @njit(cache=True)
-def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop, tally):  # noqa: ANN001, ANN202
+def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001, ANN202
     """Distance from the segment to the nearest-obstacle features seen at its samples (>= truth).
 
     Returns early, with some value below ``stop``, as soon as a feature closer than ``stop`` is seen.
-    Adds the samples it looks at to ``tally[T_STEPS]``.
+    Returns ``(value, samples looked at)``.
     """
     rows, cols = dist.shape
     inside, ax, ay, dx, dy, len2, length, _, _ = _padded_segment(ax, ay, bx, by, rows, cols)
     if not inside:
-        return 0.0
+        return 0.0, 0
     n = _n_samples(length, h)
     best2 = np.inf
     stop2 = stop * stop
@@ -152,8 +157,7 @@ def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop, tally):  # n
         sx = ax + t * dx
         sy = ay + t * dy
         if sx < 0.0 or sy < 0.0 or sx > cols - 1.0 or sy > rows - 1.0:
-            tally[T_STEPS] += i + 1
-            return 0.0
+            return 0.0, i + 1
         i0 = min(int(sy), rows - 2)
         j0 = min(int(sx), cols - 2)
         for k in range(4):
@@ -169,25 +173,23 @@ def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop, tally):  # n
             if d2 < best2:
                 best2 = d2
                 if d2 < stop2:
-                    tally[T_STEPS] += i + 1
-                    return math.sqrt(d2)
-    tally[T_STEPS] += n
-    return math.sqrt(best2)
+                    return math.sqrt(d2), i + 1
+    return math.sqrt(best2), n
 
 
 @njit(cache=True)
-def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop, tally):  # noqa: ANN001, ANN202
+def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001, ANN202
     """Like :func:`_upper_clearance`, but the walk leaps: from a sample ``s`` whose clearance is at
     least ``lb`` it moves on by ``max(lb - stop, h)``, since no point closer than that to ``s``
     can be closer than ``stop`` to an obstacle; at each sample it measures the nearest cell's
     obstacle against the whole segment. Cheap in open space; the bound is looser than
     :func:`_upper_clearance`'s (fewer features seen), but it still returns early, with a value
-    below ``stop``, as soon as a feature closer than ``stop`` is seen. Adds the samples it looks
-    at to ``tally[T_STEPS]``."""
+    below ``stop``, as soon as a feature closer than ``stop`` is seen. Returns ``(value, samples
+    looked at)``."""
     rows, cols = dist.shape
     inside, ax, ay, dx, dy, len2, length, ux, uy = _padded_segment(ax, ay, bx, by, rows, cols)
     if not inside:
-        return 0.0
+        return 0.0, 0
     best2 = np.inf
     stop2 = stop * stop
     t = 0.0
@@ -202,18 +204,16 @@ def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop, tally):  # noqa: 
         if d2 < best2:
             best2 = d2
             if d2 < stop2:
-                tally[T_STEPS] += steps
-                return math.sqrt(d2)
+                return math.sqrt(d2), steps
         if t >= length:
-            tally[T_STEPS] += steps
-            return math.sqrt(best2)
+            return math.sqrt(best2), steps
         ex = sx - cj
         ey = sy - ci
         t = min(t + max(dist[ci, cj] - math.sqrt(ex * ex + ey * ey) - stop, h), length)
 
 
 @njit(cache=True)
-def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop, tally):  # noqa: ANN001, ANN202
+def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, ANN202
     """Exact: smallest obstacle distance below ``radius`` from the segment, or ``radius`` if none.
 
     The radius tightens as closer obstacles are found, so the result is the exact minimum whenever
@@ -225,12 +225,12 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop, tally):  # noqa: AN
     point within ``lb - best`` of ``s`` can be closer than ``best`` to an obstacle. Where that
     ball is smaller than ``h/2`` the cells within ``best + h/2`` of ``s`` are scanned exactly,
     which settles every point within ``h/2`` of ``s``. Open space costs a few lookups per segment.
-    Adds the points it walks to ``tally[T_STEPS]`` and the cells it scans to ``tally[T_CELLS]``.
+    Returns ``(value, points walked, cells scanned)``.
     """
     rows, cols = dist.shape
     inside, ax, ay, dx, dy, len2, length, ux, uy = _padded_segment(ax, ay, bx, by, rows, cols)
     if not inside:
-        return 0.0
+        return 0.0, 0, 0
     best = radius
     best2 = radius * radius
     half = 0.5 * h
@@ -264,13 +264,27 @@ def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop, tally):  # noqa: AN
                         best2 = d2
                         best = math.sqrt(d2)
         if best < stop:
-            tally[T_STEPS] += steps
-            tally[T_CELLS] += cells
-            return best
+            return best, steps, cells
         done = t + half
+    return best, steps, cells
+
+
+@njit(cache=True, inline="always")
+def _charge_segment(tally, steps, cells):
+    """One segment check that walked ``steps`` samples and scanned ``cells`` cells."""
+    tally[T_CALLS] += 1
     tally[T_STEPS] += steps
-    tally[T_CELLS] += cells
-    return best
+    if cells:
+        tally[T_CELLS] += cells
+
+
+@njit(cache=True, inline="always")
+def _charge_path(tally, calls, steps, cells):
+    """``calls`` segment checks of a path kernel, with the samples and cells they walked."""
+    tally[T_CALLS] += calls
+    tally[T_STEPS] += steps
+    if cells:
+        tally[T_CELLS] += cells
 
 
 @njit(cache=True)
@@ -282,20 +296,22 @@ def segment_check(geo, ax, ay, bx, by, need=0.0):
     also gives up (-1.0) as soon as it sees an obstacle closer than ``need``.
     """
     occ, dist, near_y, near_x, r, min_len, h, tally = geo
-    tally[T_CALLS] += 1
     dx = bx - ax
     dy = by - ay
     length = math.sqrt(dx * dx + dy * dy)
     if 0.0 < length < min_len:
+        tally[T_CALLS] += 1
         return -1.0
     need = max(r, need)
     # an upper bound first, from the nearest-obstacle features a leaping walk sees (steps of at
     # least 4 h): a feature closer than ``need`` proves the segment bad (most segments the
     # search tries are), otherwise it is the starting radius of the exact walk
-    upper = _upper_walk(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, need, tally)
+    upper, n1 = _upper_walk(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, need)
     if upper < need:
+        _charge_segment(tally, n1, 0)
         return -1.0
-    exact = _closer_than(occ, dist, ax, ay, bx, by, upper, h, need, tally)
+    exact, n2, cells = _closer_than(occ, dist, ax, ay, bx, by, upper, h, need)
+    _charge_segment(tally, n1 + n2, cells)
     if exact < need:
         return -1.0
     return exact
@@ -307,15 +323,21 @@ def segment_feasible(geo, ax, ay, bx, by):
     segment is not shorter than ``min_len``. Cheaper than :func:`segment_check` where the clearance
     is large, since nothing beyond ``r`` is measured; RRT* uses it."""
     occ, dist, near_y, near_x, r, min_len, h, tally = geo
-    tally[T_CALLS] += 1
     dx = bx - ax
     dy = by - ay
     length = math.sqrt(dx * dx + dy * dy)
     if 0.0 < length < min_len:
+        tally[T_CALLS] += 1
         return False
-    if length > 8.0 * h and _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, r, tally) < r:
-        return False
-    return _closer_than(occ, dist, ax, ay, bx, by, r, h, r, tally) >= r
+    n1 = 0
+    if length > 8.0 * h:
+        upper, n1 = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, r)
+        if upper < r:
+            _charge_segment(tally, n1, 0)
+            return False
+    got, n2, cells = _closer_than(occ, dist, ax, ay, bx, by, r, h, r)
+    _charge_segment(tally, n1 + n2, cells)
+    return got >= r
 
 
 @njit(cache=True)
@@ -323,9 +345,10 @@ def segment_mindis_exact(geo, ax, ay, bx, by):
     """Exact minimum distance from segment a-b to the obstacle centres (a point's clearance when
     a = b); ``geo``'s clearance and segment limits play no part."""
     occ, dist, near_y, near_x, _, _, h, tally = geo
-    tally[T_CALLS] += 1
-    upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, 0.0, tally)
-    return _closer_than(occ, dist, ax, ay, bx, by, upper, h, 0.0, tally)
+    upper, n1 = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, 0.0)
+    got, n2, cells = _closer_than(occ, dist, ax, ay, bx, by, upper, h, 0.0)
+    _charge_segment(tally, n1 + n2, cells)
+    return got
 
 
 @njit(cache=True)
@@ -367,6 +390,8 @@ def path_min_clearance(geo, path, stop):
         return -1.0
     lim = max(r, stop)
     best = np.inf
+    calls = 0
+    steps = 0
     for i in range(n - 1):
         ax = path[i, 0]
         ay = path[i, 1]
@@ -375,23 +400,32 @@ def path_min_clearance(geo, path, stop):
         dx = bx - ax
         dy = by - ay
         length = math.sqrt(dx * dx + dy * dy)
-        tally[T_CALLS] += 1
+        calls += 1
         if 0.0 < length < min_len:
+            _charge_path(tally, calls, steps, 0)
             return -1.0
-        upper = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h if length > 8.0 * h else h, lim,
-                                 tally)
+        upper, k = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h if length > 8.0 * h else h, lim)
+        steps += k
         if upper < r:
+            _charge_path(tally, calls, steps, 0)
             return -1.0
         if upper < best:
             best = upper
         if best < stop:
+            _charge_path(tally, calls, steps, 0)
             return best
+    cells = 0
     for i in range(n - 1):
-        best = _closer_than(occ, dist, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1], best, h, lim, tally)
+        best, k, c = _closer_than(occ, dist, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1], best, h, lim)
+        steps += k
+        cells += c
         if best < r:
+            _charge_path(tally, calls, steps, cells)
             return -1.0
         if best < stop:
+            _charge_path(tally, calls, steps, cells)
             return best
+    _charge_path(tally, calls, steps, cells)
     return best
 
 

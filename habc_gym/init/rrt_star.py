@@ -44,11 +44,12 @@ _TREE_FULL = -2
 
 
 @njit(cache=True)
-def _nearest(geo, xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
-    """``(node, squared distance)`` of the tree node nearest to q: the bucket grid is searched ring
-    by ring, only where the tree has buckets (``box[0]..box[1]`` x ``box[2]..box[3]``), until no
-    farther ring can hold a closer node. Ties go to the lowest index, as a linear scan's would.
-    The buckets and nodes visited are charged to ``geo``'s tally (``T_NODES``)."""
+def _nearest(xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
+    """``(node, squared distance, visits)`` of the tree node nearest to q: the bucket grid is
+    searched ring by ring, only where the tree has buckets (``box[0]..box[1]`` x
+    ``box[2]..box[3]``), until no farther ring can hold a closer node. Ties go to the lowest index,
+    as a linear scan's would. ``visits`` counts the buckets and nodes looked at (the cost tally's
+    ``T_NODES``)."""
     n_by, n_bx = head.shape
     lo_i = box[0]
     hi_i = box[1]
@@ -81,8 +82,7 @@ def _nearest(geo, xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN
                 rj = rj + 1 if edge or rj == bj + ring else bj + ring
         reach = ring * bucket
         if best_d2 < reach * reach or ring >= last:
-            charge(geo, T_NODES, visits)
-            return best, best_d2
+            return best, best_d2, visits
         ring += 1
 
 
@@ -98,8 +98,9 @@ def _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k
     """
     bucket = step
     n_by, n_bx = head.shape
-    best, best_d2 = _nearest(geo, xs, ys, head, link, box, qx, qy, bucket)
+    best, best_d2, visits = _nearest(xs, ys, head, link, box, qx, qy, bucket)
     if best_d2 == 0.0:
+        charge(geo, T_NODES, visits)
         return -1
     # -- steer
     if best_d2 > step * step:
@@ -123,6 +124,7 @@ def _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k
         d_best *= 0.5
         ok = segment_feasible(geo, xs[best], ys[best], nx, ny)
     if not ok:
+        charge(geo, T_NODES, visits)
         return -1
     # -- near nodes, with the cost of reaching the new node through each
     count = box[4]
@@ -133,7 +135,6 @@ def _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k
             radius = rg
     radius2 = radius * radius
     m = 0
-    visits = 0
     ci = min(max(int((ny + 0.5) / bucket), 0), n_by - 1)
     cj = min(max(int((nx + 0.5) / bucket), 0), n_bx - 1)
     for ri in range(max(ci - 1, 0), min(ci + 2, n_by)):
@@ -361,9 +362,10 @@ def _grow_bi(geo, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, l
         n += 1
         # -- join the other tree's nearest node (within one step, a feasible segment)
         if from_goal:
-            j, d2 = _nearest(geo, xs, ys, head_a, link, box_a, xs[k], ys[k], step)
+            j, d2, visits = _nearest(xs, ys, head_a, link, box_a, xs[k], ys[k], step)
         else:
-            j, d2 = _nearest(geo, xs, ys, head_b, link, box_b, xs[k], ys[k], step)
+            j, d2, visits = _nearest(xs, ys, head_b, link, box_b, xs[k], ys[k], step)
+        charge(geo, T_NODES, visits)
         if d2 <= step2 and (d2 == 0.0 or segment_feasible(geo, xs[k], ys[k], xs[j], ys[j])):
             state[12] = j if from_goal else k
             state[13] = k if from_goal else j
