@@ -24,6 +24,7 @@ from numba import njit
 
 from habc_gym.baselines.encoding import Peer, Search, paper_rrt, score_path
 from habc_gym.budget import Budget
+from habc_gym.geometry.kernels import T_ALLOC, T_ITERS
 from habc_gym.init.rrt_star import _extend, _extract, _rewire, _sample, segment_feasible  # the initialiser's kernels
 from habc_gym.operators.base import Param
 from habc_gym.problem import Problem
@@ -126,6 +127,8 @@ class AnytimeRRTStar(Peer):
                               a["first_child"], a["next_sib"], head, a["link"], state, u, gx, gy, -0.5, -0.5,
                               float(grid.width), float(grid.height), cell_x, cell_y, step, int(rrt.shrink),
                               float(rrt.goal_bias), gamma, *bufs, a["joined"])
+                problem.geometry.charge(T_ITERS, self.batch)
+                problem.geometry.charge(T_ALLOC, self.batch)
                 n = int(state[0])
                 ids = np.flatnonzero(a["joined"][:n])
                 search.evaluations += 1
