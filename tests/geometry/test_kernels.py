@@ -117,7 +117,7 @@ def test_upper_walk_bounds_the_clearance_from_above(name, maps_under_test) -> No
         exact = k_exact(args, a, b)
         for stop in (0.0, 1.0, 3.0):
             got = float(kernels._upper_walk(args.dist, args.near_y, args.near_x, float(a[0]), float(a[1]), float(b[0]),
-                                            float(b[1]), 4 * H, stop, np.zeros(kernels.N_TALLY, dtype=np.int64)))
+                                            float(b[1]), 4 * H, stop)[0])
             assert got >= exact - 1e-12, (a, b, stop)
             if got < stop:
                 early += 1
