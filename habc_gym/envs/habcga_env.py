@@ -18,6 +18,7 @@ import numpy as np
 from gymnasium.error import ResetNeeded
 
 from habc_gym.budget import EPISODE_GENERATIONS, Budget
+from habc_gym.budget import KINDS as BUDGET_KINDS
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
 from habc_gym.envs.cache import PreparedProblem, prepare, prepare_once
@@ -58,7 +59,7 @@ _OPERATORS = ("crossover", "mutation", "onlooker", "restart")
 def budget_used(planner: HABCGA) -> float:
     """Fraction of its budget the planner has used, in [0, 1] (the budget's own measure: the
     observation's ``budget_used`` and the time axis of the paired reward)."""
-    return planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds)
+    return planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds, planner.checks)
 
 
 class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -191,16 +192,16 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Episode End
 
-    ``terminated=True`` after exactly ``generations`` steps (the budget is spent; the observation's
-    ``budget_used`` shows the progress). ``truncated`` is always False: no ``max_episode_steps`` is
-    registered; a TimeLimit wrapper you add may truncate. Stepping a finished episode raises
+    ``terminated=True`` after exactly ``generations`` steps, or with ``budget`` after the step that
+    spends it (the observation's ``budget_used`` shows the progress). ``truncated`` is always False:
+    no ``max_episode_steps`` is registered; a TimeLimit wrapper you add may truncate. Stepping a finished episode raises
     ``gymnasium.error.ResetNeeded``.
 
     ## Info
 
-    ``reset`` and ``step``: ``instance``, ``generation``, ``evaluations``, ``best_objective`` (exact
-    ``f`` of the best path, as ``habc_gym.plan`` reports it; the search scores exactly, so it is
-    also the value the reward uses), ``best_path``
+    ``reset`` and ``step``: ``instance``, ``generation``, ``evaluations``, ``checks`` (the cost so
+    far, see ``budget``), ``best_objective`` (exact ``f`` of the best path, as ``habc_gym.plan``
+    reports it; the search scores exactly, so it is also the value the reward uses), ``best_path``
     (the best path as a tuple of ``(x, y)`` float pairs: ``np.asarray(info["best_path"])`` is the
     ``(n, 2)`` array, bit for bit; not an array because Gymnasium's vector envs stack array infos
     into one array and paths differ in length), its ``length``, ``mindis`` (exact), ``smoothness``
@@ -217,7 +218,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     ```python
     gym.make("HABCGA-v0", instances=None, generations=100, action_set="basic", reward="improvement",
              policy=None, preset="paper", config=None, render_mode=None, render_size=None,
-             generated=None)
+             generated=None, budget=None)
     ```
 
     - `instances`: None (the 24 paper instances, ``A_MD`` ... ``F_VA``); a split name of
@@ -226,7 +227,11 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
       ``(map, start, goal)`` tuples (``map`` may also be a ``GridMap`` or a boolean array; such maps
       break ``spec.to_json()``). ``"generated"`` (alone or as a list entry) adds fresh generated
       maps; a list may also name splits (``["train", "generated"]``).
-    - `generations`: generation budget of an episode (integer >= 1).
+    - `generations`: generation budget of an episode (integer >= 1), unless `budget` is given.
+    - `budget`: None (``generations``), a ``Budget`` or a dict of one kind: ``{"checks": N}`` (the
+      deterministic cost budget: weighted segment checks, which track time), ``{"generations": N}``,
+      ``{"evaluations": N}`` or ``{"seconds": s}`` (not reproducible). The episode ends between
+      generations once it is spent; ``budget_used`` and the elite schedule follow its fraction.
     - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (every tunable).
     - `reward`: ``"improvement"``, ``"log_improvement"``, ``"final"`` or ``"paired"``.
     - `policy`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
@@ -256,7 +261,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     def __init__(self, instances: Any = None, generations: int = DEFAULT_GENERATIONS, action_set: str = "basic",
                  reward: str = "improvement", policy: str | None = None, preset: str = "paper",
                  config: Mapping[str, Any] | PlannerConfig | None = None, render_mode: str | None = None,
-                 render_size: int | None = None, generated: Mapping[str, Any] | None = None) -> None:
+                 render_size: int | None = None, generated: Mapping[str, Any] | None = None,
+                 budget: Mapping[str, Any] | Budget | None = None) -> None:
         """Check the arguments (see Arguments above) and load in-memory and file maps.
 
         Raises:
@@ -283,6 +289,17 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             raise InputError(f"config={config!r}: expected None, a dict of planner settings or a PlannerConfig")
         self.config = cfg
         self.generations = int(generations)
+        if budget is None:
+            self.budget = Budget(generations=self.generations)
+        elif isinstance(budget, Budget):
+            self.budget = budget
+        elif isinstance(budget, Mapping):
+            unknown = sorted(set(budget) - set(BUDGET_KINDS))
+            if unknown:
+                raise InputError(f"budget: unknown key {unknown[0]!r}, expected one of {', '.join(BUDGET_KINDS)}")
+            self.budget = Budget(**dict(budget))
+        else:
+            raise InputError(f"budget={budget!r}: expected None, a dict such as {{'checks': 2000000}} or a Budget")
         self.action_set = action_set
         self.action_params = action_params(action_set)
         self.reward_name = reward
@@ -290,7 +307,6 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self.preset = preset
         self.render_mode = render_mode
         self.render_size = render_size
-        self.budget = Budget(generations=self.generations)
         if reward == "paired" and not self.budget.deterministic:
             raise InputError(f"reward='paired': needs a deterministic budget, got {self.budget.to_dict()}")
         self.targets, with_generated = resolve_targets(instances)
@@ -470,7 +486,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         if planner is None:
             raise ResetNeeded("HABCGA-v0: call reset() before step()")
         if self._done:
-            raise ResetNeeded("HABCGA-v0: the episode is over (generation budget spent): call reset()")
+            raise ResetNeeded("HABCGA-v0: the episode is over (budget spent): call reset()")
         settings = action_to_settings(self.action_params, action)
         stats = planner.step() if self.policy == "paper" else planner.step(**settings)
         self._settings = planner.params
@@ -542,6 +558,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             "instance": self._name,
             "generation": planner.generation,
             "evaluations": planner.evaluations,
+            "checks": planner.checks,
             "best_objective": best.objective,
             "best_path": tuple(map(tuple, best.points.tolist())),
             "length": best.length,

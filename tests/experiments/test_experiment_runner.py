@@ -101,7 +101,7 @@ def test_bad_input_during_a_run_stops_with_one_line(tmp_path: Path, maps: Path,
     path = write_config(tmp_path, algorithms=["HABC-GA+policy:learned"], budget={"evaluations": 50}, seeds=1)
     assert main(["experiment", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "HABC-GA+policy:learned" in err and "generation budget" in err
+    assert err.count("\n") == 1 and "HABC-GA+policy:learned" in err and "generation or checks budget" in err
     assert read_runs(tmp_path / "out" / "runs.jsonl") == []
 
 
