@@ -28,16 +28,18 @@ from habc_gym.operators.polish import BandPolish
 from habc_gym.params import Param, plain
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker
 
-__all__ = ["OWNERS", "PLANNER_PARAMS", "TUNABLES", "PlannerConfig", "declared", "owner_of", "preset"]
+__all__ = ["OWNERS", "PLANNER_PARAMS", "TUNABLES", "PlannerConfig", "declared", "owner_of", "preset",
+           "restart_source_of"]
 
 PLANNER_PARAMS: tuple[Param, ...] = (
     Param("pop_size", 2, 10_000, 20, integer=True, doc="population size p_size"),
     Param("weights", default=Weights(), kind="weights", doc="(w1, w2, w3) of Eq. 9: length, safety, smoothness"),
     Param("min_clearance", 0.0, default=1.0, open_low=True, doc="feasibility threshold on mindis (px)"),
     Param("min_segment", 0.0, default=0.0, doc="shortest allowed segment (px); 0 is the paper's model"),
-    Param("restart_source", default="rrt", choices=("rrt", "roadmap"),
-          doc="where the scout's new paths come from: fresh RRT* runs (the paper) or a medial-axis roadmap "
-              "built once per problem (habc_gym.init.roadmap)"),
+    Param("restart_source", default="rrt", choices=("rrt", "roadmap", "mixed"),
+          doc="where the scout's new paths come from: fresh RRT* runs (the paper), a medial-axis roadmap "
+              "built once per problem (habc_gym.init.roadmap) or both; a name for restart_roadmap_share "
+              "0, 1 or in between (setting one sets the other)"),
     Param("rrt_max_iterations", 1, 1_000_000, 64000, integer=True, optional=True, at_least="rrt_iterations",
           doc="each failed initial RRT* run doubles the next run's budget up to this; the scout keeps the "
               "level reached (null: never escalate)"),
@@ -71,11 +73,29 @@ class _Settings:
     def __post_init__(self) -> None:
         for p in _BY_NAME.values():
             object.__setattr__(self, p.name, p.validate(getattr(self, p.name)))
+        self._match_restart_source()
         for p in _BY_NAME.values():
             value = getattr(self, p.name)
             if p.at_least and value is not None and value < getattr(self, p.at_least):
                 raise InputError(f"{p.name}={value!r}: expected {p.expected()}, at least "
                                  f"{p.at_least} ({getattr(self, p.at_least)!r})")
+
+    def _match_restart_source(self) -> None:
+        """Make ``restart_source`` and ``restart_roadmap_share`` agree (see :func:`restart_source_of`).
+
+        The one left at its default follows the other (``PlannerConfig(restart_source="roadmap")``
+        has share 1; ``PlannerConfig(restart_roadmap_share=0.5)`` has source ``mixed``); both set
+        and disagreeing is a one-line InputError."""
+        source, share = self.restart_source, self.restart_roadmap_share
+        if source == restart_source_of(share):
+            return
+        if share == _BY_NAME[SHARE].default and source != "mixed":
+            object.__setattr__(self, SHARE, _SOURCE_SHARE[source])
+        elif source == _BY_NAME["restart_source"].default:
+            object.__setattr__(self, "restart_source", restart_source_of(share))
+        else:
+            raise InputError(f"restart_source={source!r} disagrees with {SHARE}={share!r}: expected "
+                             f"{SHARE} 0 for rrt, 1 for roadmap, strictly between for mixed (or set one of them)")
 
     # -- construction ---------------------------------------------------------------------------
     @classmethod
@@ -102,7 +122,14 @@ class _Settings:
             close = difflib.get_close_matches(str(unknown[0]), list(_BY_NAME), n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise InputError(f"{where}unknown planner setting {unknown[0]!r}{hint}; valid keys: {', '.join(_BY_NAME)}")
+        named, share = values.get("restart_source"), values.get(SHARE)
+        if named in _SOURCE_SHARE and isinstance(share, (int, float)) and named != restart_source_of(share):
+            raise InputError(f"{where}restart_source={named!r} disagrees with {SHARE}={share!r}: expected "
+                             f"{SHARE} 0 for rrt, 1 for roadmap (or set one of them)")
         merged = base.values() if base is not None else {}
+        if base is not None and ("restart_source" in values) != (SHARE in values):
+            # one of the pair changed: the other follows it, not the base's value
+            merged.pop(SHARE if "restart_source" in values else "restart_source")
         merged.update(values)
         try:
             return PlannerConfig(**merged)
@@ -133,7 +160,10 @@ class _Settings:
         """The settings that differ from ``base`` (default: the paper's), as plain data: what a
         preset file holds."""
         ref = (base or PlannerConfig()).values()
-        return {name: plain(value) for name, value in self.values().items() if value != ref[name]}
+        out = {name: plain(value) for name, value in self.values().items() if value != ref[name]}
+        if SHARE in out:  # restart_source is the share's name and follows it
+            out.pop("restart_source", None)
+        return out
 
 
 def _collect() -> tuple[tuple[str, Param], ...]:
@@ -154,6 +184,15 @@ _OWNER = {p.name: owner for owner, p in _DECLARED}
 
 TUNABLES: tuple[Param, ...] = tuple(p for _, p in _DECLARED if p.control)
 """The knobs the default planner reads every generation (``HABCGA(problem).tunables``), in order."""
+
+
+SHARE = "restart_roadmap_share"
+_SOURCE_SHARE = {"rrt": 0.0, "roadmap": 1.0}
+
+
+def restart_source_of(share: float) -> str:
+    """The ``restart_source`` name of a roadmap share: ``rrt`` (0), ``roadmap`` (1) or ``mixed``."""
+    return "rrt" if share <= 0.0 else "roadmap" if share >= 1.0 else "mixed"
 
 
 def declared() -> tuple[Param, ...]:

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from habc_gym.budget import DEFAULT_GENERATIONS, Budget
-from habc_gym.config import PlannerConfig
+from habc_gym.config import PlannerConfig, restart_source_of
 from habc_gym.errors import InputError
 from habc_gym.individual import Individual
 from habc_gym.init import RoadmapRestart, RRTStar, grow_population
@@ -65,7 +65,8 @@ class HABCGA:
         self.employed = employed or GeneticEmployed(mutation=ObstacleAwareMutation.from_config(cfg))
         self.onlooker = onlooker or ObjectiveGuidedOnlooker.from_config(
             cfg, operators=(LengthShortcut(), SafetyPush.from_config(cfg), SmoothnessCut.from_config(cfg)))
-        self.scout = scout or DualRestartScout.from_config(cfg, source=self._restart_source(self.rrt),
+        self.scout = scout or DualRestartScout.from_config(cfg, source=self.rrt,
+                                                           roadmap=RoadmapRestart.from_config(cfg, fallback=self.rrt),
                                                            mutation=ObstacleAwareMutation.from_config(cfg))
         self.polisher = BandPolish.from_config(cfg)
         self.phases: tuple[Phase, ...] = (self.employed, self.onlooker, self.scout)
@@ -81,10 +82,6 @@ class HABCGA:
         self.history: list[dict[str, float]] = []
         self.best_route: Individual | None = None
         self._polished: tuple[Individual, Individual | None, Individual, dict[str, Any]] | None = None
-
-    def _restart_source(self, rrt: RRTStar) -> RRTStar | RoadmapRestart:
-        """The scout's source of new paths (``config.restart_source``)."""
-        return RoadmapRestart.from_config(self.config, fallback=rrt) if self.config.restart_source == "roadmap" else rrt
 
     # -- control --------------------------------------------------------------------------------
     @property
@@ -118,7 +115,8 @@ class HABCGA:
             return
         t0 = time.perf_counter()
         source = getattr(self.scout, "source", None)
-        roadmap = source if isinstance(source, RoadmapRestart) else None
+        roadmap = next((s for s in (getattr(self.scout, "roadmap", None), source) if isinstance(s, RoadmapRestart)),
+                       None)
         fallback = None
         if self.config.init_fallback == "roadmap":
             fallback = (roadmap or RoadmapRestart.from_config(self.config, fallback=self.rrt)).draw
@@ -128,11 +126,13 @@ class HABCGA:
         if rrt is not self.rrt and isinstance(self.scout, DualRestartScout):  # keep the level reached
             if source is self.rrt:
                 self.scout.source = rrt
-            elif roadmap is not None and roadmap.fallback is self.rrt:
+            if roadmap is not None and roadmap.fallback is self.rrt:
                 roadmap.fallback = rrt
         self.rrt = rrt
-        if roadmap is not None:
-            roadmap.roadmap(self.problem)  # built here (once per problem), not inside a generation
+        if roadmap is not None and self._params.get("restart_roadmap_share", 0.0) > 0.0:
+            # built here (once per problem), not inside a generation, when restarts will use it from
+            # the start; a share raised later (set_params) builds it at the first roadmap restart
+            roadmap.roadmap(self.problem)
         self.population = [Individual.build(self.problem, p) for p in paths]
         self.evaluations += len(self.population)
         self._update_best()
@@ -232,4 +232,6 @@ class HABCGA:
         """Every knob that shaped the run: the config, with the control knobs' current values."""
         record = self.config.to_dict()
         record.update(self._params)
+        if "restart_roadmap_share" in self._params:  # the name follows the share in force
+            record["restart_source"] = restart_source_of(self._params["restart_roadmap_share"])
         return record

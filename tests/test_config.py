@@ -36,10 +36,10 @@ def test_paper_preset_by_name_and_defaults_agree() -> None:
 
 def test_fast_preset_differs_from_the_paper_in_the_restart_rrt_and_polish_only() -> None:
     paper, fast = preset("paper").to_dict(), preset("fast").to_dict()
-    keys = ("restart_candidates", "restart_source", "rrt_bidirectional", "rrt_medial_share", "init_fallback",
-            "polish")
-    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", True, 0.8, "roadmap", True)
-    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", False, 0.0, "none", False)
+    keys = ("restart_candidates", "restart_source", "restart_roadmap_share", "rrt_bidirectional", "rrt_medial_share",
+            "init_fallback", "polish")
+    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", 1.0, True, 0.8, "roadmap", True)
+    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", 0.0, False, 0.0, "none", False)
     assert fast == paper
 
 

@@ -78,7 +78,7 @@ def components(planner: HABCGA) -> dict[str, list]:
     return {"planner": [planner.config], "employed": [planner.employed],
             "mutation": [planner.employed.mutation, planner.scout.mutation], "onlooker": [planner.onlooker],
             "safety_push": [ops[1]], "smoothness_cut": [ops[2]], "scout": [planner.scout], "rrt": [planner.rrt],
-            "roadmap": [planner.scout.source], "polish": [planner.polisher]}
+            "roadmap": [planner.scout.roadmap], "polish": [planner.polisher]}
 
 
 def open_problem(cfg: PlannerConfig) -> Problem:
@@ -107,7 +107,10 @@ def test_the_papers_settings_are_the_declared_defaults() -> None:
 def test_config_round_trips_through_plain_data_and_yaml(changed: bool, tmp_path: Path) -> None:
     cfg = PlannerConfig()
     if changed:
-        cfg = cfg.replace(**{p.name: other_value(p) for p in declared() if p.name != "rrt_time_cap"})
+        # restart_source is the name of restart_roadmap_share's value (changed below), not a knob of its own
+        cfg = cfg.replace(**{p.name: other_value(p) for p in declared()
+                             if p.name not in ("rrt_time_cap", "restart_source")})
+        assert cfg.restart_source == "mixed"
     assert PlannerConfig.from_dict(cfg.to_dict()) == cfg
     path = tmp_path / "all.yml"
     path.write_text(yaml.safe_dump(cfg.to_dict()))
@@ -198,10 +201,11 @@ def test_presets_are_deltas_from_paper() -> None:
 def test_tunables_are_the_control_knobs_and_make_the_action_space() -> None:
     planner = HABCGA(open_problem(PlannerConfig()))
     assert planner.tunables == declared_tunables() == TUNABLES == tuple(p for p in declared() if p.control)
-    basic, extended = action_params("basic"), action_params("extended")
+    basic, extended, full = action_params("basic"), action_params("extended"), action_params("full")
     assert [p.name for p in basic] == list(BASIC_NAMES)
-    assert extended[:3] == basic and set(extended) == set(TUNABLES) and len(extended) == len(TUNABLES)
-    assert action_space(extended).shape == (len(TUNABLES),)
+    assert extended[:3] == basic and full[:5] == extended and len(extended) == 5
+    assert set(full) == set(TUNABLES) and len(full) == len(TUNABLES)
+    assert action_space(full).shape == (len(TUNABLES),)
     assert all(math.isfinite(p.low) and math.isfinite(p.high) and p.low < p.high for p in TUNABLES)
 
 
@@ -220,8 +224,8 @@ def test_one_control_declaration_makes_a_settable_tunable_and_an_action_entry() 
     planner = HABCGA(open_problem(PlannerConfig(pop_size=4)), PlannerConfig(pop_size=4), Budget(generations=2),
                      seed=0, employed=employed)
     assert "employed_boost" in [p.name for p in planner.tunables]
-    extended = action_params("extended", planner.tunables)
-    assert "employed_boost" in [p.name for p in extended] and action_space(extended).shape == (6,)
+    extended = action_params("full", planner.tunables)
+    assert "employed_boost" in [p.name for p in extended] and action_space(extended).shape == (len(TUNABLES) + 1,)
     planner.step(employed_boost=1.5)
     assert employed.seen == [1.5] and planner.result().settings["employed_boost"] == 1.5
     with pytest.raises(InputError, match="employed_boost=3"):

@@ -14,9 +14,12 @@ owns that mapping, so the environment, the policies below and any script driving
   further, a non-finite value or a wrong shape raises :class:`~habc_gym.errors.ActionError`. Actions
   are never clipped silently.
 
-Action sets: ``"basic"`` is ``(p_c, p_m, stag_max)``; ``"extended"`` is every declared tunable,
-the basic three first (so the first three components mean the same in both sets) and then the
-others in declaration order (``elite_power``, ``onlooker_greedy``).
+Action sets: ``"basic"`` is ``(p_c, p_m, stag_max)``; ``"extended"`` adds ``elite_power`` and
+``onlooker_greedy`` (five components, fixed, so a policy trained on it keeps its layout);
+``"full"`` is every declared tunable: the basic three first, then the others in declaration
+order (today ``elite_power``, ``onlooker_greedy``, ``restart_roadmap_share``,
+``restart_candidates``). Each set starts with the previous one, so the first components mean the
+same in every set.
 
 Policies (:class:`PaperPolicy`, :class:`StaticPolicy`, :class:`RandomPolicy`) have SB3's
 ``predict(obs, state=None, episode_start=None, deterministic=True) -> (action, state)``, so
@@ -43,6 +46,7 @@ __all__ = [
     "ACTION_SETS",
     "ACTION_TOLERANCE",
     "BASIC_NAMES",
+    "EXTENDED_NAMES",
     "SETTING_DECIMALS",
     "PaperPolicy",
     "Policy",
@@ -59,7 +63,9 @@ __all__ = [
 
 BASIC_NAMES: tuple[str, ...] = ("p_c", "p_m", "stag_max")
 """The parameters of the ``"basic"`` action set, in action order."""
-ACTION_SETS: tuple[str, ...] = ("basic", "extended")
+EXTENDED_NAMES: tuple[str, ...] = BASIC_NAMES + ("elite_power", "onlooker_greedy")
+"""The parameters of the ``"extended"`` action set, in action order."""
+ACTION_SETS: tuple[str, ...] = ("basic", "extended", "full")
 """Valid action-set names."""
 ACTION_TOLERANCE = 1e-6
 """How far an action component may lie outside ``[-1, 1]`` (float noise) before it is an error."""
@@ -89,23 +95,24 @@ def action_params(action_set: str = "basic", tunables: Sequence[Param] | None = 
     """The parameters an action set controls, in action order.
 
     Args:
-        action_set: ``"basic"`` or ``"extended"``.
+        action_set: ``"basic"``, ``"extended"`` or ``"full"``.
         tunables: the declared parameters (default :func:`declared_tunables`).
 
     Raises:
-        InputError: unknown action set, or a basic parameter is not declared.
+        InputError: unknown action set, or a parameter of the set is not declared.
     """
     if not isinstance(action_set, str) or action_set not in ACTION_SETS:
         raise InputError(f"action_set={action_set!r}: expected one of {', '.join(ACTION_SETS)}")
     declared = tuple(declared_tunables() if tunables is None else tunables)
     by_name = {p.name: p for p in declared}
-    missing = [name for name in BASIC_NAMES if name not in by_name]
+    names = {"basic": BASIC_NAMES, "extended": EXTENDED_NAMES, "full": BASIC_NAMES}[action_set]
+    missing = [name for name in names if name not in by_name]
     if missing:
         raise InputError(f"action_set={action_set!r}: parameter {missing[0]!r} is not declared by the planner")
-    basic = tuple(by_name[name] for name in BASIC_NAMES)
-    if action_set == "basic":
-        return basic
-    return basic + tuple(p for p in declared if p.name not in BASIC_NAMES)
+    fixed = tuple(by_name[name] for name in names)
+    if action_set != "full":
+        return fixed
+    return fixed + tuple(p for p in declared if p.name not in BASIC_NAMES)
 
 
 def resolve_params(source: ParamSource = None) -> tuple[Param, ...]:
@@ -232,7 +239,7 @@ class Policy:
 
     Args:
         source: the action layout (see :data:`ParamSource`): None = the basic set, ``"extended"``,
-            an env made with ``gym.make("HABCGA-v0", ...)``, or a sequence of Param.
+            ``"full"``, an env made with ``gym.make("HABCGA-v0", ...)``, or a sequence of Param.
     """
 
     def __init__(self, source: ParamSource = None) -> None:

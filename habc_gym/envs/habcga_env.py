@@ -58,8 +58,9 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     planner run on one instance (a map with start and goal): ``reset`` builds the RRT* initial
     population, each ``step`` sets the planner's parameters from the action and runs **one
     generation** (employed, onlooker and scout phases). The agent learns a schedule of ``p_c``,
-    ``p_m``, ``stag_max`` (and, with ``action_set="extended"``, ``elite_power`` and
-    ``onlooker_greedy``) that makes the best path's objective ``f`` (paper Eq. 9) fall fast.
+    ``p_m``, ``stag_max`` (with ``action_set="extended"`` also ``elite_power`` and
+    ``onlooker_greedy``; with ``"full"`` also ``restart_roadmap_share`` and ``restart_candidates``)
+    that makes the best path's objective ``f`` (paper Eq. 9) fall fast.
 
     With ``controller="paper"`` actions are checked but ignored and the preset's settings are
     applied, so ``gym.make("HABCGA-v0", instances=["B_MD"], generations=50, controller="paper")``
@@ -177,7 +178,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
       ``(map, start, goal)`` tuples (``map`` may also be a ``GridMap`` or a boolean array; such maps
       break ``spec.to_json()``).
     - `generations`: generation budget of an episode (integer >= 1).
-    - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (every tunable).
+    - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (adds ``elite_power``,
+      ``onlooker_greedy``) or ``"full"`` (every tunable: adds ``restart_roadmap_share``, ``restart_candidates``).
     - `reward`: ``"improvement"``, ``"log_improvement"`` or ``"final"``.
     - `controller`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
       ``preset`` and ``config``, which for the default preset are the paper's).

@@ -210,7 +210,7 @@ class RandomRestartScout(Phase):
     """Replace every stagnant path by one random path (``HABC-GA_ND``; see the module docstring)."""
 
     name = "random_restart_scout"
-    params = DualRestartScout.params  # stag_max
+    params = DualRestartScout.params[:1]  # stag_max
 
     def __init__(self, rrt: RRTStar | None = None, max_steps: int = 2_000_000, chunk: int = 65_536) -> None:
         self.roadmaps = RoadmapRestart(rrt or RRTStar())

@@ -9,29 +9,57 @@ from habc_gym.operators.base import Param
 from habc_gym.operators.mutation import ObstacleAwareMutation
 from habc_gym.phases.base import Phase, PhaseContext
 
+ROADMAP_SHARE = Param("restart_roadmap_share", 0.0, 1.0, 0.0, control=True,
+                      doc="share of scout restarts drawn from the roadmap instead of RRT* (0: the paper; "
+                          "1: always the roadmap, preset fast)")
+CANDIDATES = Param("restart_candidates", 1, 5, 5, integer=True, control=True,
+                   doc="new paths drawn per scout restart; the best replaces the path (5: the paper; 1: fast)")
+
 
 class DualRestartScout(Phase):
     """Restart every path whose stagnation counter exceeds ``stag_max``: paths ranked in the top
     half by objective get one obstacle-aware mutation, the rest are replaced by the best of
-    ``candidates`` new paths from ``source`` (RRT* runs in the paper; kept as they were if all
-    fail). Restarted counters reset to 0."""
+    ``restart_candidates`` new paths (kept as they were if all fail). Restarted counters reset to 0.
+
+    The new paths of one restart come from one source: ``source`` (RRT* in the paper) or
+    ``roadmap`` (a :class:`~habc_gym.init.roadmap.RoadmapRestart`). ``restart_roadmap_share``
+    (a control knob, read every generation) is the probability that a restart uses the roadmap:
+    at 0 every restart uses ``source`` and at 1 every restart the roadmap, with no random number
+    drawn, so both ends reproduce a run with that single source bit for bit; strictly between
+    them each restart draws one uniform from the generator. A scout built without ``roadmap``
+    ignores the share (every restart uses ``source``).
+
+    ``restart_candidates`` (a control knob, 1-5) is the number of paths drawn per restart; each
+    is charged as one evaluation.
+    """
 
     name = "dual_restart_scout"
     params = (
         Param("stag_max", 1, 50, 15, integer=True, control=True,
               doc="restart threshold: a path restarts when its stagnation counter exceeds it"),
-        Param("restart_candidates", 1, 1000, 5, integer=True, attr="candidates",
-              doc="new paths drawn per scout restart; the best replaces the path"),
+        ROADMAP_SHARE,
+        CANDIDATES,
     )
-    candidates: int
 
-    def __init__(self, source: PathSource, mutation: ObstacleAwareMutation | None = None, **settings: object) -> None:
+    def __init__(self, source: PathSource, mutation: ObstacleAwareMutation | None = None,
+                 roadmap: PathSource | None = None, **settings: object) -> None:
         self.source = source
+        self.roadmap = roadmap
         self.mutation = mutation or ObstacleAwareMutation()
         self.configure(settings)
 
+    def pick_source(self, ctx: PhaseContext) -> PathSource:
+        """The source of one restart's new paths (see the class docstring)."""
+        share = ctx.settings.get(ROADMAP_SHARE.name, ROADMAP_SHARE.default)
+        if self.roadmap is None or share <= 0.0:
+            return self.source
+        if share >= 1.0:
+            return self.roadmap
+        return self.roadmap if ctx.rng.random() < share else self.source
+
     def __call__(self, pop: list[Individual], ctx: PhaseContext) -> list[Individual]:
         stag_max = ctx.settings["stag_max"]
+        candidates = ctx.settings.get(CANDIDATES.name, CANDIDATES.default)
         order = sorted(range(len(pop)), key=lambda i: pop[i].objective)
         rank = {i: r for r, i in enumerate(order)}
         out = list(pop)
@@ -41,8 +69,9 @@ class DualRestartScout(Phase):
             if rank[i] < ctx.pop_size * 0.5:
                 new, evals = self.mutation(ctx.problem, ind, ctx.rng)
             else:
-                path = best_of(ctx.problem, self.source, self.candidates, ctx.rng)
-                evals = self.candidates
+                source = self.pick_source(ctx)
+                path = best_of(ctx.problem, source, candidates, ctx.rng)
+                evals = candidates
                 new = ind if path is None else Individual.build(ctx.problem, path)
             ctx.evaluations += evals
             ctx.record("restart", new is not ind)

@@ -213,7 +213,8 @@ def test_paper_controller_ignores_actions_and_paper_policy_matches() -> None:
     a = paper_episode(2, 20, fixed_actions(20, seed=1), controller="paper")
     b = paper_episode(2, 20, -np.ones((20, 3), np.float32), controller="paper")
     assert a["best_path"] == b["best_path"] and a["best_objective"] == b["best_objective"]
-    assert a["settings"] == {"p_c": 0.6, "p_m": 0.8, "stag_max": 15, "elite_power": 1.0, "onlooker_greedy": 1.0}
+    assert a["settings"] == {"p_c": 0.6, "p_m": 0.8, "stag_max": 15, "elite_power": 1.0, "onlooker_greedy": 1.0,
+                             "restart_roadmap_share": 0.0, "restart_candidates": 5}
     env = gym.make(ENV_ID, instances=[NAME], generations=20)
     policy = PaperPolicy(env)
     actions = np.stack([policy.predict(None)[0]] * 20)
@@ -313,7 +314,7 @@ def test_action_within_tolerance_is_accepted() -> None:
     ({"instances": []}, "at least one"),
     ({"instances": [{"map": "x.png", "start": (1, 1)}]}, "goal"),
     ({"reward": "speed"}, "speed"),
-    ({"action_set": "full"}, "full"),
+    ({"action_set": "complete"}, "complete"),
     ({"generations": 0}, "generations=0"),
     ({"generations": 2.5}, "generations=2.5"),
     ({"controller": "expert"}, "expert"),
@@ -372,11 +373,11 @@ def test_custom_map_file_and_tuple(tmp_path: Path) -> None:
 
 
 # -- spaces, episode end, rewards, rendering -----------------------------------------------------------
-@pytest.mark.parametrize("action_set", ["basic", "extended"])
+@pytest.mark.parametrize("action_set", ["basic", "extended", "full"])
 def test_observation_inside_space_over_an_episode(action_set: str) -> None:
     env = make(instances=["C_SD", "E_VA"], generations=20, action_set=action_set)
     k = env.action_space.shape[0]
-    assert k == (3 if action_set == "basic" else 5) and env.observation_space.shape == (22 + k,)
+    assert k == {"basic": 3, "extended": 5, "full": 7}[action_set] and env.observation_space.shape == (22 + k,)
     rng = np.random.default_rng(3)
     for seed in (0, 1):
         obs, info = env.reset(seed=seed)

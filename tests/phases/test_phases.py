@@ -216,9 +216,9 @@ def test_scout_restarts_exactly_the_stagnant_paths(random_problem, pop, checker,
     snapshot = [(ind, ind.points.copy()) for ind in pop]
     order = sorted(range(POP), key=lambda i: pop[i].objective)
     rank = {i: r for r, i in enumerate(order)}
-    ctx = context(random_problem, stag_max=4)
+    ctx = context(random_problem, stag_max=4, restart_candidates=3)
     source, mutation = RecordingSource(RRTStar(iterations=1500)), RecordingMutation()
-    out = DualRestartScout(source, candidates=3, mutation=mutation)(pop, ctx)
+    out = DualRestartScout(source, mutation=mutation)(pop, ctx)
     assert len(out) == POP
     restarted = [i for i, s in enumerate(stag) if s > 4]
     assert ctx.stats["restart.attempts"] == len(restarted)
@@ -255,9 +255,9 @@ def test_scout_keeps_a_path_whose_redraws_all_fail_but_restarts_its_counter(rand
     worst = max(range(POP), key=lambda i: pop[i].objective)
     for i, ind in enumerate(pop):
         ind.stagnation = 20 if i == worst else 0
-    ctx = context(random_problem, stag_max=15)
+    ctx = context(random_problem, stag_max=15, restart_candidates=4)
     source = RecordingSource(None)
-    out = DualRestartScout(source, candidates=4)(pop, ctx)
+    out = DualRestartScout(source)(pop, ctx)
     assert len(source.draws) == 4 and ctx.evaluations == 4  # the failed runs are charged too
     assert ctx.stats["restart.attempts"] == 1 and ctx.stats.get("restart.successes", 0) == 0
     assert out[worst] is not pop[worst] and out[worst].stagnation == 0 and pop[worst].stagnation == 20
@@ -273,3 +273,21 @@ def test_scout_with_nothing_stagnant_changes_nothing(random_problem, pop) -> Non
     out = DualRestartScout(RRTStar(iterations=500))(pop, ctx)
     assert all(a is b for a, b in zip(out, pop, strict=True))
     assert ctx.evaluations == 0 and not ctx.stats
+
+
+@pytest.mark.parametrize("share", [0.0, 0.4, 1.0])
+def test_scout_draws_each_restart_from_the_roadmap_with_the_share(random_problem, pop, share) -> None:  # noqa: ANN001
+    for ind in pop:
+        ind.stagnation = 20
+    redraws = POP - math.ceil(POP / 2)
+    rrt, roadmap = RecordingSource(RRTStar(iterations=1500)), RecordingSource(RRTStar(iterations=1500))
+    ctx = context(random_problem, seed=3, restart_roadmap_share=share, restart_candidates=2)
+    DualRestartScout(rrt, roadmap=roadmap)(pop, ctx)
+    assert len(rrt.draws) + len(roadmap.draws) == 2 * redraws  # 2 candidates per restart, one source each
+    if share in (0.0, 1.0):  # an end draws no uniform: the generator is where one source alone leaves it
+        assert (len(roadmap.draws) if share else len(rrt.draws)) == 2 * redraws
+        alone = context(random_problem, seed=3, restart_candidates=2)
+        DualRestartScout(RecordingSource(RRTStar(iterations=1500)))(pop, alone)
+        assert ctx.rng.random() == alone.rng.random()
+    else:  # one uniform per restart, compared with the share
+        assert len(rrt.draws) % 2 == 0 and len(roadmap.draws) % 2 == 0

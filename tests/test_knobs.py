@@ -1,0 +1,165 @@
+"""The scout's control knobs: restart_roadmap_share and restart_candidates, end to end.
+
+Declared once (habc_gym/phases/scout.py), validated, settable from YAML presets, recorded in
+results, controllable per generation (set_params, the env's "full" action set); share 0 / 1 are
+the runs of restart_source rrt / roadmap bit for bit; the candidates knob sets the restart's charge.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import habc_gym.envs  # noqa: F401  (registers HABCGA-v0)
+from habc_gym.api import plan
+from habc_gym.budget import Budget
+from habc_gym.config import TUNABLES, PlannerConfig, preset
+from habc_gym.envs.control import PaperPolicy, action_params, action_to_settings, paper_settings
+from habc_gym.errors import InputError
+from habc_gym.phases import PhaseContext
+from habc_gym.planner import HABCGA
+
+KNOBS = ("restart_roadmap_share", "restart_candidates")
+GENS = 12
+
+
+def planner(problem, config: PlannerConfig, seed: int = 0, generations: int = GENS) -> HABCGA:  # noqa: ANN001
+    return HABCGA(problem, config, Budget(generations=generations), seed=seed)
+
+
+def same(a, b) -> bool:  # noqa: ANN001
+    return np.array_equal(a.path, b.path) and a.objective == b.objective and a.evaluations == b.evaluations
+
+
+@pytest.mark.parametrize("key, value", [
+    ("restart_roadmap_share", 1.5), ("restart_roadmap_share", -0.1), ("restart_roadmap_share", "half"),
+    ("restart_roadmap_share", float("nan")), ("restart_candidates", 0), ("restart_candidates", 6),
+    ("restart_candidates", 2.5),
+])
+def test_bad_values_are_one_line_errors_naming_the_key(key: str, value: object) -> None:
+    with pytest.raises(InputError) as err:
+        PlannerConfig.from_dict({key: value}, source="p.yml")
+    text = str(err.value)
+    assert "\n" not in text and text.startswith(f"p.yml: {key}=") and "expected" in text
+
+
+def test_each_knob_is_declared_once_as_a_control_knob_with_the_papers_default() -> None:
+    by_name = {p.name: p for p in TUNABLES}
+    share, candidates = by_name["restart_roadmap_share"], by_name["restart_candidates"]
+    assert (share.low, share.high, share.default) == (0.0, 1.0, 0.0)
+    assert (candidates.low, candidates.high, candidates.default, candidates.integer) == (1, 5, 5, True)
+    assert [p.name for p in TUNABLES].count("restart_roadmap_share") == 1
+    assert PlannerConfig().restart_roadmap_share == 0.0 and PlannerConfig().restart_candidates == 5
+
+
+def test_restart_source_and_share_name_each_other() -> None:
+    assert preset("fast").restart_roadmap_share == 1.0 and preset("fast").restart_source == "roadmap"
+    assert PlannerConfig(restart_source="roadmap").restart_roadmap_share == 1.0
+    assert PlannerConfig(restart_roadmap_share=0.25).restart_source == "mixed"
+    assert preset("fast").replace(restart_source="rrt").restart_roadmap_share == 0.0
+    assert preset("fast").replace(restart_roadmap_share=0.5).restart_source == "mixed"
+    assert PlannerConfig.from_dict(preset("fast").to_dict()) == preset("fast")  # a result's settings read back
+    with pytest.raises(InputError, match="disagrees"):
+        PlannerConfig.from_dict({"restart_source": "rrt", "restart_roadmap_share": 1})
+    with pytest.raises(InputError, match="disagrees"):
+        PlannerConfig(restart_source="roadmap", restart_roadmap_share=0.5)
+    with pytest.raises(InputError, match="restart_roadmap_share"):
+        PlannerConfig.from_dict({"restart_source": "mixed"})  # mixed needs a share
+
+
+def test_yaml_preset_reaches_the_run_and_the_result_records_it(tmp_path: Path, random_problem) -> None:  # noqa: ANN001
+    path = tmp_path / "mine.yml"
+    path.write_text("restart_roadmap_share: 0.5\nrestart_candidates: 2\nstag_max: 2\n")
+    cfg = PlannerConfig.from_yaml(path)
+    assert (cfg.restart_roadmap_share, cfg.restart_candidates, cfg.restart_source) == (0.5, 2, "mixed")
+    run = planner(random_problem, cfg.replace(pop_size=8))
+    assert run.params["restart_roadmap_share"] == 0.5 and run.params["restart_candidates"] == 2
+    settings = run.run().settings
+    assert (settings["restart_roadmap_share"], settings["restart_candidates"], settings["restart_source"]) == \
+        (0.5, 2, "mixed")
+
+
+def test_set_params_validates_and_the_record_follows(random_problem) -> None:  # noqa: ANN001
+    run = planner(random_problem, PlannerConfig(pop_size=8), generations=2)
+    for key, value in (("restart_roadmap_share", 2.0), ("restart_candidates", 0), ("restart_candidates", 9)):
+        with pytest.raises(InputError, match=key):
+            run.set_params(**{key: value})
+    run.set_params(restart_roadmap_share=1.0, restart_candidates=1)
+    settings = run.run().settings
+    assert (settings["restart_roadmap_share"], settings["restart_candidates"], settings["restart_source"]) == \
+        (1.0, 1, "roadmap")
+
+
+@pytest.mark.parametrize("source, share", [("rrt", 0.0), ("roadmap", 1.0)])
+def test_share_at_an_end_is_that_restart_source_bit_for_bit(random_problem, source: str, share: float) -> None:  # noqa: ANN001
+    base = PlannerConfig(pop_size=8, stag_max=2)
+    named = planner(random_problem, base.replace(restart_source=source), seed=3).run()
+    assert named.counters["restart.attempts"] > 0
+    # the share set per generation, from the paper's config, after the initial population
+    driven = planner(random_problem, base, seed=3)
+    driven.initialise()
+    while driven.has_next():
+        driven.step(restart_roadmap_share=share)
+    assert same(named, driven.result())
+    mixed = planner(random_problem, base.replace(restart_roadmap_share=0.5), seed=3).run()
+    assert not np.array_equal(mixed.path, named.path) or mixed.objective != named.objective
+
+
+def test_fast_and_paper_presets_are_the_shares_ends_on_an_instance() -> None:
+    fast = plan(instance="B_SD", preset="fast", generations=8, seed=1)
+    again = plan(instance="B_SD", config=preset("fast").replace(restart_source="roadmap"), generations=8, seed=1)
+    other = plan(instance="B_SD", config=preset("fast").replace(restart_roadmap_share=0.0), generations=8, seed=1)
+    assert same(fast, again) and fast.settings["restart_source"] == "roadmap"
+    assert other.settings["restart_source"] == "rrt"
+
+
+@pytest.mark.parametrize("k", [1, 3, 5])
+def test_candidates_set_the_restarts_charge(random_problem, k: int) -> None:  # noqa: ANN001
+    run = planner(random_problem, PlannerConfig(pop_size=8, stag_max=1), generations=1)
+    run.initialise()
+    run.set_params(restart_candidates=k)
+    order = sorted(range(8), key=lambda i: run.population[i].objective)
+    for i in order[4:]:  # the bottom half stagnant: each is redrawn, none mutated
+        run.population[i].stagnation = 5
+    drawn = []
+    source = run.scout.source
+    run.scout.source = lambda problem, rng: drawn.append(1) or source(problem, rng)
+    ctx = PhaseContext(random_problem, np.random.default_rng(0), run.params, epsilon=0.5, pop_size=8)
+    run.scout(run.population, ctx)
+    assert ctx.stats["restart.attempts"] == 4
+    assert len(drawn) == 4 * k and ctx.evaluations == 4 * k  # k paths drawn and charged per restart
+
+
+def test_full_action_set_controls_the_knobs_and_keeps_the_basic_layout() -> None:
+    full = action_params("full")
+    assert [p.name for p in full[:5]] == [p.name for p in action_params("extended")]
+    assert [p.name for p in full[:3]] == [p.name for p in action_params("basic")] == ["p_c", "p_m", "stag_max"]
+    assert [p.name for p in full[5:]] == list(KNOBS)
+    low = action_to_settings("full", -np.ones(7))
+    high = action_to_settings("full", np.ones(7))
+    assert (low["restart_roadmap_share"], low["restart_candidates"]) == (0.0, 1)
+    assert (high["restart_roadmap_share"], high["restart_candidates"]) == (1.0, 5)
+    assert paper_settings("full")["restart_roadmap_share"] == 0.0 and paper_settings("full")["restart_candidates"] == 5
+    assert paper_settings("full", "fast")["restart_roadmap_share"] == 1.0
+    assert paper_settings("full", "fast")["restart_candidates"] == 1
+
+
+def test_env_full_actions_reach_the_planner_and_paper_policy_is_plan() -> None:
+    env = gym.make("HABCGA-v0", instances=["B_MD"], generations=10, action_set="full")
+    assert env.action_space.shape == (7,)
+    env.reset(seed=2)
+    action = np.zeros(7, np.float32)
+    action[5], action[6] = 1.0, -1.0  # every restart from the roadmap, one candidate
+    _, _, _, _, info = env.step(action)
+    assert info["settings"]["restart_roadmap_share"] == 1.0 and info["settings"]["restart_candidates"] == 1
+    assert env.unwrapped.planner.params["restart_roadmap_share"] == 1.0
+    policy = PaperPolicy(env)
+    env.reset(seed=2)
+    done = False
+    while not done:
+        _, _, done, _, info = env.step(policy.predict(None)[0])
+    result = plan(instance="B_MD", preset="paper", generations=10, seed=2)
+    assert np.array_equal(np.asarray(info["best_path"]), result.path) and info["best_objective"] == result.objective
