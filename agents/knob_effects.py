@@ -31,18 +31,19 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-#: One instance of each map of the training split (configs/splits.yml).
-DEFAULT_INSTANCES = ("A_MD", "B_SD", "C_HA", "D_VA", "E_SD", "F_MD")
+#: Six instances of the training split (configs/splits.yml): maps A, B, C, E, F (map D left out: its
+#: RRT* initial population alone costs about 5 s a run, which a 1 s budget cannot hold).
+DEFAULT_INSTANCES = ("A_MD", "B_SD", "B_VA", "C_HA", "E_SD", "F_MD")
 
 #: The values tried for each knob (a value equal to the base's is skipped).
 VALUES: dict[str, tuple[float, ...]] = {
-    "p_c": (0.3, 1.0),
+    "p_c": (0.3,),
     "p_m": (0.4,),
     "stag_max": (5, 50),
     "elite_power": (2.0,),
     "onlooker_greedy": (0.5,),
     "restart_roadmap_share": (0.0, 0.5, 1.0),
-    "restart_candidates": (1, 3, 5),
+    "restart_candidates": (1, 5),
 }
 
 
@@ -149,13 +150,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"knob_effects: {exc}", file=sys.stderr)
         return 2
     tasks: list[tuple[str, str, dict[str, Any], int, tuple[str, float]]] = []
-    for base in bases:
-        for change in [None, *plan[base]]:
-            for inst in instances:
-                for seed in range(args.seeds):
+    for inst in instances:  # a pair's runs are queued together, so a wall-clock budget sees the same load
+        for seed in range(args.seeds):
+            for base in bases:
+                for change in [None, *plan[base]]:
                     tasks.append((base, inst, {} if change is None else {change[0]: change[1]}, seed, (key, value)))
+    fs = []
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        fs = list(pool.map(run_one, tasks, chunksize=1))
+        for n, f in enumerate(pool.map(run_one, tasks, chunksize=1), 1):
+            fs.append(f)
+            if n % 24 == 0 or n == len(tasks):
+                print(f"{n}/{len(tasks)} runs", file=sys.stderr, flush=True)
     got = {(t[0], json.dumps(t[2], sort_keys=True), t[1], t[3]): f for t, f in zip(tasks, fs, strict=True)}
     budget = f"{key}={value}"
     pairs = [(inst, seed) for inst in instances for seed in range(args.seeds)]

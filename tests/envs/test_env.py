@@ -452,7 +452,8 @@ def test_paper_action_round_trip_exact() -> None:
     env = make()
     env.reset(seed=0)
     assert env.step(action)[4]["settings"] == {"p_c": 0.6, "p_m": 0.8, "stag_max": 15, "elite_power": 1.0,
-                                              "onlooker_greedy": 1.0}
+                                              "onlooker_greedy": 1.0, "restart_roadmap_share": 0.0,
+                                              "restart_candidates": 5}
 
 
 @pytest.mark.parametrize("seed", range(4))
