@@ -163,3 +163,22 @@ def test_env_full_actions_reach_the_planner_and_paper_policy_is_plan() -> None:
         _, _, done, _, info = env.step(policy.predict(None)[0])
     result = plan(instance="B_MD", preset="paper", generations=10, seed=2)
     assert np.array_equal(np.asarray(info["best_path"]), result.path) and info["best_objective"] == result.objective
+
+
+def test_the_roadmap_is_built_at_initialise_only_when_restarts_will_use_it(make_problem, random60,  # noqa: ANN001
+                                                                           random_problem) -> None:  # noqa: ANN001
+    from habc_gym.init.roadmap import _ROADMAPS
+
+    ends = (tuple(random_problem.start), tuple(random_problem.goal))
+    cfg = PlannerConfig(pop_size=8, stag_max=1)
+    paper = make_problem(random60, *ends)
+    run = planner(paper, cfg)
+    run.initialise()
+    assert paper not in _ROADMAPS  # share 0: never built, never paid
+    while paper not in _ROADMAPS and run.has_next():
+        restarts = run.counters["restart.attempts"]
+        run.step(restart_roadmap_share=1.0)
+    assert paper in _ROADMAPS and run.counters["restart.attempts"] > restarts == 0  # built by the first restart
+    mixed = make_problem(random60, *ends)
+    planner(mixed, cfg.replace(restart_roadmap_share=0.5)).initialise()
+    assert mixed in _ROADMAPS  # built before the first generation
