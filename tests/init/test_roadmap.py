@@ -162,7 +162,8 @@ def test_planner_with_roadmap_restarts_is_deterministic_and_restarts_from_it(ran
     assert np.array_equal(runs[0].path, runs[1].path) and runs[0].objective == runs[1].objective
     planner = HABCGA(random_problem, config, Budget(generations=30), seed=4)
     planner.run()
-    assert isinstance(planner.scout.source, RoadmapRestart) and planner.scout.source.fallback is planner.rrt
+    assert planner.config.restart_roadmap_share == 1.0 and planner.scout.source is planner.rrt
+    assert isinstance(planner.scout.roadmap, RoadmapRestart) and planner.scout.roadmap.fallback is planner.rrt
     assert planner.counters["restart.successes"] > 0
 
 
