@@ -123,7 +123,8 @@ class _Settings:
             hint = f" (did you mean {close[0]!r}?)" if close else ""
             raise InputError(f"{where}unknown planner setting {unknown[0]!r}{hint}; valid keys: {', '.join(_BY_NAME)}")
         named, share = values.get("restart_source"), values.get(SHARE)
-        if named in _SOURCE_SHARE and isinstance(share, (int, float)) and named != restart_source_of(share):
+        if isinstance(named, str) and named in _SOURCE_SHARE and isinstance(share, (int, float)) \
+                and named != restart_source_of(share):
             raise InputError(f"{where}restart_source={named!r} disagrees with {SHARE}={share!r}: expected "
                              f"{SHARE} 0 for rrt, 1 for roadmap (or set one of them)")
         merged = base.values() if base is not None else {}
