@@ -71,8 +71,9 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     planner run on one instance (a map with start and goal): ``reset`` builds the RRT* initial
     population, each ``step`` sets the planner's parameters from the action and runs **one
     generation** (employed, onlooker and scout phases). The agent learns a schedule of ``p_c``,
-    ``p_m``, ``stag_max`` (and, with ``action_set="extended"``, ``elite_power`` and
-    ``onlooker_greedy``) that makes the best path's objective ``f`` (paper Eq. 9) fall fast.
+    ``p_m``, ``stag_max`` (with ``action_set="extended"`` also ``elite_power`` and
+    ``onlooker_greedy``; with ``"full"`` also ``restart_roadmap_share`` and ``restart_candidates``)
+    that makes the best path's objective ``f`` (paper Eq. 9) fall fast.
 
     With ``policy="paper"`` actions are checked but ignored and the preset's settings are
     applied, so ``gym.make("HABCGA-v0", instances=["B_MD"], generations=50, policy="paper")``
@@ -232,7 +233,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
       deterministic cost budget: weighted segment checks, which track time), ``{"generations": N}``,
       ``{"evaluations": N}`` or ``{"seconds": s}`` (not reproducible). The episode ends between
       generations once it is spent; ``budget_used`` and the elite schedule follow its fraction.
-    - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (every tunable).
+    - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (adds ``elite_power``,
+      ``onlooker_greedy``) or ``"full"`` (every tunable: adds ``restart_roadmap_share``, ``restart_candidates``).
     - `reward`: ``"improvement"``, ``"log_improvement"``, ``"final"`` or ``"paired"``.
     - `policy`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
       ``preset`` and ``config``, which for the default preset are the paper's).
