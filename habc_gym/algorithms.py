@@ -6,6 +6,9 @@ Names:
     ``HABC-GA+static:PC,PM,STAG``  HABC-GA with fixed ``p_c``, ``p_m``, ``stag_max``;
     ``HABC-GA+policy:PATH.zip``    HABC-GA driven by a trained controller (``learned``: the shipped
                                    one), one decision per generation;
+    ``HABC-GA+random[:SET]``       HABC-GA under uniform random actions, one per generation, from a
+                                   generator seeded with the run's seed (``SET``: the action set,
+                                   ``basic`` by default, or ``extended``);
     and every name added with :func:`register` (ablations, peers, RRT*, OMPL).
 
 Each returns a :class:`~habc_gym.result.PlanResult` whose objective, metrics and feasibility are
@@ -118,12 +121,30 @@ def _policy_runner(problem: Problem, budget: Budget, seed: int | None, arg: str)
     return plan_with_policy(controller, problem.grid, problem.start, problem.goal, cfg, budget, seed, label=label)
 
 
+def _random_runner(problem: Problem, budget: Budget, seed: int | None, arg: str) -> PlanResult:
+    """Uniform random actions in [-1, 1] each generation (``RandomPolicy``), its generator seeded
+    with the run's seed: the random baseline of the RL evaluation, paired with the others by seed."""
+    from habc_gym.envs.control import ACTION_SETS, RandomPolicy
+    from habc_gym.envs.rollout import plan_with_policy, require_generation_budget
+
+    if arg not in ACTION_SETS:
+        raise InputError(f"algorithm 'HABC-GA+random:{arg}': expected an action set, one of {', '.join(ACTION_SETS)}")
+    policy = RandomPolicy(seed=seed, source=arg)
+    require_generation_budget(budget, "random")
+    cfg = preset("paper").replace(weights=problem.weights, min_clearance=problem.min_clearance,
+                                  min_segment=problem.min_segment)
+    return plan_with_policy(policy, problem.grid, problem.start, problem.goal, cfg, budget, seed, label="random")
+
+
 register("HABC-GA", _preset_runner, "HABC-GA with the paper's settings, or under a named preset: HABC-GA:fast",
          argument="optional", default="paper")
 register("HABC-GA+static", _static_runner, "HABC-GA with fixed p_c, p_m, stag_max: HABC-GA+static:0.6,0.8,15",
          argument="required")
 register("HABC-GA+policy", _policy_runner,
          "HABC-GA under a trained controller: HABC-GA+policy:learned or HABC-GA+policy:PATH.zip", argument="required")
+register("HABC-GA+random", _random_runner, "HABC-GA under uniform random actions each generation, seeded by the "
+         "run's seed (the RL evaluation's baseline); :extended for the extended action set",
+         argument="optional", default="basic")
 
 
 # -- ablations (habc_gym/phases/ablations.py) -----------------------------------------------------

@@ -6,6 +6,13 @@ live in ``configs/instances.yml`` (written by ``scripts/make_instances.py``): Ta
 goal, moved to the nearest well-clear pixel of the main free component where our stand-in map blocks
 them, with both the used and the paper coordinates recorded. Coordinates are ``(x, y)`` = (column,
 row) pixels.
+
+A second set, the *clear* instances ``A_MD_clear`` ... ``F_VA_clear`` (``configs/instances_clear.yml``,
+written by ``scripts/make_instances.py --clear``), places the same 24 Table 1 endpoints at pixels
+with clearance >= 5 px instead of 2 px. Most main-set endpoints sit 2 px from an obstacle; a path's
+``mindis`` cannot exceed its endpoints' clearance, so there the safety term ``w2 / mindis`` is 3.825
+for every algorithm and only length and smoothness tell them apart. :func:`get_instance` finds the
+names of both sets; :func:`load_instances` and :data:`INSTANCE_NAMES` are the main set alone.
 """
 
 from __future__ import annotations
@@ -24,12 +31,16 @@ from habc_gym.grid.io import load_map
 
 __all__ = [
     "DIRECTIONS",
+    "CLEAR_INSTANCE_NAMES",
+    "CLEAR_SUFFIX",
     "INSTANCE_NAMES",
+    "INSTANCE_SETS",
     "KINDS",
     "MAPS",
     "Instance",
     "get_instance",
     "instance_grid",
+    "load_clear_instances",
     "load_instances",
 ]
 
@@ -42,7 +53,16 @@ INSTANCE_NAMES: tuple[str, ...] = tuple(f"{m}_{d}" for m in MAPS for d in DIRECT
 KINDS = ("irregular", "street", "forest", "indoor", "laser")
 """Environment kinds an instance may declare."""
 
+CLEAR_SUFFIX = "_clear"
+"""Suffix of the clear set's names (``A_MD_clear``)."""
+CLEAR_INSTANCE_NAMES: tuple[str, ...] = tuple(n + CLEAR_SUFFIX for n in INSTANCE_NAMES)
+"""The clear set's 24 names, in Table 1's order."""
+
 INSTANCES_FILE = "instances.yml"
+CLEAR_INSTANCES_FILE = "instances_clear.yml"
+INSTANCE_SETS = {"paper": INSTANCE_NAMES, "clear": CLEAR_INSTANCE_NAMES}
+"""The instance sets by name: ``paper`` (``configs/instances.yml``) and ``clear``
+(``configs/instances_clear.yml``)."""
 
 
 @dataclass(frozen=True)
@@ -115,9 +135,24 @@ def get_instance(name: str) -> Instance:
         InputError: ``name`` is not an instance; the message lists the valid names.
     """
     instances = load_instances()
-    if name not in instances:
-        raise InputError(f"instance {name!r} does not exist: expected one of {', '.join(instances)}")
-    return instances[name]
+    if name in instances:
+        return instances[name]
+    if isinstance(name, str) and name.endswith(CLEAR_SUFFIX):
+        clear = load_clear_instances()
+        if name in clear:
+            return clear[name]
+    raise InputError(f"instance {name!r} does not exist: expected one of {', '.join(instances)} "
+                     f"(or the same name with {CLEAR_SUFFIX!r}: the clear set)")
+
+
+def load_clear_instances() -> dict[str, Instance]:
+    """The clear set (``configs/instances_clear.yml``, see the module docstring), by name.
+
+    Raises:
+        InputError: the file is missing or malformed.
+    """
+    config = _paths.configs_dir() / CLEAR_INSTANCES_FILE
+    return dict(_load_cached(str(config), str(_paths.maps_dir())))
 
 
 def instance_grid(name: str) -> GridMap:

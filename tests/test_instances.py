@@ -14,7 +14,16 @@ from scipy import ndimage
 from habc_gym import _paths
 from habc_gym.errors import InputError
 from habc_gym.grid import GridMap
-from habc_gym.instances import INSTANCE_NAMES, Instance, get_instance, instance_grid, load_instances
+from habc_gym.instances import (
+    CLEAR_INSTANCE_NAMES,
+    CLEAR_SUFFIX,
+    INSTANCE_NAMES,
+    Instance,
+    get_instance,
+    instance_grid,
+    load_clear_instances,
+    load_instances,
+)
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 CONFIG = REPO_ROOT / "configs" / "instances.yml"
@@ -166,3 +175,35 @@ def test_every_instance_gets_an_initial_population(name: str) -> None:
     planner.initialise()
     assert len(planner.population) == 20
     assert all(problem.path_feasible(ind.points) for ind in planner.population)
+
+
+CLEAR = 5.0
+
+
+@pytest.mark.parametrize("name", INSTANCE_NAMES)
+def test_clear_twin_keeps_table_1_with_5_px_clearance_at_the_nearest_pixel(name: str, fields: dict) -> None:
+    twin = get_instance(name + CLEAR_SUFFIX)
+    assert twin.name == name + "_clear" and twin.map_path == get_instance(name).map_path
+    assert (twin.paper_start, twin.paper_goal) == (get_instance(name).paper_start, get_instance(name).paper_goal)
+    clearance, labels = fields[name[0]]
+    sizes = np.bincount(labels.ravel())
+    sizes[0] = 0
+    ok = (labels == int(np.argmax(sizes))) & (clearance >= CLEAR)
+    rows, cols = np.nonzero(ok)
+    for used, paper in ((twin.start, twin.paper_start), (twin.goal, twin.paper_goal)):
+        assert ok[int(used[1]), int(used[0])], f"{twin.name}: {used} has clearance < {CLEAR} px"
+        nearest = np.sqrt(((rows - paper[1]) ** 2 + (cols - paper[0]) ** 2).min())
+        assert math.dist(used, paper) == pytest.approx(nearest)
+
+
+def test_clear_set_is_its_own_file_and_the_main_set_is_unchanged() -> None:
+    assert tuple(load_clear_instances()) == CLEAR_INSTANCE_NAMES == tuple(n + "_clear" for n in INSTANCE_NAMES)
+    assert tuple(load_instances()) == INSTANCE_NAMES  # the 24 originals alone
+    # most main-set endpoints sit 2 px from an obstacle; none of the clear set does
+    main = [c for inst in yaml.safe_load(CONFIG.read_text())["instances"].values()
+            for c in (inst["start_clearance_px"], inst["goal_clearance_px"])]
+    clear = [c for inst in yaml.safe_load((REPO_ROOT / "configs" / "instances_clear.yml").read_text())[
+        "instances"].values() for c in (inst["start_clearance_px"], inst["goal_clearance_px"])]
+    assert sum(c < 2.5 for c in main) > 12 and min(clear) >= CLEAR
+    with pytest.raises(InputError, match="'G_MD_clear'.*_clear"):
+        get_instance("G_MD_clear")

@@ -3,9 +3,11 @@
 A config is a YAML mapping with the keys
 
 ``instances`` (required)
-    a list; each entry a built-in instance name (``A_MD`` ... ``F_VA``, see ``habc-gym instances``)
-    or a mapping ``{name, map, start: [x, y], goal: [x, y]}`` with optional ``unknown``
-    (``occupied``, the default, or ``free``: how unknown cells of ROS maps count). A relative
+    a list; each entry a built-in instance name (``A_MD`` ... ``F_VA``, see ``habc-gym instances``;
+    ``A_MD_clear`` ... ``F_VA_clear``: the clear set, the same endpoints with clearance >= 5 px), the
+    name of a whole set (``paper``: the 24 of Table 1, ``clear``: the 24 clear ones), or a mapping
+    ``{name, map, start: [x, y], goal: [x, y]}`` with optional ``unknown`` (``occupied``, the
+    default, or ``free``: how unknown cells of ROS maps count). A relative
     ``map`` path is resolved against the folder of the config file.
 ``algorithms`` (required)
     a list of names of :mod:`habc_gym.algorithms` (``HABC-GA``, ``HABC-GA:fast``,
@@ -182,7 +184,7 @@ def config_from_dict(data: Any, *, base: str | Path = ".", where: str = "<config
     entries = data["instances"]
     if not isinstance(entries, list) or not entries:
         raise InputError(f"{where}: instances {entries!r}, expected a non-empty list of names or mappings")
-    specs = [_instance(where, Path(base), entry) for entry in entries]
+    specs = [_instance(where, Path(base), entry) for entry in _expand_sets(entries)]
     _no_duplicates(where, "instance", [s.name for s in specs])
     specs = [_check_instance(where, s, float(min_clearance), check_problems) for s in specs]
     return ExperimentConfig(tuple(specs), tuple(algorithms), seeds, budget, float(min_clearance), note, where)
@@ -220,6 +222,16 @@ def _budget(where: str, value: Any) -> Budget:
         return Budget(**{key: amount})
     except InputError as exc:
         raise InputError(f"{where}: budget {exc}") from None
+
+
+def _expand_sets(entries: list[Any]) -> list[Any]:
+    """The entries with each set name (``paper``, ``clear``) replaced by its instance names."""
+    from habc_gym.instances import INSTANCE_SETS
+
+    out: list[Any] = []
+    for entry in entries:
+        out.extend(INSTANCE_SETS[entry] if isinstance(entry, str) and entry in INSTANCE_SETS else [entry])
+    return out
 
 
 def _instance(where: str, base: Path, entry: Any) -> InstanceSpec:

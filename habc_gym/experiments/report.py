@@ -13,11 +13,20 @@
     one-way ANOVA (:func:`scipy.stats.f_oneway`) and Tukey HSD (:func:`scipy.stats.tukey_hsd`,
     95 %) over the per-run ``f`` of each instance, and over the per-run RPI of all instances pooled
     (the ``all`` rows);
+``paired.csv``
+    paired comparisons of the config's first algorithm with each other one over the same
+    (instance, seed) runs (:mod:`habc_gym.experiments.paired`): wins, ties, losses, the Wilcoxon
+    signed-rank p, the rank-biserial correlation and the geometric-mean ``f`` ratio with its
+    bootstrap interval, over all instances (``scope`` ``all``) and per instance;
+``convergence.png``
+    every algorithm's mean over all its runs of best ``f`` / the run's first best ``f`` against the
+    budget's measure (generations, evaluations or seconds);
 ``anova.png``, ``tukey.png``
     as Fig. 4-7: box plots of the per-run RPI pooled over the instances, and the 95 % Tukey HSD
     intervals of every pair of algorithms on it;
 ``convergence/<instance>.png``
-    Fig. 10: best ``f`` against seconds and against evaluations, mean and +- one standard deviation
+    Fig. 10: best ``f`` against the budget's measure (generations, evaluations or seconds) and
+    against evaluations (seconds under an evaluation budget), mean and +- one standard deviation
     over the seeds, drawn where every seed's run has started;
 ``paths/<instance>__<algorithm>.png``
     Fig. 9: the best path of each algorithm on each instance.
@@ -263,11 +272,13 @@ def write_report(folder: str | Path, out: str | Path, *, figures: bool = True) -
     rpis = rpi(table, instances, algorithms)
     bounds = _bounds(config)
     stats_rows, tukey_rows = _statistics(records, table, instances, algorithms, best)
+    paired_rows = _paired(records, instances, algorithms)
 
     _write_csv(out / "summary.csv", _summary_rows(table, rpis, bounds, records, instances, algorithms))
     _write_csv(out / "runs.csv", _run_rows(records, best))
     _write_csv(out / "anova.csv", stats_rows)
     _write_csv(out / "tukey.csv", tukey_rows)
+    _write_csv(out / "paired.csv", [p.to_dict() for p in paired_rows])
     figure_lines: list[str] = []
     n_png = 0
     if figures:
@@ -275,10 +286,13 @@ def write_report(folder: str | Path, out: str | Path, *, figures: bool = True) -
         n_stat, stat_lines = _statistics_figures(out, _pooled_rpi(records, best, algorithms),
                                                  [t for t in tukey_rows if t["instance"] == "all"])
         n_png += n_stat
-        figure_lines = stat_lines + figure_lines
+        n_conv, conv_lines = _overall_convergence(out, config, records, algorithms)
+        n_png += n_conv
+        figure_lines = stat_lines + conv_lines + figure_lines
     md = _markdown(folder, config, records, table, rpis, best, bounds, stats_rows, tukey_rows, figure_lines)
+    md[md.index(_BOUND_HEADING):md.index(_BOUND_HEADING)] = _paired_lines(paired_rows, algorithms)
     (out / "report.md").write_text("\n".join(md) + "\n", encoding="utf-8")
-    return (f"report.md, summary.csv, runs.csv, anova.csv, tukey.csv and {n_png} PNG figures from "
+    return (f"report.md, summary.csv, runs.csv, anova.csv, tukey.csv, paired.csv and {n_png} PNG figures from "
             f"{len(records)} runs")
 
 
@@ -446,7 +460,7 @@ def _markdown(folder, config, records, table, rpis, best, bounds, stats_rows, tu
                             for t in pooled]) + [""]
 
     # bound
-    lines += ["## Gap to the lower bound", "",
+    lines += [_BOUND_HEADING, "",
               "LB is `habc-gym bound` (w1 L* + w2 / C*; no path reaches it). Gap = 100 (f - LB) / LB, for the min "
               "and the mean f.", ""]
     header = ["Instance", "LB"] + [f"{a} min / mean gap %" for a in algorithms]
@@ -464,6 +478,91 @@ def _markdown(folder, config, records, table, rpis, best, bounds, stats_rows, tu
     lines += _md_table(header, rows) + [""]
     lines += figure_lines
     return lines
+
+
+_BOUND_HEADING = "## Gap to the lower bound"
+
+
+def _paired(records, instances, algorithms) -> list[Any]:
+    """The first algorithm against each other one: all instances pooled, then per instance."""
+    from habc_gym.experiments.paired import compare
+
+    if len(algorithms) < 2:
+        return []
+    ref = algorithms[0]
+    rows = [compare(records, ref, b) for b in algorithms[1:]]
+    rows += [compare(records, ref, b, [inst], scope=inst) for inst in instances for b in algorithms[1:]]
+    return rows
+
+
+def _paired_lines(rows, algorithms) -> list[str]:
+    pooled = [r for r in rows if r.scope == "all"]
+    if not pooled:
+        return []
+    ref = algorithms[0]
+    lines = ["## Paired comparisons", "",
+             f"A = `{ref}` (the config's first algorithm) against each other algorithm B over the same (instance, "
+             "seed) runs, all instances pooled; runs without a path leave their pair out. Wilcoxon signed-rank "
+             "(two-sided); rank-biserial r = (R+ - R-) / (R+ + R-) over the non-zero differences, positive where A "
+             "has the lower f; geo-mean ratio = exp(mean log(f_A / f_B)), below 1 where A is lower, with a 95 % "
+             "percentile bootstrap interval. Per instance: paired.csv.", ""]
+    body = []
+    for r in pooled:
+        ci = ("—" if r.ratio_low is None else f"[{r.ratio_low:.4f}, {r.ratio_high:.4f}]")
+        body.append([r.b, str(r.pairs), f"{r.a_better} / {r.ties} / {r.b_better}", _p(r.wilcoxon_p),
+                     _fmt(r.rank_biserial, 3), _fmt(r.ratio), ci])
+    lines += _md_table(["B", "pairs", "A better / tied / B better", "Wilcoxon p", "rank-biserial r",
+                        "geo-mean f_A / f_B", "95 % CI"], body) + [""]
+    return lines
+
+
+def _measure(config: ExperimentConfig) -> tuple[str, str]:
+    """The history column of the budget's measure and the second axis of the convergence figures."""
+    if config.budget.generations is not None:
+        return "generation", "evaluations"
+    if config.budget.evaluations is not None:
+        return "evaluations", "seconds"
+    return "seconds", "evaluations"
+
+
+def _overall_convergence(out: Path, config: ExperimentConfig, records, algorithms) -> tuple[int, list[str]]:
+    """``convergence.png``: per algorithm, the mean over its runs of best f / the run's first best f
+    against the budget's measure (the normalisation puts every instance on one scale)."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    key, _ = _measure(config)
+    series: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
+    for r in records:
+        h = r.get("history") or {}
+        xs, ys = h.get(key), h.get("objective")
+        if r.get("feasible") and r["algorithm"] in algorithms and xs and ys and None not in xs and None not in ys:
+            y = np.asarray(ys, dtype=np.float64)
+            series.setdefault(r["algorithm"], []).append((np.asarray(xs, dtype=np.float64), y / y[0]))
+    if not series:
+        return 0, []
+    hi = max(x[-1] for runs in series.values() for x, _ in runs)
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for a_index, alg in enumerate(algorithms):
+        if alg not in series:
+            continue
+        lo = max(x[0] for x, _ in series[alg])
+        grid = np.linspace(lo, hi if hi > lo else lo + 1.0, 300)
+        ys = np.vstack([curve(x, y, grid) for x, y in series[alg]])
+        ax.plot(grid, np.nanmean(ys, axis=0), color=f"C{a_index % 10}", label=alg, linewidth=1.5)
+    ax.set_xlabel(key)
+    ax.set_ylabel("best f / first best f (mean over runs)")
+    ax.set_title(f"all instances, {len(config.seeds)} seeds", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "convergence.png", dpi=100)
+    plt.close(fig)
+    return 1, ["## Convergence, all instances", "",
+               f"Mean over every run of best f / the run's first best f, against {key} (the budget's measure); "
+               "drawn from where every run of the algorithm has started.", "", "![convergence](convergence.png)", ""]
 
 
 def _means_row(kinds, table, rpis, instances, algorithms, rpi_too=False) -> list[str]:
@@ -544,7 +643,7 @@ def _figures(out: Path, config: ExperimentConfig, records, table, instances, alg
         by_cell.setdefault((r["instance"], r["algorithm"]), []).append(r)
     count = 0
     lines = ["## Convergence (Fig. 10)", "",
-             "Best f so far against the algorithm's seconds and against evaluations: mean over the seeds, band "
+             f"Best f so far against {' and against '.join(_measure(config))}: mean over the seeds, band "
              "+- one standard deviation, drawn where every seed's run has started.", ""]
     path_lines = ["## Best paths (Fig. 9)", ""]
     for inst in instances:
@@ -556,7 +655,7 @@ def _figures(out: Path, config: ExperimentConfig, records, table, instances, alg
             if not runs:
                 continue
             colour = f"C{a_index % 10}"
-            for ax, key in zip(axes, ("seconds", "evaluations"), strict=True):
+            for ax, key in zip(axes, _measure(config), strict=True):
                 series = [(np.asarray(r["history"][key], dtype=float),
                            np.asarray(r["history"]["objective"], dtype=float))
                           for r in runs if r["history"].get(key) and None not in r["history"][key]]
@@ -580,7 +679,7 @@ def _figures(out: Path, config: ExperimentConfig, records, table, instances, alg
             count += 1
             path_lines.append(f"![{inst} {alg}](paths/{name})")
         if drawn:
-            for ax, key in zip(axes, ("seconds", "evaluations"), strict=True):
+            for ax, key in zip(axes, _measure(config), strict=True):
                 ax.set_xlabel(key)
                 ax.set_ylabel("best f")
                 ax.grid(alpha=0.3)

@@ -15,7 +15,7 @@ from habc_gym.api import plan
 from habc_gym.budget import Budget
 from habc_gym.config import preset
 from habc_gym.envs import ENV_ID
-from habc_gym.envs.control import PaperPolicy, StaticPolicy, paper_settings
+from habc_gym.envs.control import PaperPolicy, RandomPolicy, StaticPolicy, paper_settings
 from habc_gym.envs.rollout import plan_with_policy, run_episode
 from habc_gym.errors import InputError
 from habc_gym.instances import get_instance, instance_grid
@@ -67,6 +67,23 @@ def test_the_policy_algorithm_is_plan_with_that_policy() -> None:
     assert np.array_equal(got.path, want.path) and got.objective == want.objective
     assert got.settings["schedule"] == want.settings["schedule"] and got.settings["policy"] == "learned"
     assert got.algorithm == "HABC-GA+policy:learned"
+
+
+def test_the_random_algorithm_is_a_seeded_random_policy() -> None:
+    inst = get_instance(NAME)
+    problem = Problem(instance_grid(NAME), inst.start, inst.goal)
+    got = run_algorithm("HABC-GA+random", problem, Budget(generations=5), seed=3)
+    want = plan(instance=NAME, generations=5, seed=3, policy=RandomPolicy(seed=3))
+    assert np.array_equal(got.path, want.path) and got.objective == want.objective
+    assert got.settings["schedule"] == want.settings["schedule"] and got.settings["policy"] == "random"
+    # random actions: the schedule is not the paper's constant one and differs between seeds
+    other = run_algorithm("HABC-GA+random", problem, Budget(generations=5), seed=4)
+    assert len({tuple(s.values()) for s in got.settings["schedule"]}) > 1
+    assert got.settings["schedule"] != other.settings["schedule"]
+    with pytest.raises(InputError, match="only a generation budget"):
+        run_algorithm("HABC-GA+random", problem, Budget(seconds=1.0), seed=3)
+    with pytest.raises(InputError, match="expected an action set"):
+        run_algorithm("HABC-GA+random:huge", problem, Budget(generations=2), seed=3)
 
 
 def _imports(module: Path) -> set[str]:

@@ -85,3 +85,17 @@ def test_missing_key_and_not_a_mapping(tmp_path: Path) -> None:
     path.write_text("- just\n- a list\n")
     with pytest.raises(InputError, match="expected a mapping"):
         load_config(path)
+
+
+def test_set_names_expand_and_clear_instances_load_by_name(tmp_path: Path, maps: Path) -> None:
+    from habc_gym.instances import CLEAR_INSTANCE_NAMES, INSTANCE_NAMES
+
+    config = load_config(write_config(tmp_path, instances=["clear", "B_VA"], seeds=1), check_problems=False)
+    assert [i.name for i in config.instances] == list(CLEAR_INSTANCE_NAMES) + ["B_VA"]
+    twin = config.instance("B_VA_clear")
+    assert (twin.start, twin.goal) == (get_instance("B_VA_clear").start, get_instance("B_VA_clear").goal)
+    assert twin.builtin and twin.map == config.instance("B_VA").map
+    both = load_config(write_config(tmp_path, instances=["paper", "clear"], seeds=1), check_problems=False)
+    assert [i.name for i in both.instances] == list(INSTANCE_NAMES) + list(CLEAR_INSTANCE_NAMES)
+    with pytest.raises(InputError, match="listed twice"):
+        load_config(write_config(tmp_path, instances=["paper", "A_MD"], seeds=1))

@@ -126,7 +126,7 @@ def test_figures_are_written(run_dir, tmp_path: Path) -> None:
     out = tmp_path / "report"
     assert main(["report", str(folder), "--out", str(out)]) == 0
     pngs = sorted(p.relative_to(out).as_posix() for p in out.rglob("*.png"))
-    assert pngs == ["anova.png", "convergence/wall_high.png", "convergence/wall_low.png"] + sorted(
+    assert pngs == ["anova.png", "convergence.png", "convergence/wall_high.png", "convergence/wall_low.png"] + sorted(
         f"paths/{i}__{a}.png" for i in VALUES for a in ALGOS) + ["tukey.png"]
     assert all((out / p).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
 
