@@ -17,6 +17,7 @@ import habc_gym  # noqa: F401 - registers HABCGA-v0
 from habc_gym.api import plan
 from habc_gym.envs.control import PaperPolicy
 from habc_gym.errors import InputError
+from habc_gym.experiments import load_config, read_runs
 from habc_gym.rl import SHIPPED_MODEL, detect_algo, load_model
 
 
@@ -27,30 +28,46 @@ def trained_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 @pytest.mark.slow
-def test_evaluate_writes_table_results_and_figure(trained_run: Path, tmp_path: Path) -> None:
+def test_evaluate_is_an_experiment_config_and_its_report(trained_run: Path, tmp_path: Path) -> None:
     out = tmp_path / "eval"
-    proc = run_script("evaluate.py", "--model", str(trained_run / f"{ENV_ID}.zip"), "--instances", "B_HA", "E_VA",
-                      "--seeds", "1", "--generations", "8", "--static", "0.6", "0.8", "15", "--out", str(out))
+    model = trained_run / f"{ENV_ID}.zip"
+    proc = run_script("evaluate.py", "--model", str(model), "--instances", "B_HA", "E_VA", "--seeds", "2",
+                      "--generations", "8", "--static", "0.6", "0.8", "15", "--workers", "1", "--out", str(out))
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "static setting: p_c=0.6 p_m=0.8 stag_max=15 (given)" in proc.stdout
+    # the evaluation is one experiment config of the runner
+    config = load_config(out / "rl_eval.yaml")
+    learned = f"HABC-GA+policy:{model.resolve()}"
+    assert config.algorithms == (learned, "HABC-GA", "HABC-GA+random", "HABC-GA+static:0.6,0.8,15")
+    assert [i.name for i in config.instances] == ["B_HA", "E_VA"] and config.seeds == (0, 1)
+    assert config.budget.generations == 8
+    records = read_runs(out / "runs" / "runs.jsonl")
+    assert len(records) == 2 * 4 * 2 and all(r["feasible"] and r["generations"] == 8 for r in records)
+    # paired: the same seed gives every policy the same initial population
+    f0 = {}
+    for r in records:
+        f0.setdefault((r["instance"], r["seed"]), set()).add(r["history"]["objective"][0])
+    assert all(len(v) == 1 for v in f0.values())
+    # the paper policy's runs are the paper's planner runs, bit for bit; the learned ones plan(policy=model)
+    for r in records:
+        if r["algorithm"] == "HABC-GA":
+            assert r["objective"] == plan(instance=r["instance"], generations=8, seed=r["seed"]).objective
+        if r["algorithm"] == learned and r["seed"] == 0:
+            assert r["objective"] == plan(instance=r["instance"], generations=8, seed=0, policy=model).objective
     table = (out / "table.md").read_text()
     rows = [line for line in table.splitlines() if line.startswith("| ")]
-    assert rows[0].startswith("| Instance | learned mean | learned best | learned RPI | paper mean")
-    assert [r.split(" | ")[0] for r in rows[1:]] == ["| B_HA", "| E_VA", "| **mean**"]
-    assert "Wilcoxon signed-rank, learned vs paper over 2 paired" in table
-    data = json.loads((out / "results.json").read_text())
-    assert set(data["runs"]) == {"learned", "paper", "random", "static"}
-    for runs in data["runs"].values():
-        assert [(r["instance"], r["seed"]) for r in runs] == [("B_HA", 0), ("E_VA", 0)]
-        assert all(r["generations"] == 8 and len(r["curve"]) == 9 and r["curve"][0] == 1.0 for r in runs)
-    # paired: the same seed gives every policy the same initial population
-    f0 = {name: [r["f0"] for r in runs] for name, runs in data["runs"].items()}
-    assert len({tuple(v) for v in f0.values()}) == 1
-    # the paper policy's runs are the paper's planner runs, bit for bit
-    for run in data["runs"]["paper"]:
-        assert run["objective"] == plan(instance=run["instance"], generations=8, seed=run["seed"]).objective
-    png = (out / "convergence.png").read_bytes()
+    assert [r.split(" | ")[0] for r in rows[1:]] == ["| learned", "| paper", "| random", "| static"]
+    assert "learned vs paper over 4 paired (instance, seed) runs" in table and "Wilcoxon signed-rank p" in table
+    md = (out / "report" / "report.md").read_text()
+    assert "## Paired comparisons" in md and f"A = `{learned}`" in md
+    png = (out / "report" / "convergence.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000
+    # the same command resumes: nothing runs again
+    again = run_script("evaluate.py", "--model", str(model), "--instances", "B_HA", "E_VA", "--seeds", "2",
+                       "--generations", "8", "--static", "0.6", "0.8", "15", "--workers", "1", "--out", str(out),
+                       "--no-figures", "--quiet")
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert len(read_runs(out / "runs" / "runs.jsonl")) == 16
 
 
 @pytest.mark.slow

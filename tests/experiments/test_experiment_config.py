@@ -99,3 +99,16 @@ def test_set_names_expand_and_clear_instances_load_by_name(tmp_path: Path, maps:
     assert [i.name for i in both.instances] == list(INSTANCE_NAMES) + list(CLEAR_INSTANCE_NAMES)
     with pytest.raises(InputError, match="listed twice"):
         load_config(write_config(tmp_path, instances=["paper", "A_MD"], seeds=1))
+
+
+def test_shipped_configs_load_and_rl_eval_is_the_test_split() -> None:
+    from habc_gym.envs.splits import get_split
+
+    folder = Path(__file__).resolve().parents[2] / "configs" / "experiments"
+    configs = {p.stem: load_config(p, check_problems=False) for p in sorted(folder.glob("*.yaml"))}
+    assert {"quick", "table9", "ablations", "rl_eval", "readme_peers", "readme_peers_clear",
+            "readme_ablations"} <= set(configs)
+    rl = configs["rl_eval"]
+    assert tuple(i.name for i in rl.instances) == get_split("test") and len(rl.seeds) == 10
+    assert rl.algorithms[0] == "HABC-GA+policy:learned" and "HABC-GA+random" in rl.algorithms
+    assert rl.budget.generations == 100
