@@ -1,17 +1,17 @@
 #!/usr/bin/env python3
 """How well the ``checks`` count tracks time: seconds per million checks across instances,
-presets and controllers.
+presets and policies.
 
     python benchmarks/bench_checks.py                         # 24 instances x {paper, fast} x {preset, random}
     python benchmarks/bench_checks.py --instances A_MD D_HA --seeds 1 --generations 10   # a quick look
     python benchmarks/bench_checks.py --fit                    # also fit the tally weights to the times
 
 Every run gets a fresh problem (so the roadmap is built inside it), a generation budget and one of
-two controllers: ``preset`` (the preset's fixed ``p_c``, ``p_m``, ``stag_max``) or ``random``
+two policies: ``preset`` (the preset's fixed ``p_c``, ``p_m``, ``stag_max``) or ``random``
 (every tunable drawn uniformly within its declared bounds before each generation, from a generator
 of its own). Time is the process CPU time of initialisation, generations and polish (CPU time,
 not wall time, since the machine may be shared). The table gives, per instance, the seconds per
-million checks of each preset and controller (medians over seeds), and the last line the ratio of
+million checks of each preset and policy (medians over seeds), and the last line the ratio of
 the largest to the smallest cell: the target is 1.5 or less. ``--fit`` prints the non-negative
 least-squares weights of the raw tally counters (``habc_gym.geometry.kernels.T_*``) that make
 ``weights @ tally / seconds`` most nearly constant, to paste into
@@ -46,7 +46,7 @@ SLOTS = ("calls", "steps", "cells", "nodes", "iters", "runs", "arcs", "evals", "
 
 def run_one(args: tuple[str, str, str, int, int]) -> dict:
     """One run: its CPU seconds, its ``checks`` and the raw tally it made."""
-    name, preset_name, controller, seed, gens = args
+    name, preset_name, policy, seed, gens = args
     inst = get_instance(name)
     cfg = preset(preset_name)
     problem = Problem(instance_grid(name), inst.start, inst.goal, weights=cfg.weights,
@@ -58,7 +58,7 @@ def run_one(args: tuple[str, str, str, int, int]) -> dict:
     t0 = time.process_time()
     planner.initialise()
     while planner.has_next():
-        if controller == "random":
+        if policy == "random":
             planner.set_params(**{p.name: (int(knobs.integers(p.low, p.high + 1)) if p.integer
                                            else float(knobs.uniform(p.low, p.high))) for p in planner.tunables})
         planner.step()
@@ -66,7 +66,7 @@ def run_one(args: tuple[str, str, str, int, int]) -> dict:
     seconds = time.process_time() - t0
     tally = problem.geometry.tally - tally0
     assert checks_of(tally) >= result.checks  # the result's own final re-evaluation is not charged
-    return {"instance": name, "preset": preset_name, "controller": controller, "seed": seed,
+    return {"instance": name, "preset": preset_name, "policy": policy, "seed": seed,
             "seconds": seconds, "checks": result.checks, "tally": tally.tolist(), "objective": result.objective}
 
 
@@ -92,7 +92,7 @@ def ratio_table(runs: list[dict], weights: np.ndarray | None = None) -> tuple[li
     cells: dict[tuple[str, str, str], list[float]] = {}
     for r in runs:
         checks = r["checks"] if weights is None else float(np.dot(weights, r["tally"]))
-        cells.setdefault((r["instance"], r["preset"], r["controller"]), []).append(r["seconds"] / checks * 1e6)
+        cells.setdefault((r["instance"], r["preset"], r["policy"]), []).append(r["seconds"] / checks * 1e6)
     med = {k: statistics.median(v) for k, v in cells.items()}
     cols = sorted({(k[1], k[2]) for k in med})
     lines = ["| instance | " + " | ".join(f"{p}/{c}" for p, c in cols) + " |",
@@ -108,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--instances", nargs="+", default=list(INSTANCE_NAMES))
     ap.add_argument("--presets", nargs="+", default=["paper", "fast"])
-    ap.add_argument("--controllers", nargs="+", default=["preset", "random"], choices=["preset", "random"])
+    ap.add_argument("--policies", nargs="+", default=["preset", "random"], choices=["preset", "random"])
     ap.add_argument("--seeds", type=int, default=1)
     ap.add_argument("--first-seed", type=int, default=0, help="seeds first-seed .. first-seed + seeds - 1")
     ap.add_argument("--generations", type=int, default=40)
@@ -121,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
         runs = json.loads(args.load.read_text())
     else:
         tasks = [(name, p, c, s, args.generations) for name in args.instances for p in args.presets
-                 for c in args.controllers for s in range(args.first_seed, args.first_seed + args.seeds)]
+                 for c in args.policies for s in range(args.first_seed, args.first_seed + args.seeds)]
         for p in args.presets:
             _warm(p)
         if args.workers > 1:

@@ -80,8 +80,8 @@ def require_generation_budget(budget: Budget, policy: Any) -> None:
     once per generation and the episode must be reproducible)."""
     if budget.generations is None and budget.checks is None:
         given = f"seconds={budget.seconds:g}" if budget.seconds is not None else f"evaluations={budget.evaluations}"
-        raise InputError(f"policy {policy_label(policy)}: only a generation or checks budget is supported with a "
-                         f"learned policy (got {given}); give generations=N or checks=N")
+        raise InputError(f"policy {policy_label(policy)}: only a generation or checks budget is supported under a "
+                         f"policy (got {given}); give generations=N or checks=N")
 
 
 def plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: Sequence[float],

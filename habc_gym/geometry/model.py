@@ -20,7 +20,7 @@ from habc_gym.geometry.distance import ClearanceField
 #: Weight of each counter of the cost tally (:data:`habc_gym.geometry.kernels.T_CALLS` and the
 #: following) in the ``checks`` count, in units of :data:`CHECK_UNIT`: about the CPU nanoseconds
 #: each costs, fitted (non-negative least squares) so that checks track the planner's time across
-#: the 24 instances, both presets and random controllers (``benchmarks/bench_checks.py``).
+#: the 24 instances, both presets and random policies (``benchmarks/bench_checks.py``).
 CHECK_WEIGHTS = np.array([53, 80, 1, 5, 179, 359000, 93, 7600, 0, 0], dtype=np.int64)
 #: One check is the weight of one sample walked along a segment (``T_STEPS``).
 CHECK_UNIT = 80
