@@ -32,7 +32,7 @@ from habc_gym.planner import HABCGA  # noqa: E402
 from habc_gym.problem import Problem  # noqa: E402
 
 
-def _timed(step, spent: list[float]):  # noqa: ANN001, ANN202
+def _timed(step, spent: list[float]):
     """``step`` adding its wall time to ``spent[0]``."""
     def timed(**settings: float) -> object:
         t0 = time.perf_counter()

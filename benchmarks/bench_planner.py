@@ -55,10 +55,10 @@ def _problem(name: str) -> Problem:
 class _Timed:
     """A phase wrapper adding its wall time to ``spent[key]``."""
 
-    def __init__(self, phase, spent: dict, key: str) -> None:  # noqa: ANN001
+    def __init__(self, phase, spent: dict, key: str) -> None:
         self.phase, self.spent, self.key, self.params = phase, spent, key, phase.params
 
-    def __call__(self, pop, ctx):  # noqa: ANN001, ANN204
+    def __call__(self, pop, ctx):
         t = time.perf_counter()
         out = self.phase(pop, ctx)
         self.spent[self.key] += time.perf_counter() - t

@@ -54,7 +54,7 @@ def test_widest_level_is_the_bottleneck() -> None:
     assert widest_level(cut, (0, 0), (0, 3)) == 0.0
 
 
-def test_open_space_bound_is_the_straight_line_and_the_endpoint_clearance(maps) -> None:  # noqa: ANN001
+def test_open_space_bound_is_the_straight_line_and_the_endpoint_clearance(maps) -> None:
     prob = maps.make_problem_fn(maps.empty_map(40), (5.0, 8.0), (30.0, 20.0))
     b = lower_bound(prob)
     assert b.length == pytest.approx(math.dist((5, 8), (30, 20)))
@@ -62,7 +62,7 @@ def test_open_space_bound_is_the_straight_line_and_the_endpoint_clearance(maps) 
     assert b.objective == pytest.approx(0.002 * b.length + 7.65 / b.clearance)
 
 
-def test_a_door_caps_the_clearance(maps) -> None:  # noqa: ANN001
+def test_a_door_caps_the_clearance(maps) -> None:
     occ = maps.gap_map()
     occ[maps.GAP_ONE_Y, maps.GAP_WALL_X] = True  # only the 5-px gap (rows 26..30) is left
     prob = maps.make_problem_fn(occ, maps.GAP_START, maps.GAP_GOAL)
@@ -73,7 +73,7 @@ def test_a_door_caps_the_clearance(maps) -> None:  # noqa: ANN001
 
 
 @pytest.mark.parametrize("kind", ["random60", "gap40"])
-def test_no_path_beats_the_bound(kind, maps) -> None:  # noqa: ANN001
+def test_no_path_beats_the_bound(kind, maps) -> None:
     if kind == "random60":
         prob = maps.make_problem_fn(maps.random_map(), maps.RANDOM_START, maps.RANDOM_GOAL)
     else:
@@ -89,7 +89,7 @@ def test_no_path_beats_the_bound(kind, maps) -> None:  # noqa: ANN001
             assert ind.objective >= b.objective
 
 
-def test_cli_bound_prints_one_line_per_instance(capsys) -> None:  # noqa: ANN001
+def test_cli_bound_prints_one_line_per_instance(capsys) -> None:
     assert main(["bound", "--instance", "D_MD", "B_HA"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert [line.split(":")[0] for line in lines] == ["D_MD", "B_HA"]
@@ -98,13 +98,13 @@ def test_cli_bound_prints_one_line_per_instance(capsys) -> None:  # noqa: ANN001
 
 @pytest.mark.parametrize("argv", [["bound"], ["bound", "--instance", "Z_ZZ"],
                                   ["bound", STREET, "--start", "15", "15"]])
-def test_cli_bound_bad_input_is_one_line(argv, capsys) -> None:  # noqa: ANN001
+def test_cli_bound_bad_input_is_one_line(argv, capsys) -> None:
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and "\n" not in err
 
 
-def test_cli_bound_start_inside_an_obstacle_is_one_line(capsys) -> None:  # noqa: ANN001
+def test_cli_bound_start_inside_an_obstacle_is_one_line(capsys) -> None:
     from habc_gym.grid.io import load_map
 
     ys, xs = load_map(STREET).occupied.nonzero()

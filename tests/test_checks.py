@@ -36,7 +36,7 @@ def fresh(occ: np.ndarray) -> Problem:
     return Problem(GridMap(occ), (2.0, 2.0), (57.0, 57.0))
 
 
-def spent(problem: Problem, work) -> np.ndarray:  # noqa: ANN001
+def spent(problem: Problem, work) -> np.ndarray:
     """The raw tally ``work()`` adds to the problem's geometry."""
     before = problem.geometry.snapshot()
     work()
@@ -89,10 +89,10 @@ def test_crossover_mutation_and_onlooker_moves_charge(random_problem: Problem, p
 class Spy:
     """A phase wrapper recording the tally each call adds and the call's operator stats."""
 
-    def __init__(self, phase, problem: Problem) -> None:  # noqa: ANN001
+    def __init__(self, phase, problem: Problem) -> None:
         self.phase, self.problem, self.params, self.calls = phase, problem, phase.params, []
 
-    def __call__(self, pop, ctx):  # noqa: ANN001, ANN204
+    def __call__(self, pop, ctx):
         before = dict(ctx.stats)
         used = self.problem.geometry.snapshot()
         out = self.phase(pop, ctx)
@@ -123,7 +123,7 @@ def test_every_phase_restart_and_the_polish_charge(random60: np.ndarray) -> None
 
 
 # -- determinism and privacy ------------------------------------------------------------------------
-def fingerprint(result) -> dict:  # noqa: ANN001
+def fingerprint(result) -> dict:
     return {"path": np.asarray(result.path).tolist(), "objective": result.objective, "checks": result.checks,
             "history": [(h["objective"], h["checks"]) for h in result.history], "generations": result.generations}
 

@@ -49,7 +49,7 @@ def write(tmp_path: Path, text: str) -> Path:
     return path
 
 
-def test_unknown_key_is_named(tmp_path) -> None:  # noqa: ANN001
+def test_unknown_key_is_named(tmp_path) -> None:
     with pytest.raises(InputError) as info:
         PlannerConfig.from_yaml(write(tmp_path, "pop_size: 20\npopsize: 30\n"))
     msg = str(info.value)
@@ -80,7 +80,7 @@ def test_unknown_key_is_named(tmp_path) -> None:  # noqa: ANN001
     ("weights: {length: 0.002, safty: 7.65}", "weights"),
     ("weights: [0.002, 7.65]", "weights"),
 ])
-def test_bad_value_is_named(text, key, tmp_path) -> None:  # noqa: ANN001
+def test_bad_value_is_named(text, key, tmp_path) -> None:
     with pytest.raises(InputError) as info:
         PlannerConfig.from_yaml(write(tmp_path, text + "\n"))
     msg = str(info.value)
@@ -93,7 +93,7 @@ def test_weights_as_mapping_or_triple() -> None:
     assert a.weights == b.weights == Weights(0.01, 5.0, 2.0)
 
 
-def test_bad_yaml_and_missing_file(tmp_path) -> None:  # noqa: ANN001
+def test_bad_yaml_and_missing_file(tmp_path) -> None:
     with pytest.raises(InputError, match="YAML"):
         PlannerConfig.from_yaml(write(tmp_path, "p_c: [1, 2\n"))
     with pytest.raises(InputError, match="cannot read"):
@@ -111,31 +111,31 @@ def test_replace_validates_and_keeps_the_rest() -> None:
 
 
 @pytest.mark.parametrize("value", ["RRT", "grid", 1, None])
-def test_restart_source_must_be_named(value) -> None:  # noqa: ANN001
+def test_restart_source_must_be_named(value) -> None:
     with pytest.raises(InputError, match="restart_source"):
         PlannerConfig(restart_source=value)
 
 
 @pytest.mark.parametrize("value", ["grid", None, True])
-def test_init_fallback_must_be_named(value) -> None:  # noqa: ANN001
+def test_init_fallback_must_be_named(value) -> None:
     with pytest.raises(InputError, match="init_fallback"):
         PlannerConfig(init_fallback=value)
 
 
 @pytest.mark.parametrize("value", [1, "yes", None])
-def test_polish_must_be_a_boolean(value) -> None:  # noqa: ANN001
+def test_polish_must_be_a_boolean(value) -> None:
     with pytest.raises(InputError, match="polish="):
         PlannerConfig(polish=value)
 
 
 @pytest.mark.parametrize("value", [-0.1, 1.0, float("nan"), "half"])
-def test_rrt_medial_share_must_lie_in_zero_one(value) -> None:  # noqa: ANN001
+def test_rrt_medial_share_must_lie_in_zero_one(value) -> None:
     with pytest.raises(InputError, match="rrt_medial_share"):
         PlannerConfig(rrt_medial_share=value)
 
 
 @pytest.mark.parametrize("value", [1, "yes", None])
-def test_rrt_bidirectional_must_be_a_boolean(value) -> None:  # noqa: ANN001
+def test_rrt_bidirectional_must_be_a_boolean(value) -> None:
     with pytest.raises(InputError, match="rrt_bidirectional"):
         PlannerConfig(rrt_bidirectional=value)
 
@@ -151,7 +151,7 @@ def test_unknown_preset_lists_the_available_ones() -> None:
 @pytest.mark.parametrize("kwargs", [{}, {"generations": 5, "evaluations": 100},
                                     {"generations": 5, "seconds": 1.0},
                                     {"generations": 5, "evaluations": 100, "seconds": 1.0}])
-def test_budget_requires_exactly_one_kind(kwargs) -> None:  # noqa: ANN001
+def test_budget_requires_exactly_one_kind(kwargs) -> None:
     with pytest.raises(InputError, match="exactly one"):
         Budget(**kwargs)
 
@@ -159,7 +159,7 @@ def test_budget_requires_exactly_one_kind(kwargs) -> None:  # noqa: ANN001
 @pytest.mark.parametrize("kwargs", [{"generations": 0}, {"generations": 2.5}, {"generations": True},
                                     {"evaluations": -1}, {"seconds": 0.0}, {"seconds": math.nan},
                                     {"seconds": math.inf}])
-def test_budget_rejects_bad_values(kwargs) -> None:  # noqa: ANN001
+def test_budget_rejects_bad_values(kwargs) -> None:
     with pytest.raises(InputError) as info:
         Budget(**kwargs)
     assert next(iter(kwargs)) in str(info.value)

@@ -31,18 +31,18 @@ def test_the_clock_has_deadlines_only_for_seconds_budgets() -> None:
     assert 0 < INIT_SHARE < SEARCH_SHARE < POLISH_SHARE < 1
 
 
-def test_a_passed_deadline_with_no_path_fails_at_once_naming_the_time_budget(gap_problem) -> None:  # noqa: ANN001
+def test_a_passed_deadline_with_no_path_fails_at_once_naming_the_time_budget(gap_problem) -> None:
     past = time.perf_counter() - 1.0
     with pytest.raises(NoFeasiblePath, match="time budget"):
         grow_population(gap_problem, RRTStar(iterations=500), 5, np.random.default_rng(0),
                         soft_deadline=past, deadline=past)
 
 
-def test_past_the_soft_deadline_the_population_is_completed_from_the_paths_found(random_problem) -> None:  # noqa: ANN001
+def test_past_the_soft_deadline_the_population_is_completed_from_the_paths_found(random_problem) -> None:
     calls = []
 
     class Once(RRTStar):  # the first run gives a path; then the soft deadline has passed
-        def __call__(self, problem, rng):  # noqa: ANN001, ANN204
+        def __call__(self, problem, rng):
             calls.append(1)
             return super().__call__(problem, rng)
 
@@ -54,7 +54,7 @@ def test_past_the_soft_deadline_the_population_is_completed_from_the_paths_found
     assert all(np.array_equal(p, paths[0]) for p in paths)  # no fallback: copies
 
 
-def test_generation_budgets_never_read_the_deadlines(random_problem) -> None:  # noqa: ANN001
+def test_generation_budgets_never_read_the_deadlines(random_problem) -> None:
     """The same seed gives the same result whatever the clock says (no stage looks at it)."""
     cfg = preset("fast").replace(pop_size=8)
     a = HABCGA(random_problem, cfg, Budget(generations=6), seed=3).run()
@@ -62,13 +62,13 @@ def test_generation_budgets_never_read_the_deadlines(random_problem) -> None:  #
     assert np.array_equal(a.path, b.path) and a.objective == b.objective
 
 
-def _polish_input(random_problem) -> Individual:  # noqa: ANN001
+def _polish_input(random_problem) -> Individual:
     planner = HABCGA(random_problem, preset("paper").replace(pop_size=6), Budget(generations=3), seed=2)
     planner.run()
     return planner.best
 
 
-def test_a_polish_split_into_short_kernel_calls_gives_the_same_path(random_problem, monkeypatch) -> None:  # noqa: ANN001
+def test_a_polish_split_into_short_kernel_calls_gives_the_same_path(random_problem, monkeypatch) -> None:
     z = _polish_input(random_problem)
     whole, _ = BandPolish()(random_problem, z, None)
     monkeypatch.setattr(polish_module, "VISITS_PER_CALL", 7)  # one sweep per call
@@ -76,7 +76,7 @@ def test_a_polish_split_into_short_kernel_calls_gives_the_same_path(random_probl
     assert np.array_equal(whole.points, split.points) and whole.objective == split.objective
 
 
-def test_a_polish_past_its_deadline_stops_with_a_feasible_path_no_worse(random_problem) -> None:  # noqa: ANN001
+def test_a_polish_past_its_deadline_stops_with_a_feasible_path_no_worse(random_problem) -> None:
     z = _polish_input(random_problem)
     out, _ = BandPolish(deadline=time.perf_counter() - 1.0)(random_problem, z, None)
     assert random_problem.path_feasible(np.array(out.points)) and out.objective <= z.objective
@@ -89,14 +89,14 @@ def test_paper_says_no_within_a_seconds_budget_on_a_one_pixel_maze() -> None:
     assert time.perf_counter() - start < 60  # not the 100 escalating RRT* runs of a generation budget
 
 
-def test_fast_finds_a_path_in_the_one_pixel_maze_from_the_roadmap(checker) -> None:  # noqa: ANN001
+def test_fast_finds_a_path_in_the_one_pixel_maze_from_the_roadmap(checker) -> None:
     result = habc_gym.plan(MAZE, (161, 461), (166, 475), preset="fast", generations=5, seed=0)
     occ = load_map(MAZE).occupied
     report = checker.check(occ, {"path": np.asarray(result.path).tolist()})
     assert report["feasible"] and abs(report["objective"] - result.objective) <= 1e-9
 
 
-def test_scout_restarts_stop_at_the_search_deadline_and_the_source_is_restored(random_problem) -> None:  # noqa: ANN001
+def test_scout_restarts_stop_at_the_search_deadline_and_the_source_is_restored(random_problem) -> None:
     from habc_gym.planner import _UntilDeadline
 
     rrt = RRTStar(iterations=2000)

@@ -26,11 +26,11 @@ KNOBS = ("restart_roadmap_share", "restart_candidates")
 GENS = 12
 
 
-def planner(problem, config: PlannerConfig, seed: int = 0, generations: int = GENS) -> HABCGA:  # noqa: ANN001
+def planner(problem, config: PlannerConfig, seed: int = 0, generations: int = GENS) -> HABCGA:
     return HABCGA(problem, config, Budget(generations=generations), seed=seed)
 
 
-def same(a, b) -> bool:  # noqa: ANN001
+def same(a, b) -> bool:
     return np.array_equal(a.path, b.path) and a.objective == b.objective and a.evaluations == b.evaluations
 
 
@@ -70,7 +70,7 @@ def test_restart_source_and_share_name_each_other() -> None:
         PlannerConfig.from_dict({"restart_source": "mixed"})  # mixed needs a share
 
 
-def test_yaml_preset_reaches_the_run_and_the_result_records_it(tmp_path: Path, random_problem) -> None:  # noqa: ANN001
+def test_yaml_preset_reaches_the_run_and_the_result_records_it(tmp_path: Path, random_problem) -> None:
     path = tmp_path / "mine.yml"
     path.write_text("restart_roadmap_share: 0.5\nrestart_candidates: 2\nstag_max: 2\n")
     cfg = PlannerConfig.from_yaml(path)
@@ -82,7 +82,7 @@ def test_yaml_preset_reaches_the_run_and_the_result_records_it(tmp_path: Path, r
         (0.5, 2, "mixed")
 
 
-def test_set_params_validates_and_the_record_follows(random_problem) -> None:  # noqa: ANN001
+def test_set_params_validates_and_the_record_follows(random_problem) -> None:
     run = planner(random_problem, PlannerConfig(pop_size=8), generations=2)
     for key, value in (("restart_roadmap_share", 2.0), ("restart_candidates", 0), ("restart_candidates", 9)):
         with pytest.raises(InputError, match=key):
@@ -94,7 +94,7 @@ def test_set_params_validates_and_the_record_follows(random_problem) -> None:  #
 
 
 @pytest.mark.parametrize("source, share", [("rrt", 0.0), ("roadmap", 1.0)])
-def test_share_at_an_end_is_that_restart_source_bit_for_bit(random_problem, source: str, share: float) -> None:  # noqa: ANN001
+def test_share_at_an_end_is_that_restart_source_bit_for_bit(random_problem, source: str, share: float) -> None:
     base = PlannerConfig(pop_size=8, stag_max=2)
     named = planner(random_problem, base.replace(restart_source=source), seed=3).run()
     assert named.counters["restart.attempts"] > 0
@@ -117,7 +117,7 @@ def test_fast_and_paper_presets_are_the_shares_ends_on_an_instance() -> None:
 
 
 @pytest.mark.parametrize("k", [1, 3, 5])
-def test_candidates_set_the_restarts_charge(random_problem, k: int) -> None:  # noqa: ANN001
+def test_candidates_set_the_restarts_charge(random_problem, k: int) -> None:
     run = planner(random_problem, PlannerConfig(pop_size=8, stag_max=1), generations=1)
     run.initialise()
     run.set_params(restart_candidates=k)
@@ -165,8 +165,8 @@ def test_env_full_actions_reach_the_planner_and_paper_policy_is_plan() -> None:
     assert np.array_equal(np.asarray(info["best_path"]), result.path) and info["best_objective"] == result.objective
 
 
-def test_the_roadmap_is_built_at_initialise_only_when_restarts_will_use_it(make_problem, random60,  # noqa: ANN001
-                                                                           random_problem) -> None:  # noqa: ANN001
+def test_the_roadmap_is_built_at_initialise_only_when_restarts_will_use_it(make_problem, random60,
+                                                                           random_problem) -> None:
     from habc_gym.init.roadmap import _ROADMAPS
 
     ends = (tuple(random_problem.start), tuple(random_problem.goal))

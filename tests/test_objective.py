@@ -16,7 +16,7 @@ from habc_gym.objective import Metrics, Weights
 from habc_gym.problem import Problem
 
 
-def empty_problem(**kw) -> Problem:  # noqa: ANN003
+def empty_problem(**kw) -> Problem:
     return Problem(GridMap(np.zeros((40, 40), dtype=bool)), (5.0, 20.0), (35.0, 20.0), **kw)
 
 
@@ -55,7 +55,7 @@ def test_l_shaped_path_has_smoothness_half_pi() -> None:
     [(5, 5), (20, 5), (20, 20), (20, 20)],
     [(5, 5), (20, 5), (20, 5), (20, 5), (20, 20)],
 ])
-def test_consecutive_duplicates_are_ignored_by_smoothness(path) -> None:  # noqa: ANN001
+def test_consecutive_duplicates_are_ignored_by_smoothness(path) -> None:
     path = np.array(path, dtype=np.float64)
     length, smoothness = kernels.length_and_smoothness(path)
     assert length == 30.0
@@ -65,11 +65,11 @@ def test_consecutive_duplicates_are_ignored_by_smoothness(path) -> None:  # noqa
 
 @pytest.mark.parametrize("path", [[(5, 5), (20, 5)], [(5, 5), (5, 5), (20, 5)], [(5, 5), (12, 5), (20, 5)],
                                   [(5, 5), (12, 5), (12, 5), (20, 5)]])
-def test_straight_paths_with_or_without_duplicates_have_smoothness_zero(path) -> None:  # noqa: ANN001
+def test_straight_paths_with_or_without_duplicates_have_smoothness_zero(path) -> None:
     assert kernels.length_and_smoothness(np.array(path, dtype=np.float64)) == pytest.approx((15.0, 0.0), abs=1e-12)
 
 
-def test_u_turn_gives_pi(checker) -> None:  # noqa: ANN001
+def test_u_turn_gives_pi(checker) -> None:
     path = np.array([(5.0, 20.0), (30.0, 20.0), (10.0, 20.0)])
     length, smoothness = kernels.length_and_smoothness(path)
     assert length == 45.0
@@ -103,7 +103,7 @@ def test_default_weights_are_the_papers() -> None:
 
 @pytest.mark.parametrize("name", ["length", "safety", "smoothness"])
 @pytest.mark.parametrize("value", [-0.1, -1, math.nan, math.inf, -math.inf, "1.0", None])
-def test_weights_reject_bad_values(name, value) -> None:  # noqa: ANN001
+def test_weights_reject_bad_values(name, value) -> None:
     with pytest.raises(InputError) as info:
         Weights(**{name: value})
     msg = str(info.value)
@@ -116,7 +116,7 @@ def test_metrics_safety_is_inverse_mindis() -> None:
 
 
 # -- Problem.evaluate ----------------------------------------------------------------------------
-def test_evaluate_returns_none_for_infeasible_paths(maps, make_problem) -> None:  # noqa: ANN001
+def test_evaluate_returns_none_for_infeasible_paths(maps, make_problem) -> None:
     prob = make_problem(maps.gap_map(), maps.GAP_START, maps.GAP_GOAL)
     assert prob.evaluate(np.array([prob.start, prob.goal])) is None  # through the wall
     assert prob.evaluate(np.array([prob.start, (15.0, 10.2), (25.0, 10.2), prob.goal])) is None  # grazes
@@ -124,7 +124,7 @@ def test_evaluate_returns_none_for_infeasible_paths(maps, make_problem) -> None:
     assert prob.evaluate(np.array([prob.start, (15.0, 10.2), (25.0, 10.2), prob.goal]), exact=False) is None
 
 
-def test_evaluate_agrees_with_checker_on_feasible_paths(random_problem, random60, checker) -> None:  # noqa: ANN001
+def test_evaluate_agrees_with_checker_on_feasible_paths(random_problem, random60, checker) -> None:
     from habc_gym.init import RRTStar
 
     rng = np.random.default_rng(3)
@@ -148,7 +148,7 @@ def test_evaluate_agrees_with_checker_on_feasible_paths(random_problem, random60
     assert n >= 10
 
 
-def test_evaluate_gap_paths_agree_with_checker(maps, make_problem, checker) -> None:  # noqa: ANN001
+def test_evaluate_gap_paths_agree_with_checker(maps, make_problem, checker) -> None:
     occ = maps.gap_map()
     prob = make_problem(occ, maps.GAP_START, maps.GAP_GOAL)
     for path in ([prob.start, (15.0, 10.0), (25.0, 10.0), prob.goal],

@@ -36,7 +36,7 @@ def run(problem: Problem, seed: int, generations: int = 6, config: PlannerConfig
     return planner
 
 
-def test_same_seed_is_bit_identical_in_process(random_problem) -> None:  # noqa: ANN001
+def test_same_seed_is_bit_identical_in_process(random_problem) -> None:
     a, b = fingerprint(run(random_problem, 3)), fingerprint(run(random_problem, 3))
     assert a == b
     np.testing.assert_array_equal(np.array(a["path"]), np.array(b["path"]))
@@ -63,7 +63,7 @@ print(json.dumps({"path": np.asarray(result.path).tolist(), "objective": result.
 
 
 @pytest.mark.slow
-def test_same_seed_is_bit_identical_across_processes(random_problem, random60, tmp_path) -> None:  # noqa: ANN001
+def test_same_seed_is_bit_identical_across_processes(random_problem, random60, tmp_path) -> None:
     np.save(tmp_path / "map.npy", random60)
     (tmp_path / "run.py").write_text(SCRIPT)
     env = dict(os.environ, PYTHONPATH=str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""),
@@ -75,13 +75,13 @@ def test_same_seed_is_bit_identical_across_processes(random_problem, random60, t
     assert other == fingerprint(run(random_problem, 4))  # json round-trips floats exactly
 
 
-def test_different_seeds_differ(random_problem) -> None:  # noqa: ANN001
+def test_different_seeds_differ(random_problem) -> None:
     a, b = fingerprint(run(random_problem, 5)), fingerprint(run(random_problem, 6))
     assert a["path"] != b["path"]
     assert a["history"] != b["history"]
 
 
-def test_generation_budget_runs_exactly_that_many_generations(random_problem) -> None:  # noqa: ANN001
+def test_generation_budget_runs_exactly_that_many_generations(random_problem) -> None:
     planner = run(random_problem, 1, generations=4)
     assert planner.generation == 4
     assert not planner.has_next()
@@ -89,7 +89,7 @@ def test_generation_budget_runs_exactly_that_many_generations(random_problem) ->
 
 
 @pytest.mark.parametrize("budget", [60, 150])
-def test_evaluation_budget_stops_once_spent(budget, random_problem) -> None:  # noqa: ANN001
+def test_evaluation_budget_stops_once_spent(budget, random_problem) -> None:
     planner = HABCGA(random_problem, SMALL, Budget(evaluations=budget), seed=2)
     result = planner.run()
     assert planner.evaluations >= budget
@@ -100,7 +100,7 @@ def test_evaluation_budget_stops_once_spent(budget, random_problem) -> None:  # 
     assert evals[-2] < budget, "ran a generation after the budget was already spent"
 
 
-def test_history_best_never_increases(random_problem, gap_problem) -> None:  # noqa: ANN001
+def test_history_best_never_increases(random_problem, gap_problem) -> None:
     for prob in (random_problem, gap_problem):
         planner = run(prob, 7, generations=10)
         best = [h["objective"] for h in planner.history]
@@ -110,7 +110,7 @@ def test_history_best_never_increases(random_problem, gap_problem) -> None:  # n
 
 
 @pytest.mark.parametrize("changes", [{}, {"rrt_bidirectional": True}, {"restart_candidates": 1, "stag_max": 1}])
-def test_result_passes_the_checker(changes, random_problem, random60, checker) -> None:  # noqa: ANN001
+def test_result_passes_the_checker(changes, random_problem, random60, checker) -> None:
     planner = run(random_problem, 8, generations=12, config=SMALL.replace(**changes))
     again = run(random_problem, 8, generations=12, config=SMALL.replace(**changes))
     assert fingerprint(planner) == fingerprint(again)
@@ -124,7 +124,7 @@ def test_result_passes_the_checker(changes, random_problem, random60, checker) -
     assert result.feasible and result.vertices == len(result.path)
 
 
-def test_solves_the_gap_map_in_a_few_generations(gap_problem, gap40, checker) -> None:  # noqa: ANN001
+def test_solves_the_gap_map_in_a_few_generations(gap_problem, gap40, checker) -> None:
     planner = HABCGA(gap_problem, PlannerConfig(pop_size=6, rrt_iterations=1500), Budget(generations=3), seed=0)
     result = planner.run()
     report = checker.check(gap40, result.to_dict())
@@ -136,7 +136,7 @@ def test_solves_the_gap_map_in_a_few_generations(gap_problem, gap40, checker) ->
     assert xs.min() < 20 < xs.max()
 
 
-def test_unreachable_goal_is_reported_at_once(maps, make_problem) -> None:  # noqa: ANN001
+def test_unreachable_goal_is_reported_at_once(maps, make_problem) -> None:
     prob = make_problem(maps.blocked_goal_map(), maps.BOX_START, maps.BOX_GOAL)
     planner = HABCGA(prob, SMALL, Budget(generations=2), seed=0)
     with pytest.raises(NoFeasiblePath, match="unreachable"):
@@ -144,7 +144,7 @@ def test_unreachable_goal_is_reported_at_once(maps, make_problem) -> None:  # no
 
 
 # -- parameter control -------------------------------------------------------------------------------
-def test_set_params_changes_the_next_generation(gap_problem) -> None:  # noqa: ANN001
+def test_set_params_changes_the_next_generation(gap_problem) -> None:
     planner = HABCGA(gap_problem, SMALL, Budget(generations=3), seed=0)
     core = ("p_c", "p_m", "stag_max")
     assert {k: planner.params[k] for k in core} == {"p_c": 0.6, "p_m": 0.8, "stag_max": 3}
@@ -163,7 +163,7 @@ def test_set_params_changes_the_next_generation(gap_problem) -> None:  # noqa: A
 @pytest.mark.parametrize(("name", "value"), [("p_c", 1.5), ("p_c", -0.1), ("p_m", float("nan")), ("p_m", "0.5"),
                                              ("stag_max", 2.5), ("stag_max", 0), ("stag_max", 51),
                                              ("stag_max", True), ("p_c", None)])
-def test_set_params_rejects_bad_values(name, value, gap_problem) -> None:  # noqa: ANN001
+def test_set_params_rejects_bad_values(name, value, gap_problem) -> None:
     planner = HABCGA(gap_problem, SMALL, Budget(generations=3), seed=0)
     before = planner.params
     with pytest.raises(InputError) as info:
@@ -173,7 +173,7 @@ def test_set_params_rejects_bad_values(name, value, gap_problem) -> None:  # noq
     assert planner.params == before
 
 
-def test_set_params_rejects_unknown_names(gap_problem) -> None:  # noqa: ANN001
+def test_set_params_rejects_unknown_names(gap_problem) -> None:
     planner = HABCGA(gap_problem, SMALL, Budget(generations=3), seed=0)
     with pytest.raises(InputError, match="pop_size"):
         planner.set_params(pop_size=10)
@@ -182,13 +182,13 @@ def test_set_params_rejects_unknown_names(gap_problem) -> None:  # noqa: ANN001
     assert planner.generation == 0
 
 
-def test_set_params_accepts_numpy_scalars(gap_problem) -> None:  # noqa: ANN001
+def test_set_params_accepts_numpy_scalars(gap_problem) -> None:
     planner = HABCGA(gap_problem, SMALL, Budget(generations=3), seed=0)
     planner.set_params(p_c=np.float32(0.5), p_m=np.float64(0.25), stag_max=np.int64(10))
     assert {k: planner.params[k] for k in ("p_c", "p_m", "stag_max")} == {"p_c": 0.5, "p_m": 0.25, "stag_max": 10}
 
 
-def test_planner_with_rng_uses_it(random_problem) -> None:  # noqa: ANN001
+def test_planner_with_rng_uses_it(random_problem) -> None:
     a = HABCGA(random_problem, SMALL, Budget(generations=2), rng=np.random.default_rng(9))
     b = HABCGA(random_problem, SMALL, Budget(generations=2), seed=9)
     assert fingerprint(_run(a)) == fingerprint(_run(b))
@@ -199,7 +199,7 @@ def _run(planner: HABCGA) -> HABCGA:
     return planner
 
 
-def test_population_stays_feasible_and_sized(gap_problem, gap40, checker) -> None:  # noqa: ANN001
+def test_population_stays_feasible_and_sized(gap_problem, gap40, checker) -> None:
     planner = HABCGA(gap_problem, SMALL, Budget(generations=8), seed=11)
     while planner.has_next():
         planner.step()
@@ -212,7 +212,7 @@ def test_population_stays_feasible_and_sized(gap_problem, gap40, checker) -> Non
     assert report["feasible"]
 
 
-def test_problem_on_gridmap_source_is_recorded(gap40) -> None:  # noqa: ANN001
+def test_problem_on_gridmap_source_is_recorded(gap40) -> None:
     prob = Problem(GridMap(gap40, source="gap.npy"), (5.0, 20.0), (35.0, 20.0))
     result = run(prob, 0, generations=1)
     assert result.result().map == "gap.npy"
@@ -221,16 +221,16 @@ def test_problem_on_gridmap_source_is_recorded(gap40) -> None:  # noqa: ANN001
 class _RecordingSelection:
     """Wraps the elite selection to record the epsilon it is given."""
 
-    def __init__(self, inner) -> None:  # noqa: ANN001
+    def __init__(self, inner) -> None:
         self.inner, self.seen = inner, []
 
-    def __call__(self, merged, p_size, epsilon, rng):  # noqa: ANN001, ANN204
+    def __call__(self, merged, p_size, epsilon, rng):
         self.seen.append(epsilon)
         return self.inner(merged, p_size, epsilon, rng)
 
 
 @pytest.mark.parametrize("kind", ["generations", "evaluations", "seconds"])
-def test_epsilon_follows_the_budget(kind, random_problem) -> None:  # noqa: ANN001
+def test_epsilon_follows_the_budget(kind, random_problem) -> None:
     budget = {"generations": Budget(generations=5), "evaluations": Budget(evaluations=200),
               "seconds": Budget(seconds=0.3)}[kind]
     planner = HABCGA(random_problem, SMALL, budget, seed=4)
@@ -253,7 +253,7 @@ def test_epsilon_follows_the_budget(kind, random_problem) -> None:  # noqa: ANN0
         assert planner.clock.left(SEARCH_SHARE) <= planner._last_generation
 
 
-def test_best_metrics_are_the_exact_reported_ones(random_problem) -> None:  # noqa: ANN001
+def test_best_metrics_are_the_exact_reported_ones(random_problem) -> None:
     """The search caches exact clearances, so the best individual's scores are the reported ones."""
     planner = HABCGA(random_problem, SMALL, Budget(generations=8), seed=5)
     planner.initialise()

@@ -51,7 +51,7 @@ def child(problem: Problem, geometry: Individual, parent: Individual) -> Individ
     return Individual.build(problem, np.array(geometry.points)).inherit(parent)
 
 
-def test_phases_run_employed_onlooker_scout_on_one_context_with_the_update_before_the_scout(gap_problem) -> None:  # noqa: ANN001
+def test_phases_run_employed_onlooker_scout_on_one_context_with_the_update_before_the_scout(gap_problem) -> None:
     log: list[dict] = []
     planner = spied(gap_problem, log)
     planner.initialise()
@@ -71,7 +71,7 @@ def test_phases_run_employed_onlooker_scout_on_one_context_with_the_update_befor
     assert planner.generation == 3 and planner.evaluations == start_evals + 3 * 3  # the context's charges count
 
 
-def test_lineage_counters_reset_on_strict_improvement_and_grow_otherwise(gap_problem) -> None:  # noqa: ANN001
+def test_lineage_counters_reset_on_strict_improvement_and_grow_otherwise(gap_problem) -> None:
     log: list[dict] = []
     prob = gap_problem
     slots: dict[str, int] = {}
@@ -125,7 +125,7 @@ def test_lineage_counters_reset_on_strict_improvement_and_grow_otherwise(gap_pro
     assert first["reference"] == first["objective"]
 
 
-def test_a_path_improving_in_the_employed_phase_resets_its_counter(gap_problem) -> None:  # noqa: ANN001
+def test_a_path_improving_in_the_employed_phase_resets_its_counter(gap_problem) -> None:
     log: list[dict] = []
     prob = gap_problem
 
@@ -146,7 +146,7 @@ def test_a_path_improving_in_the_employed_phase_resets_its_counter(gap_problem) 
 
 
 @pytest.mark.parametrize("stag_max", [1, 2])
-def test_the_scout_restarts_a_lineage_after_stag_max_generations_without_improvement(gap_problem,  # noqa: ANN001
+def test_the_scout_restarts_a_lineage_after_stag_max_generations_without_improvement(gap_problem,
                                                                                       stag_max: int) -> None:
     """With phases that never improve, every counter climbs 1, 2, ... until it exceeds ``stag_max``;
     the (real) scout then restarts every path with counter 0, and the climb starts again."""

@@ -45,7 +45,7 @@ _DC = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
 
 
 @njit(cache=True)
-def _ant(allowed, tau, dgoal, sr, sc, gr, gc, alpha, beta, eps, u, seen, stamp, pr, pc, dr, dc):  # noqa: ANN001, ANN201, PLR0913
+def _ant(allowed, tau, dgoal, sr, sc, gr, gc, alpha, beta, eps, u, seen, stamp, pr, pc, dr, dc):
     """One ant's walk (see the module docstring); the path is ``pr[:n], pc[:n]`` for the returned
     ``n`` (0 when the ant failed within ``len(u)`` steps)."""
     top = 0
@@ -100,7 +100,7 @@ def _ant(allowed, tau, dgoal, sr, sc, gr, gc, alpha, beta, eps, u, seen, stamp, 
 
 
 @njit(cache=True)
-def _joined(allowed, sr, sc, gr, gc, dr, dc):  # noqa: ANN001, ANN201
+def _joined(allowed, sr, sc, gr, gc, dr, dc):
     """Whether the allowed steps join pixel (sr, sc) to (gr, gc) (breadth-first search)."""
     h, w = allowed.shape[0], allowed.shape[1]
     seen = np.zeros((h, w), dtype=np.bool_)

@@ -41,7 +41,7 @@ from habc_gym.result import PlanResult
 PLANNERS = ("RRTstar", "InformedRRTstar", "BITstar", "PRMstar")
 
 
-def load_ompl():  # noqa: ANN201
+def load_ompl():
     """``(base, geometric, util)`` of OMPL's bindings, or a one-line InputError without the extra."""
     try:
         from ompl import base, geometric, util
@@ -90,11 +90,11 @@ class OMPLPlanner(Peer):
         si = setup.getSpaceInformation()
 
         class Motion(ob.MotionValidator):
-            def checkMotion(self, s1, s2) -> bool:  # noqa: ANN001, N802
+            def checkMotion(self, s1, s2) -> bool:
                 return problem.segment_check((s1[0], s1[1]), (s2[0], s2[1])) >= 0.0
 
         class InverseClearance(ob.StateCostIntegralObjective):
-            def stateCost(self, s):  # noqa: ANN001, ANN202, N802
+            def stateCost(self, s):
                 return ob.Cost(1.0 / max(problem.clearance((s[0], s[1])), 1e-6))
 
         motion = Motion(si)

@@ -18,7 +18,7 @@ __all__ = ["instance_descriptors", "population_features"]
 
 
 @njit(cache=True)
-def population_features(data, stag_max):  # noqa: ANN001, ANN202
+def population_features(data, stag_max):
     """Observation features 2, 3 and 6-11 (see ``spaces.POPULATION_FEATURES``) from one row per
     path: objective, length, vertices, stagnation, centroid x and y of the inner vertices (NaN
     for a path without any). Objective values are returned raw (the caller scales them)."""

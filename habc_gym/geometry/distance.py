@@ -14,12 +14,12 @@ from numba import njit
 
 
 @njit(cache=True)
-def _voronoi_line(fr, fc, n, d, coor, g):  # noqa: ANN001, ANN202
+def _voronoi_line(fr, fc, n, d, coor, g):
     """One line of the separable feature transform (Maurer, Qi and Raghavan 2003), as scipy's
     ``_VoronoiFT`` does it in 2D, ties included: ``fr``/``fc`` (length ``n``) hold the features
     found so far along the line (row -1: none); ``d`` is the line's axis (0: a column, 1: a row)
     and ``coor`` its fixed coordinate. Rewrites them with the nearest feature of each cell."""
-    l = -1  # noqa: E741
+    l = -1
     for ii in range(n):
         if fr[ii] >= 0:
             fd = fc[ii] if d == 1 else fr[ii]
@@ -36,8 +36,8 @@ def _voronoi_line(fr, fc, n, d, coor, g):  # noqa: ANN001, ANN202
                 tv = float((fr[i1] - coor) if d == 1 else (fc[i1] - coor))
                 if c * (tv * tv) - b * (tu * tu) - a * w_r - a * b * c <= 0.0:
                     break
-                l -= 1  # noqa: E741
-            l += 1  # noqa: E741
+                l -= 1
+            l += 1
             g[l] = ii
     maxl = l
     if maxl < 0:
@@ -48,7 +48,7 @@ def _voronoi_line(fr, fc, n, d, coor, g):  # noqa: ANN001, ANN202
     for k in range(maxl + 1):
         er[k] = fr[g[k]]
         ec[k] = fc[g[k]]
-    l = 0  # noqa: E741
+    l = 0
     for ii in range(n):
         if d == 1:
             t0 = float(er[l] - coor)
@@ -68,13 +68,13 @@ def _voronoi_line(fr, fc, n, d, coor, g):  # noqa: ANN001, ANN202
             if delta1 <= delta2:
                 break
             delta1 = delta2
-            l += 1  # noqa: E741
+            l += 1
         fr[ii] = er[l]
         fc[ii] = ec[l]
 
 
 @njit(cache=True)
-def _feature_transform(obstacle):  # noqa: ANN001, ANN202
+def _feature_transform(obstacle):
     """``(dist, near_y, near_x)`` of a boolean grid: for every cell its nearest obstacle cell and
     the distance to it. The same arrays as ``scipy.ndimage.distance_transform_edt(~obstacle,
     return_indices=True)``, bit for bit (the same separable algorithm and tie rules, pinned by
@@ -117,7 +117,7 @@ def _feature_transform(obstacle):  # noqa: ANN001, ANN202
 
 
 @njit(cache=True)
-def cells_where(mask):  # noqa: ANN001, ANN201
+def cells_where(mask):
     """``(rows, cols)`` int32 of the True cells of a 2D mask in row-major order: ``np.nonzero``'s
     answer, without its int64 arrays (large maps hold millions of such cells)."""
     h, w = mask.shape
@@ -139,7 +139,7 @@ def cells_where(mask):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def component_of(mask, r0, c0):  # noqa: ANN001, ANN201
+def component_of(mask, r0, c0):
     """The 8-connected component of ``mask`` holding cell ``(r0, c0)``, as a boolean array (empty
     when that cell is not in ``mask``): what ``scipy.ndimage.label`` with a full 3 x 3 structure
     gives as ``labels == labels[r0, c0]``, by one span flood fill (a row run at a time)."""
@@ -182,7 +182,7 @@ def component_of(mask, r0, c0):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def _medial_mask(near_y, near_x, dist, gap2):  # noqa: ANN001, ANN202
+def _medial_mask(near_y, near_x, dist, gap2):
     """The medial-axis mask of :meth:`ClearanceField.medial_axis` (padded arrays in, map cells out)."""
     h = near_y.shape[0] - 2
     w = near_y.shape[1] - 2

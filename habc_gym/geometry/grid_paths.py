@@ -25,7 +25,7 @@ STRETCH16 = 1.0 / math.cos(0.5 * math.atan2(1.0, 2.0))
 
 
 @njit(cache=True)
-def _geodesic16(free, moves, sr, sc, gr, gc):  # noqa: ANN001, ANN202
+def _geodesic16(free, moves, sr, sc, gr, gc):
     """Dijkstra over cell centres with the moves of :data:`MOVES16`, each as long as its straight
     line. A move is allowed when its two cells are free and, for a knight move, so are the two
     cells its segment crosses between them. Returns ``inf`` when the goal cell is not reached."""

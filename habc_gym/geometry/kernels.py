@@ -113,7 +113,7 @@ def _inside(ax: float, ay: float, bx: float, by: float, rows: int, cols: int) ->
 
 
 @njit(cache=True, inline="always")
-def _padded_segment(ax: float, ay: float, bx: float, by: float, rows: int, cols: int):  # noqa: ANN202
+def _padded_segment(ax: float, ay: float, bx: float, by: float, rows: int, cols: int):
     """Segment a-b in the padded arrays' coordinates: ``(inside, ax, ay, dx, dy, len2, length, ux,
     uy)`` with ``(ux, uy)`` the unit direction (0 for a point), ``inside`` as :func:`_inside` says
     for the shifted ends."""
@@ -138,7 +138,7 @@ def _n_samples(length: float, h: float) -> int:
 
 
 @njit(cache=True)
-def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001, ANN202
+def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):
     """Distance from the segment to the nearest-obstacle features seen at its samples (>= truth).
 
     Returns early, with some value below ``stop``, as soon as a feature closer than ``stop`` is seen.
@@ -178,7 +178,7 @@ def _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: AN
 
 
 @njit(cache=True)
-def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001, ANN202
+def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):
     """Like :func:`_upper_clearance`, but the walk leaps: from a sample ``s`` whose clearance is at
     least ``lb`` it moves on by ``max(lb - stop, h)``, since no point closer than that to ``s``
     can be closer than ``stop`` to an obstacle; at each sample it measures the nearest cell's
@@ -213,7 +213,7 @@ def _upper_walk(dist, near_y, near_x, ax, ay, bx, by, h, stop):  # noqa: ANN001,
 
 
 @njit(cache=True)
-def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):  # noqa: ANN001, ANN202
+def _closer_than(occ, dist, ax, ay, bx, by, radius, h, stop):
     """Exact: smallest obstacle distance below ``radius`` from the segment, or ``radius`` if none.
 
     The radius tightens as closer obstacles are found, so the result is the exact minimum whenever
@@ -430,7 +430,7 @@ def path_min_clearance(geo, path, stop):
 
 
 @njit(cache=True)
-def length_and_smoothness(path):  # noqa: ANN001, ANN201
+def length_and_smoothness(path):
     """``(Length, Smoothness)`` of a polyline: sum of segment lengths and the largest turning angle.
 
     Zero-length segments (consecutive duplicate points) are skipped, so ``[S, T]`` turns 0.
@@ -464,7 +464,7 @@ def length_and_smoothness(path):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def turn_angles(path):  # noqa: ANN001, ANN201
+def turn_angles(path):
     """Turning angle at every interior vertex (0 where a neighbouring segment has length 0)."""
     n = path.shape[0]
     out = np.zeros(max(n - 2, 0))
@@ -526,7 +526,7 @@ def nearest_feature(geo, ax, ay, bx, by):
 
 
 @njit(cache=True)
-def has_zero_segment(path):  # noqa: ANN001, ANN201
+def has_zero_segment(path):
     """True when two consecutive points coincide."""
     for i in range(path.shape[0] - 1):
         if path[i, 0] == path[i + 1, 0] and path[i, 1] == path[i + 1, 1]:
@@ -535,7 +535,7 @@ def has_zero_segment(path):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def inner_centroid(path):  # noqa: ANN001, ANN201
+def inner_centroid(path):
     """Mean of a polyline's inner vertices (both ends excluded); NaN when it has none."""
     n = path.shape[0]
     if n < 3:
@@ -549,7 +549,7 @@ def inner_centroid(path):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def path_stats(points, clear):  # noqa: ANN001, ANN201
+def path_stats(points, clear):
     """``(length, smoothness, mindis, has_zero_segment)`` of a path with known segment clearances."""
     length, smoothness = length_and_smoothness(points)
     mindis = np.inf

@@ -301,7 +301,7 @@ def _slam(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True)
-def _scan(walls, x, y, dx, dy, known, hit):  # noqa: ANN001, ANN202
+def _scan(walls, x, y, dx, dy, known, hit):
     """One laser scan from ``(x, y)``: ray ``r`` walks the cells ``round((x, y) + (dx, dy)[r, k])``
     (clipped into the map) for ``k = 0, 1, ...``; the cells before its first wall become known, that
     wall is hit."""

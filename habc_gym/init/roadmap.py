@@ -59,7 +59,7 @@ def _feasible_pairs(geo, xy, pairs):
 
 
 @njit(cache=True)
-def _bucket_best(rows, cols, clear, spacing, per_row, n_buckets):  # noqa: ANN001, ANN202
+def _bucket_best(rows, cols, clear, spacing, per_row, n_buckets):
     """Indices, ascending, of the cell of largest ``clear[row, col]`` in each ``spacing`` x
     ``spacing`` bucket (the first on ties)."""
     best = np.full(n_buckets, -1, dtype=np.int64)
@@ -194,7 +194,7 @@ def grid_route(problem: Problem) -> np.ndarray | None:
 
 
 @njit(cache=True)
-def _dijkstra(indptr, target, edge, weight, source, goal, pred, best, tally):  # noqa: ANN001, ANN202
+def _dijkstra(indptr, target, edge, weight, source, goal, pred, best, tally):
     """Shortest path from ``source`` to ``goal`` (``heapq`` of ``(distance, node)``, lazy
     deletion); fills ``pred`` and returns True when ``goal`` is reached. Arc ``a`` (from the node
     whose ``indptr`` range holds it, to ``target[a]``) weighs ``weight[edge[a]]``. The arcs

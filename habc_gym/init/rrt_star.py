@@ -44,7 +44,7 @@ _TREE_FULL = -2
 
 
 @njit(cache=True)
-def _nearest(xs, ys, head, link, box, qx, qy, bucket):  # noqa: ANN001, ANN202
+def _nearest(xs, ys, head, link, box, qx, qy, bucket):
     """``(node, squared distance, visits)`` of the tree node nearest to q: the bucket grid is
     searched ring by ring, only where the tree has buckets (``box[0]..box[1]`` x
     ``box[2]..box[3]``), until no farther ring can hold a closer node. Ties go to the lowest index,
@@ -245,7 +245,7 @@ def _rewire(geo, xs, ys, parent, cost, first_child, next_sib, k, m, near_buf, st
 
 
 @njit(cache=True)
-def _sample(u, it, cell_x, cell_y, med_x, med_y, share, x0, y0, span_x, span_y):  # noqa: ANN001, ANN202, PLR0913
+def _sample(u, it, cell_x, cell_y, med_x, med_y, share, x0, y0, span_x, span_y):
     """A uniform sample over the free cells (a uniform cell index plus a uniform offset inside the
     cell, both from one uniform), or over the whole map when no cells are given. With ``share > 0``
     a uniform below ``share`` picks among the medial-axis cells ``med_x``/``med_y`` instead (the
@@ -379,7 +379,7 @@ def _grow_bi(geo, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, l
 
 
 @njit(cache=True)
-def _extract_bi(xy, parent, ka, kb):  # noqa: ANN001, ANN201
+def _extract_bi(xy, parent, ka, kb):
     """The path root_a..ka then kb..root_b of a joined bidirectional run (one copy of a shared point)."""
     da = 0
     c = ka
@@ -410,7 +410,7 @@ def _extract_bi(xy, parent, ka, kb):  # noqa: ANN001, ANN201
 
 
 @njit(cache=True)
-def _extract(xy, parent, leaf, gx, gy):  # noqa: ANN001, ANN201
+def _extract(xy, parent, leaf, gx, gy):
     """The tree path root..leaf, with the goal appended unless the leaf lies on it."""
     depth = 0
     c = leaf

@@ -193,7 +193,7 @@ class RandomMutationOnlooker(Phase):
 
 
 @njit(cache=True)
-def _walk(indptr, target, nxt, v, goal, u):  # noqa: ANN001, ANN201
+def _walk(indptr, target, nxt, v, goal, u):
     """Random-walk steps from node ``v`` (one uniform each), recording in ``nxt`` the successor of
     every node at its last exit; returns the node reached (``goal`` when it got there)."""
     for s in range(u.shape[0]):

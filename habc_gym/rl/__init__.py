@@ -72,7 +72,7 @@ def load_model(path: str | os.PathLike, env: Any = None, algo: str | None = None
     cls = algo_class(algo or detect_algo(file))
     try:
         model = cls.load(file, device=device)
-    except Exception as exc:  # noqa: BLE001 - any failure to unpickle is the file's fault
+    except Exception as exc:
         raise InputError(f"{file}: cannot be loaded as {cls.__name__} ({type(exc).__name__}: "
                          f"{' '.join(str(exc).split())[:160]})") from None
     if env is not None:

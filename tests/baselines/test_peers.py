@@ -52,7 +52,7 @@ def brute_mindis(problem: Problem, path: np.ndarray) -> float:
     return best
 
 
-def assert_feasible(problem: Problem, result) -> None:  # noqa: ANN001
+def assert_feasible(problem: Problem, result) -> None:
     path = np.asarray(result.path)
     assert result.feasible
     assert np.array_equal(path[0], problem.start) and np.array_equal(path[-1], problem.goal)
@@ -66,13 +66,13 @@ def assert_feasible(problem: Problem, result) -> None:  # noqa: ANN001
 
 
 @pytest.fixture(scope="module")
-def problems(maps) -> list[Problem]:  # noqa: ANN001
+def problems(maps) -> list[Problem]:
     return [maps.make_problem_fn(maps.gap_map(), maps.GAP_START, maps.GAP_GOAL),
             maps.make_problem_fn(maps.random_map(), maps.RANDOM_START, maps.RANDOM_GOAL)]
 
 
 @pytest.mark.parametrize("name", PEERS + ABLATIONS)
-def test_each_algorithm_returns_feasible_paths_by_brute_force(problems, name) -> None:  # noqa: ANN001
+def test_each_algorithm_returns_feasible_paths_by_brute_force(problems, name) -> None:
     for problem in problems:
         result = run_algorithm(name, problem, Budget(evaluations=300), seed=1)
         assert result.algorithm == name
@@ -82,7 +82,7 @@ def test_each_algorithm_returns_feasible_paths_by_brute_force(problems, name) ->
 
 
 @pytest.mark.parametrize("name", PEERS + ABLATIONS)
-def test_same_seed_same_result_under_an_evaluation_budget(problems, name) -> None:  # noqa: ANN001
+def test_same_seed_same_result_under_an_evaluation_budget(problems, name) -> None:
     problem = problems[1]
     a = run_algorithm(name, problem, Budget(evaluations=200), seed=5)
     b = run_algorithm(name, problem, Budget(evaluations=200), seed=5)
@@ -93,7 +93,7 @@ def test_same_seed_same_result_under_an_evaluation_budget(problems, name) -> Non
 
 
 @pytest.mark.parametrize("name", ("PSO-MFB", "IAACO", "RRT*", "SPSFA"))
-def test_generation_and_seconds_budgets_are_honoured(problems, name) -> None:  # noqa: ANN001
+def test_generation_and_seconds_budgets_are_honoured(problems, name) -> None:
     problem = problems[0]
     result = run_algorithm(name, problem, Budget(generations=3), seed=0)
     assert result.generations == 3
@@ -103,13 +103,13 @@ def test_generation_and_seconds_budgets_are_honoured(problems, name) -> None:  #
     assert_feasible(problem, timed)
 
 
-def test_different_seeds_explore_differently(problems) -> None:  # noqa: ANN001
+def test_different_seeds_explore_differently(problems) -> None:
     problem = problems[1]
     paths = {run_algorithm("PSO-SA", problem, Budget(evaluations=200), seed=s).objective for s in range(3)}
     assert len(paths) > 1
 
 
-def test_an_unknown_name_is_one_line(problems) -> None:  # noqa: ANN001
+def test_an_unknown_name_is_one_line(problems) -> None:
     with pytest.raises(InputError) as err:
         run_algorithm("PSO-XYZ", problems[0], Budget(generations=1), seed=0)
     text = str(err.value)
@@ -126,14 +126,14 @@ def test_every_peer_is_registered() -> None:
         assert name + "[:ARG]" in names
 
 
-def test_unreachable_goal_is_reported_not_searched(maps) -> None:  # noqa: ANN001
+def test_unreachable_goal_is_reported_not_searched(maps) -> None:
     problem = maps.make_problem_fn(maps.blocked_goal_map(), (5.0, 5.0), (30.0, 30.0))
     for name in PEERS:
         with pytest.raises(NoFeasiblePath):
             run_algorithm(name, problem, Budget(generations=2), seed=0)
 
 
-def test_rrt_star_improves_with_a_longer_budget(problems) -> None:  # noqa: ANN001
+def test_rrt_star_improves_with_a_longer_budget(problems) -> None:
     problem = problems[1]
     short = run_algorithm("RRT*", problem, Budget(generations=5), seed=3)
     long = run_algorithm("RRT*", problem, Budget(generations=60), seed=3)
@@ -141,7 +141,7 @@ def test_rrt_star_improves_with_a_longer_budget(problems) -> None:  # noqa: ANN0
     assert long.counters["nodes"] > short.counters["nodes"]
 
 
-def test_without_ompl_the_names_give_one_line(problems, monkeypatch) -> None:  # noqa: ANN001
+def test_without_ompl_the_names_give_one_line(problems, monkeypatch) -> None:
     monkeypatch.setitem(sys.modules, "ompl", None)  # "import ompl" raises ImportError
     for name in OMPL:
         with pytest.raises(InputError) as err:
@@ -151,7 +151,7 @@ def test_without_ompl_the_names_give_one_line(problems, monkeypatch) -> None:  #
 
 @needs_ompl
 @pytest.mark.parametrize("name", OMPL)
-def test_ompl_planners_return_feasible_paths(problems, name) -> None:  # noqa: ANN001
+def test_ompl_planners_return_feasible_paths(problems, name) -> None:
     for problem in problems:
         result = run_algorithm(name, problem, Budget(generations=4), seed=2)
         assert_feasible(problem, result)
@@ -159,7 +159,7 @@ def test_ompl_planners_return_feasible_paths(problems, name) -> None:  # noqa: A
 
 @needs_ompl
 @pytest.mark.parametrize("name", OMPL[:3])  # PRM* plans in time slices (see habc_gym.baselines.ompl_peer)
-def test_ompl_same_seed_same_result(problems, name) -> None:  # noqa: ANN001
+def test_ompl_same_seed_same_result(problems, name) -> None:
     problem = problems[1]
     a = run_algorithm(name, problem, Budget(evaluations=3), seed=4)
     b = run_algorithm(name, problem, Budget(evaluations=3), seed=4)
@@ -183,7 +183,7 @@ def test_peer_settings_are_declared_and_validated() -> None:
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(seed=st.integers(0, 10_000), sx=st.floats(2.0, 6.0), sy=st.floats(2.0, 6.0),
        gx=st.floats(33.0, 37.0), gy=st.floats(33.0, 37.0))
-def test_hypothesis_random_maps_feasible_or_reported(maps, seed, sx, sy, gx, gy) -> None:  # noqa: ANN001
+def test_hypothesis_random_maps_feasible_or_reported(maps, seed, sx, sy, gx, gy) -> None:
     """On random cluttered maps with endpoints off the pixel centres, every peer either returns a
     path that brute force finds feasible or says that it found none."""
     occ = maps.random_map(seed=seed, size=40, density=0.12)

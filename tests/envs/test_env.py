@@ -161,7 +161,7 @@ def digest():
 @pytest.mark.slow
 def test_deterministic_across_processes() -> None:
     namespace: dict = {}
-    exec(_DIGEST, namespace)  # noqa: S102 - the same code as the subprocess runs
+    exec(_DIGEST, namespace)
     local = namespace["digest"]()
     proc = subprocess.run([sys.executable, "-c", _DIGEST + "\nprint(digest())"], capture_output=True, text=True,
                           cwd=REPO, timeout=300)

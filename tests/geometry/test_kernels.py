@@ -35,20 +35,20 @@ def geo(args: ClearanceField, r: float = 1.0, min_len: float = 0.0) -> tuple:
     return kernels.pack(args, r, min_len, H)
 
 
-def k_exact(args: ClearanceField, a, b) -> float:  # noqa: ANN001
+def k_exact(args: ClearanceField, a, b) -> float:
     return float(kernels.segment_mindis_exact(geo(args), float(a[0]), float(a[1]), float(b[0]), float(b[1])))
 
 
-def k_check(args: ClearanceField, a, b, r: float, min_len: float = 0.0, need: float = 0.0) -> float:  # noqa: ANN001
+def k_check(args: ClearanceField, a, b, r: float, min_len: float = 0.0, need: float = 0.0) -> float:
     return float(kernels.segment_check(geo(args, r, min_len), float(a[0]), float(a[1]), float(b[0]), float(b[1]),
                                        need))
 
 
-def ref_seg(occ: np.ndarray, a, b) -> float:  # noqa: ANN001
+def ref_seg(occ: np.ndarray, a, b) -> float:
     return reference.path_mindis(np.array([a, b], dtype=np.float64), occ)
 
 
-def random_segments(rng: np.random.Generator, shape: tuple[int, int], n: int, spread: float = 8.0):  # noqa: ANN201
+def random_segments(rng: np.random.Generator, shape: tuple[int, int], n: int, spread: float = 8.0):
     """Random segments inside the map: a uniform start, a normally distributed offset, a few
     axis-aligned, zero-length and quarter-pixel-grid ones (which graze obstacles often)."""
     h, w = shape
@@ -71,14 +71,14 @@ def random_segments(rng: np.random.Generator, shape: tuple[int, int], n: int, sp
 
 
 @pytest.fixture(scope="module")
-def maps_under_test(maps) -> dict[str, np.ndarray]:  # noqa: ANN001
+def maps_under_test(maps) -> dict[str, np.ndarray]:
     return {"random60": maps.random_map(), "maze21": maps.maze_map(), "gap40": maps.gap_map(),
             "empty40": maps.empty_map(40), "dense30": maps.random_map(seed=3, size=30, density=0.3)}
 
 
 # -- exact distance: kernel == reference == checker -----------------------------------------------
 @pytest.mark.parametrize("name", ["random60", "maze21", "gap40", "empty40", "dense30"])
-def test_segment_mindis_exact_matches_reference_and_checker(name, maps_under_test, checker) -> None:  # noqa: ANN001
+def test_segment_mindis_exact_matches_reference_and_checker(name, maps_under_test, checker) -> None:
     occ = maps_under_test[name]
     args = field_args(occ)
     pts = checker.obstacle_points(occ)
@@ -90,7 +90,7 @@ def test_segment_mindis_exact_matches_reference_and_checker(name, maps_under_tes
 
 
 @pytest.mark.parametrize("name", ["random60", "maze21", "dense30"])
-def test_path_mindis_exact_matches_reference_and_checker(name, maps_under_test, checker) -> None:  # noqa: ANN001
+def test_path_mindis_exact_matches_reference_and_checker(name, maps_under_test, checker) -> None:
     occ = maps_under_test[name]
     args = field_args(occ)
     pts = checker.obstacle_points(occ)
@@ -106,7 +106,7 @@ def test_path_mindis_exact_matches_reference_and_checker(name, maps_under_test, 
 
 
 @pytest.mark.parametrize("name", ["random60", "maze21", "dense30", "empty40"])
-def test_upper_walk_bounds_the_clearance_from_above(name, maps_under_test) -> None:  # noqa: ANN001
+def test_upper_walk_bounds_the_clearance_from_above(name, maps_under_test) -> None:
     """The leaping walk's value is a true obstacle's distance (>= the exact clearance), and it
     stops below ``stop`` only for a segment whose exact clearance is below ``stop``."""
     occ = maps_under_test[name]
@@ -127,7 +127,7 @@ def test_upper_walk_bounds_the_clearance_from_above(name, maps_under_test) -> No
 
 @pytest.mark.parametrize(("name", "r"), [("random60", 0.5), ("random60", 1.0), ("random60", 2.0), ("maze21", 0.5),
                                          ("dense30", 0.5), ("dense30", 1.0), ("empty40", 2.0)])
-def test_path_min_clearance_is_the_minimum_of_path_check(name, r, maps_under_test) -> None:  # noqa: ANN001
+def test_path_min_clearance_is_the_minimum_of_path_check(name, r, maps_under_test) -> None:
     """One running radius over the whole path gives exactly (bit for bit) the smallest per-segment
     clearance, -1 exactly when some segment is infeasible, and with ``stop`` a value below
     ``stop`` exactly when the path clears less than ``stop``, else the exact value."""
@@ -166,7 +166,7 @@ coord = st.one_of(quarter, anywhere)
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(ax=coord, ay=coord, bx=coord, by=coord, r=st.sampled_from([0.5, 1.0, 1.5, 2.0, 2.5]))
-def test_hypothesis_segment_kernels_agree_with_reference(ax, ay, bx, by, r, random60) -> None:  # noqa: ANN001
+def test_hypothesis_segment_kernels_agree_with_reference(ax, ay, bx, by, r, random60) -> None:
     args = field_args(random60)
     a, b = (ax, ay), (bx, by)
     ref = ref_seg(random60, a, b)
@@ -182,7 +182,7 @@ def test_hypothesis_segment_kernels_agree_with_reference(ax, ay, bx, by, r, rand
 @settings(max_examples=80, deadline=None)
 @given(pts=st.lists(st.tuples(st.integers(0, 80).map(lambda v: v / 4.0), st.integers(0, 80).map(lambda v: v / 4.0)),
                     min_size=1, max_size=6))
-def test_hypothesis_maze_paths_agree_with_reference(pts, maze21) -> None:  # noqa: ANN001
+def test_hypothesis_maze_paths_agree_with_reference(pts, maze21) -> None:
     args = field_args(maze21)
     path = np.array(pts, dtype=np.float64)
     ref = reference.path_mindis(path, maze21)
@@ -202,7 +202,7 @@ def single_obstacle_map() -> np.ndarray:
     ((10.0, 20.0), (19.0, 20.0), (1.0, 0.0)),    # ends exactly 1 px before it
     ((21.0, 30.0), (21.0, 20.0), (-1.0, 0.0)),   # ends level with it, 1 px to the side
 ])
-def test_axis_aligned_tangent_segment_has_mindis_exactly_one(a, b, toward, checker) -> None:  # noqa: ANN001
+def test_axis_aligned_tangent_segment_has_mindis_exactly_one(a, b, toward, checker) -> None:
     occ = single_obstacle_map()
     args = field_args(occ)
     assert k_exact(args, a, b) == 1.0
@@ -217,7 +217,7 @@ def test_axis_aligned_tangent_segment_has_mindis_exactly_one(a, b, toward, check
 
 
 @pytest.mark.parametrize("direction", [(3.0, 4.0), (1.0, 1.0), (5.0, -12.0), (0.3, 1.0)])
-def test_oblique_tangent_segment_matches_reference(direction) -> None:  # noqa: ANN001
+def test_oblique_tangent_segment_matches_reference(direction) -> None:
     occ = single_obstacle_map()
     args = field_args(occ)
     u = np.array(direction) / np.hypot(*direction)
@@ -233,7 +233,7 @@ def test_oblique_tangent_segment_matches_reference(direction) -> None:  # noqa: 
     assert k_check(args, a - 1e-4 * normal, b - 1e-4 * normal, 1.0) == -1.0
 
 
-def test_maze_corridor_is_feasible_with_mindis_exactly_one(maps, make_problem, checker) -> None:  # noqa: ANN001
+def test_maze_corridor_is_feasible_with_mindis_exactly_one(maps, make_problem, checker) -> None:
     occ = maps.maze_map()
     start, corner, goal = (3.0, 5.0), (15.0, 5.0), (15.0, 15.0)
     prob = make_problem(occ, start, goal)
@@ -251,7 +251,7 @@ def test_maze_corridor_is_feasible_with_mindis_exactly_one(maps, make_problem, c
 
 @pytest.mark.parametrize(("a", "b"), [((14.0, 5.0), (15.0, 6.0)), ((15.0, 6.0), (14.0, 5.0)),
                                       ((13.0, 5.0), (15.0, 7.0))])
-def test_maze_diagonal_step_between_corridor_cells_is_infeasible(a, b, maps, make_problem, checker) -> None:  # noqa: ANN001
+def test_maze_diagonal_step_between_corridor_cells_is_infeasible(a, b, maps, make_problem, checker) -> None:
     occ = maps.maze_map()
     prob = make_problem(occ, (3.0, 5.0), (15.0, 15.0))
     assert prob.segment_check(a, b) == -1.0
@@ -264,7 +264,7 @@ def test_maze_diagonal_step_between_corridor_cells_is_infeasible(a, b, maps, mak
         assert not checker.check(occ, {"path": path.tolist()})["feasible"]
 
 
-def test_zero_length_segment_is_the_point_clearance(maps) -> None:  # noqa: ANN001
+def test_zero_length_segment_is_the_point_clearance(maps) -> None:
     occ = maps.random_map()
     args = field_args(occ)
     rng = np.random.default_rng(5)
@@ -289,7 +289,7 @@ def test_zero_length_segment_is_the_point_clearance(maps) -> None:  # noqa: ANN0
     ((39.0, 0.0), (0.0, 39.0), 1.0),     # corner to corner (touches the ring at both ends)
     ((20.0, 20.0), (20.0, 20.0), 20.0),  # the centre: 20 px to the ring at x = 40 or y = 40
 ])
-def test_virtual_ring_outside_the_map(a, b, expected, checker) -> None:  # noqa: ANN001
+def test_virtual_ring_outside_the_map(a, b, expected, checker) -> None:
     occ = np.zeros((40, 40), dtype=bool)
     args = field_args(occ)
     assert k_exact(args, a, b) == pytest.approx(expected, abs=TOL)
@@ -310,7 +310,7 @@ def test_empty_map_clearance_field_is_distance_to_the_ring() -> None:
 
 # -- segment_check: exact verdict, tight upper bound ----------------------------------------------
 @pytest.mark.parametrize("name", ["random60", "dense30", "maze21"])
-def test_segment_check_verdict_is_exact_and_bound_is_tight(name, maps_under_test) -> None:  # noqa: ANN001
+def test_segment_check_verdict_is_exact_and_bound_is_tight(name, maps_under_test) -> None:
     occ = maps_under_test[name]
     args = field_args(occ)
     rng = np.random.default_rng(2)
@@ -329,7 +329,7 @@ def test_segment_check_verdict_is_exact_and_bound_is_tight(name, maps_under_test
     assert n_loose <= 0.001 * n_feasible, f"{n_loose} of {n_feasible} bounds looser than 1e-6"
 
 
-def test_segment_check_need_gives_up_only_below_need(maps) -> None:  # noqa: ANN001
+def test_segment_check_need_gives_up_only_below_need(maps) -> None:
     occ = maps.random_map()
     args = field_args(occ)
     rng = np.random.default_rng(3)
@@ -352,7 +352,7 @@ def test_min_len_rejects_short_segments_only() -> None:
 
 
 # -- length and turn ------------------------------------------------------------------------------
-def test_length_and_turn_matches_reference_and_checker(checker) -> None:  # noqa: ANN001
+def test_length_and_turn_matches_reference_and_checker(checker) -> None:
     rng = np.random.default_rng(9)
     for _ in range(200):
         n = int(rng.integers(2, 8))
@@ -382,7 +382,7 @@ def test_segment_check_bound_is_tight_at_a_feature_tie() -> None:
     assert k_check(args, a, b, 1.0) == pytest.approx(exact, abs=0.05)
 
 
-def test_segment_check_bound_tight_on_short_random_segments(maps) -> None:  # noqa: ANN001
+def test_segment_check_bound_tight_on_short_random_segments(maps) -> None:
     occ = maps.random_map()
     args = field_args(occ)
     pts = reference.obstacle_points(occ)

@@ -48,7 +48,7 @@ def test_geometry_answers_as_the_brute_force_reference(r: float, min_segment: fl
     assert geo.path_mindis(path) == clear[0]
 
 
-def test_a_problem_geometry_carries_the_problem_model(maps, gap40: np.ndarray) -> None:  # noqa: ANN001
+def test_a_problem_geometry_carries_the_problem_model(maps, gap40: np.ndarray) -> None:
     prob = maps.make_problem_fn(gap40, maps.GAP_START, maps.GAP_GOAL, min_clearance=1.5, min_segment=0.25)
     geo = prob.geometry
     assert geo.field is prob.field

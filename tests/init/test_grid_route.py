@@ -20,7 +20,7 @@ REPO_ROOT = Path(__file__).resolve().parents[2]
 NARROW = [("maze512-1-0.map", (161, 461), (166, 475), 401.0), ("random512-35-1.map", (75, 60), (507, 258), 627.421)]
 
 
-def test_the_route_through_a_one_pixel_corridor_is_feasible_and_exact_at_the_ends(maps, checker) -> None:  # noqa: ANN001
+def test_the_route_through_a_one_pixel_corridor_is_feasible_and_exact_at_the_ends(maps, checker) -> None:
     occ = maps.maze_map()
     start = (maps.MAZE_ROW_X[0], maps.MAZE_ROW)
     goal = (maps.MAZE_COL, maps.MAZE_COL_Y[1])
@@ -33,7 +33,7 @@ def test_the_route_through_a_one_pixel_corridor_is_feasible_and_exact_at_the_end
 
 
 @pytest.mark.parametrize(("name", "start", "goal", "optimal"), NARROW)
-def test_on_narrow_maps_the_route_is_feasible_and_no_longer_than_the_grid_optimum(name: str, start, goal,  # noqa: ANN001
+def test_on_narrow_maps_the_route_is_feasible_and_no_longer_than_the_grid_optimum(name: str, start, goal,
                                                                                   optimal: float) -> None:
     problem = Problem(resolve_map(REPO_ROOT / "maps" / name), start, goal)
     assert RRTStar(iterations=4000, bidirectional=True, medial_share=0.8)(problem, np.random.default_rng(0)) is None
@@ -57,7 +57,7 @@ def test_no_route_when_no_chain_of_clear_cells_exists() -> None:
     assert grid_route(Problem(GridMap(occ), (3, 3), (16, 16))) is None
 
 
-def test_the_route_keeps_a_larger_min_clearance(maps) -> None:  # noqa: ANN001
+def test_the_route_keeps_a_larger_min_clearance(maps) -> None:
     occ = maps.random_map(seed=2, density=0.06)
     problem = Problem(GridMap(occ), maps.RANDOM_START, maps.RANDOM_GOAL, min_clearance=1.5)
     path = grid_route(problem)

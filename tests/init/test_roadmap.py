@@ -24,7 +24,7 @@ def draws(source: RoadmapRestart, problem: Problem, seed: int, n: int) -> list[n
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_every_draw_is_feasible_by_the_checker_with_exact_endpoints(maps, checker, seed: int) -> None:  # noqa: ANN001
+def test_every_draw_is_feasible_by_the_checker_with_exact_endpoints(maps, checker, seed: int) -> None:
     occ = maps.random_map(seed=seed, density=0.1)
     problem = Problem(GridMap(occ), maps.RANDOM_START, maps.RANDOM_GOAL)
     source = RoadmapRestart(RRTStar(), spacing=4.0)
@@ -62,7 +62,7 @@ def test_the_roadmap_is_built_once_per_problem_and_settings(random_problem: Prob
     assert source.roadmap(gap_problem) is not first
 
 
-def test_a_one_pixel_corridor_is_bridged_where_rrt_star_fails(maps, checker) -> None:  # noqa: ANN001
+def test_a_one_pixel_corridor_is_bridged_where_rrt_star_fails(maps, checker) -> None:
     occ = maps.maze_map()
     start = (maps.MAZE_ROW_X[0], maps.MAZE_ROW)
     goal = (maps.MAZE_COL, maps.MAZE_COL_Y[1])
@@ -75,7 +75,7 @@ def test_a_one_pixel_corridor_is_bridged_where_rrt_star_fails(maps, checker) -> 
     assert len(roadmap.xy) > 2  # the chain's points became nodes
 
 
-def test_a_start_at_the_end_of_a_thin_curved_channel_is_joined(checker) -> None:  # noqa: ANN001
+def test_a_start_at_the_end_of_a_thin_curved_channel_is_joined(checker) -> None:
     """A room and a 3 px wide channel that turns twice; the start sits at the channel's far end."""
     occ = np.ones((60, 60), dtype=bool)
     occ[30:58, 2:58] = False  # the room
@@ -101,7 +101,7 @@ class _Spy:
         return RRTStar().step_for(problem)
 
 
-def test_an_unconnected_roadmap_falls_back_to_rrt_star(maps) -> None:  # noqa: ANN001
+def test_an_unconnected_roadmap_falls_back_to_rrt_star(maps) -> None:
     problem = Problem(GridMap(maps.random_map()), maps.RANDOM_START, maps.RANDOM_GOAL)  # its own roadmap
     spy = _Spy()
     source = RoadmapRestart(spy, spacing=4.0)
@@ -168,11 +168,11 @@ def test_planner_with_roadmap_restarts_is_deterministic_and_restarts_from_it(ran
 
 
 # -- the initial population's fallback ------------------------------------------------------------
-def maze_problem(maps) -> Problem:  # noqa: ANN001
+def maze_problem(maps) -> Problem:
     return Problem(GridMap(maps.maze_map()), (maps.MAZE_ROW_X[0], maps.MAZE_ROW), (maps.MAZE_COL, maps.MAZE_COL_Y[1]))
 
 
-def test_init_fallback_fills_the_population_where_every_rrt_run_fails(maps, checker) -> None:  # noqa: ANN001
+def test_init_fallback_fills_the_population_where_every_rrt_run_fails(maps, checker) -> None:
     problem = maze_problem(maps)
     rrt = RRTStar(iterations=500)
     with pytest.raises(NoFeasiblePath, match="init_fallback=roadmap"):
@@ -192,14 +192,14 @@ def test_init_fallback_never_touches_a_search_that_succeeds(random_problem: Prob
     assert all(np.array_equal(a, b) for a, b in zip(plain, with_fallback, strict=True))
 
 
-def test_a_fallback_that_finds_nothing_still_reports_no_feasible_path(maps) -> None:  # noqa: ANN001
+def test_a_fallback_that_finds_nothing_still_reports_no_feasible_path(maps) -> None:
     problem = maze_problem(maps)
     with pytest.raises(NoFeasiblePath, match="nor does the roadmap"):
         grow_population(problem, RRTStar(iterations=300), 2, np.random.default_rng(0), max_attempts=2,
                         fallback=lambda problem, rng: None)
 
 
-def test_planner_plans_a_one_pixel_maze_with_init_fallback(maps, checker) -> None:  # noqa: ANN001
+def test_planner_plans_a_one_pixel_maze_with_init_fallback(maps, checker) -> None:
     problem = maze_problem(maps)
     config = PlannerConfig(init_fallback="roadmap", init_attempts=3, rrt_iterations=300, rrt_max_iterations=600)
     with pytest.raises(NoFeasiblePath):
@@ -209,7 +209,7 @@ def test_planner_plans_a_one_pixel_maze_with_init_fallback(maps, checker) -> Non
     assert checker.check(maps.maze_map(), {"path": np.asarray(result.path).tolist()})["feasible"]
 
 
-def test_the_planner_builds_the_roadmap_while_initialising(maps) -> None:  # noqa: ANN001
+def test_the_planner_builds_the_roadmap_while_initialising(maps) -> None:
     from habc_gym.init import roadmap as module
 
     problem = Problem(GridMap(maps.random_map(seed=11)), maps.RANDOM_START, maps.RANDOM_GOAL)

@@ -370,7 +370,7 @@ def test_hard_goal_is_found_with_a_real_budget() -> None:
 
 @pytest.mark.parametrize("seed", range(8))
 @pytest.mark.parametrize("problem", [gap_problem, hard_problem])
-def test_best_of_picks_the_lowest_objective(problem, seed) -> None:  # noqa: ANN001
+def test_best_of_picks_the_lowest_objective(problem, seed) -> None:
     """best_of cuts losers short; its pick must still be the full evaluation's argmin (first on ties)."""
     p = problem()
     rrt = RRTStar(iterations=6000)

@@ -36,7 +36,7 @@ class ScriptedRng:
         return value
 
 
-def build(prob: Problem, pts) -> Individual:  # noqa: ANN001
+def build(prob: Problem, pts) -> Individual:
     pts = np.array(pts, dtype=np.float64)
     assert prob.path_feasible(pts), f"test path is infeasible: {pts}"
     return Individual.build(prob, pts)
@@ -54,7 +54,7 @@ ABOVE = [(3, 20), (10, 12), (14, 10), (20, 10), (28, 10), (34, 12), (37, 20)]  #
 BELOW = [(3, 20), (10, 28), (14, 30), (20, 30), (28, 30), (34, 28), (37, 20)]  # 7 nodes under it
 
 
-def test_crossover_returns_zeta_i_itself_for_short_paths(gap_problem) -> None:  # noqa: ANN001
+def test_crossover_returns_zeta_i_itself_for_short_paths(gap_problem) -> None:
     short = build(gap_problem, [gap_problem.start, (20, 28), gap_problem.goal])
     long = build(gap_problem, [gap_problem.start, (12, 27), (20, 28), (28, 28), gap_problem.goal])
     rng = np.random.default_rng(0)
@@ -110,7 +110,7 @@ def test_crossover_child_is_algorithm_3(case: str, checker: ModuleType) -> None:
     assert child.stagnation == 4 and child.reference == 99.0  # continues zeta_i's lineage
 
 
-def test_crossover_children_come_from_the_parents(random_problem, make_population) -> None:  # noqa: ANN001
+def test_crossover_children_come_from_the_parents(random_problem, make_population) -> None:
     pop = make_population(random_problem, 6, seed=8)
     rng = np.random.default_rng(9)
     crossed = 0
@@ -136,7 +136,7 @@ def test_crossover_children_come_from_the_parents(random_problem, make_populatio
 
 # -- mutation --------------------------------------------------------------------------------------
 def test_mutation_moves_one_intermediate_node_by_half_its_clearance(random_problem, random60,
-                                                                    make_population, checker) -> None:  # noqa: ANN001
+                                                                    make_population, checker) -> None:
     pop = make_population(random_problem, 4, seed=2)
     pts_obs = checker.obstacle_points(random60)
     rng = np.random.default_rng(3)
@@ -161,7 +161,7 @@ def test_mutation_moves_one_intermediate_node_by_half_its_clearance(random_probl
     assert moved_at == set(range(1, len(short.points) - 1)) or len(moved_at) > 0.6 * (len(short.points) - 2)
 
 
-def test_mutation_ratio_parameter(random_problem, make_population) -> None:  # noqa: ANN001
+def test_mutation_ratio_parameter(random_problem, make_population) -> None:
     z = make_population(random_problem, 1, seed=4)[0]
     rng = np.random.default_rng(5)
     for _ in range(50):
@@ -172,7 +172,7 @@ def test_mutation_ratio_parameter(random_problem, make_population) -> None:  # n
             assert np.hypot(*(out.points[k] - z.points[k])) == pytest.approx(expected, abs=1e-9)
 
 
-def test_mutation_leaves_two_node_paths_alone(make_problem, empty40) -> None:  # noqa: ANN001
+def test_mutation_leaves_two_node_paths_alone(make_problem, empty40) -> None:
     prob = make_problem(empty40, (5.0, 5.0), (30.0, 30.0))
     z = build(prob, [prob.start, prob.goal])
     out, evals = ObstacleAwareMutation()(prob, z, np.random.default_rng(0))
@@ -192,7 +192,7 @@ def expected_selection(merged: list[Individual], p_size: int, epsilon: float, me
 
 
 @pytest.fixture(scope="module")
-def big_pop(maps) -> list[Individual]:  # noqa: ANN001
+def big_pop(maps) -> list[Individual]:
     prob = maps.make_problem_fn(maps.random_map(), maps.RANDOM_START, maps.RANDOM_GOAL)
     pop = maps.population_fn(prob, 16, seed=12)
     assert len({ind.key() for ind in pop}) == 16
@@ -201,7 +201,7 @@ def big_pop(maps) -> list[Individual]:  # noqa: ANN001
 
 @pytest.mark.parametrize(("epsilon", "n_elite"), [(0.0, 1), (0.05, 1), (0.1, 1), (0.25, 3), (0.5, 5),
                                                   (0.75, 8), (0.95, 10), (1.0, 10), (1.5, 10)])
-def test_selection_elite_count_and_fill(epsilon, n_elite, big_pop) -> None:  # noqa: ANN001
+def test_selection_elite_count_and_fill(epsilon, n_elite, big_pop) -> None:
     p_size = 10
     merged = big_pop + big_pop[:5] + [ind.copy() for ind in big_pop[3:9]]  # duplicates, as in POP + children
     for seed in range(6):
@@ -217,14 +217,14 @@ def test_selection_elite_count_and_fill(epsilon, n_elite, big_pop) -> None:  # n
 
 
 @pytest.mark.parametrize("p_size", [1, 3, 16])
-def test_selection_keeps_p_size_and_the_best(p_size, big_pop) -> None:  # noqa: ANN001
+def test_selection_keeps_p_size_and_the_best(p_size, big_pop) -> None:
     for seed in range(5):
         out = DynamicEliteSelection()(list(big_pop), p_size, 0.0, np.random.default_rng(seed))
         assert len(out) == p_size
         assert min(big_pop, key=lambda ind: ind.objective).key() in {ind.key() for ind in out}
 
 
-def test_selection_repeats_best_as_independent_copies_when_few_distinct(big_pop) -> None:  # noqa: ANN001
+def test_selection_repeats_best_as_independent_copies_when_few_distinct(big_pop) -> None:
     merged = big_pop[:3] * 4
     out = DynamicEliteSelection()(merged, 8, 0.2, np.random.default_rng(0))
     assert len(out) == 8
@@ -235,7 +235,7 @@ def test_selection_repeats_best_as_independent_copies_when_few_distinct(big_pop)
 
 
 # -- length shortcut -------------------------------------------------------------------------------
-def test_length_shortcut_on_an_empty_map_goes_straight(make_problem, empty40) -> None:  # noqa: ANN001
+def test_length_shortcut_on_an_empty_map_goes_straight(make_problem, empty40) -> None:
     prob = make_problem(empty40, (5.0, 5.0), (30.0, 30.0))
     z = build(prob, [prob.start, (10, 20), (20, 10), (25, 28), prob.goal])
     out, evals = LengthShortcut()(prob, z, np.random.default_rng(0))
@@ -248,7 +248,7 @@ def is_subsequence(sub: np.ndarray, seq: np.ndarray) -> bool:
     return all(any(p == q for q in it) for p in map(tuple, sub))
 
 
-def test_length_shortcut_never_lengthens_nor_lowers_mindis(random_problem, gap_problem, make_population) -> None:  # noqa: ANN001
+def test_length_shortcut_never_lengthens_nor_lowers_mindis(random_problem, gap_problem, make_population) -> None:
     shortened = 0
     for prob in (random_problem, gap_problem):
         for z in make_population(prob, 10, seed=13):
@@ -265,7 +265,7 @@ def test_length_shortcut_never_lengthens_nor_lowers_mindis(random_problem, gap_p
     assert shortened >= 10
 
 
-def test_length_shortcut_keeps_mindis_through_the_one_pixel_gap(maps, make_problem) -> None:  # noqa: ANN001
+def test_length_shortcut_keeps_mindis_through_the_one_pixel_gap(maps, make_problem) -> None:
     prob = make_problem(maps.gap_map(), maps.GAP_START, maps.GAP_GOAL)
     z = build(prob, [prob.start, (10, 14), (15, 10), (20, 10), (25, 10), (30, 14), prob.goal])
     out, _ = LengthShortcut()(prob, z, np.random.default_rng(0))
@@ -289,7 +289,7 @@ def test_safety_push_moves_away_from_the_nearest_obstacle() -> None:
 
 
 def test_safety_push_strictly_raises_mindis_when_it_changes_the_path(random_problem, gap_problem,
-                                                                      make_population) -> None:  # noqa: ANN001
+                                                                      make_population) -> None:
     changed = 0
     for prob in (random_problem, gap_problem):
         pop = make_population(prob, 10, seed=14)
@@ -317,7 +317,7 @@ def test_safety_push_gives_up_when_another_segment_is_as_close() -> None:
 
 
 # -- smoothness cut --------------------------------------------------------------------------------
-def test_smoothness_cut_on_a_right_angle(make_problem, empty40) -> None:  # noqa: ANN001
+def test_smoothness_cut_on_a_right_angle(make_problem, empty40) -> None:
     prob = make_problem(empty40, (5.0, 5.0), (20.0, 20.0))
     z = build(prob, [prob.start, (20, 5), prob.goal])
     out, evals = SmoothnessCut()(prob, z, np.random.default_rng(0))
@@ -327,7 +327,7 @@ def test_smoothness_cut_on_a_right_angle(make_problem, empty40) -> None:  # noqa
 
 
 def test_smoothness_cut_lowers_the_sharpest_turn_and_stays_feasible(random_problem, gap_problem,
-                                                                   make_population, checker) -> None:  # noqa: ANN001
+                                                                   make_population, checker) -> None:
     cut = 0
     for prob in (random_problem, gap_problem):
         for z in make_population(prob, 10, seed=15):
@@ -351,7 +351,7 @@ def test_smoothness_cut_lowers_the_sharpest_turn_and_stays_feasible(random_probl
     assert cut >= 10
 
 
-def test_smoothness_cut_at_a_u_turn(make_problem, empty40) -> None:  # noqa: ANN001
+def test_smoothness_cut_at_a_u_turn(make_problem, empty40) -> None:
     prob = make_problem(empty40, (5.0, 20.0), (10.0, 20.0))
     z = build(prob, [prob.start, (30.0, 20.0), prob.goal])
     assert z.smoothness == pytest.approx(math.pi)
@@ -364,7 +364,7 @@ def test_smoothness_cut_at_a_u_turn(make_problem, empty40) -> None:  # noqa: ANN
     np.testing.assert_array_equal(out.points[[0, -1]], bent.points[[0, -1]])
 
 
-def test_smoothness_cut_sees_corners_with_duplicate_points(make_problem, empty40) -> None:  # noqa: ANN001
+def test_smoothness_cut_sees_corners_with_duplicate_points(make_problem, empty40) -> None:
     prob = make_problem(empty40, (5.0, 5.0), (20.0, 20.0))
     z = build(prob, [prob.start, (20, 5), (20, 5), prob.goal])
     assert z.smoothness == pytest.approx(math.pi / 2)

@@ -49,7 +49,7 @@ def assert_same_snapshot(a: tuple, b: tuple) -> None:
 
 
 @pytest.fixture(scope="module", params=["random60", "gap40"])
-def world(request, maps) -> tuple[Problem, np.ndarray, list[Individual]]:  # noqa: ANN001
+def world(request, maps) -> tuple[Problem, np.ndarray, list[Individual]]:
     if request.param == "random60":
         occ = maps.random_map()
         prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL)
@@ -60,7 +60,7 @@ def world(request, maps) -> tuple[Problem, np.ndarray, list[Individual]]:  # noq
 
 
 @pytest.fixture
-def fresh_pop(world) -> Callable[[], list[Individual]]:  # noqa: ANN001
+def fresh_pop(world) -> Callable[[], list[Individual]]:
     """Independent Individuals over the world's (read-only, shared) paths."""
     prob, _, base = world
 
@@ -82,7 +82,7 @@ def test_registry_lists_the_six_operators_and_the_polish() -> None:
 
 
 @pytest.mark.parametrize("name", ALL_OPERATORS)
-def test_outputs_keep_endpoints_and_feasibility(name, world, fresh_pop, checker) -> None:  # noqa: ANN001
+def test_outputs_keep_endpoints_and_feasibility(name, world, fresh_pop, checker) -> None:
     prob, occ, _ = world
     pop = fresh_pop()
     rng = np.random.default_rng(1)
@@ -100,7 +100,7 @@ def test_outputs_keep_endpoints_and_feasibility(name, world, fresh_pop, checker)
 
 
 @pytest.mark.parametrize("name", ALL_OPERATORS)
-def test_inputs_are_not_mutated_and_arrays_are_read_only(name, world, fresh_pop) -> None:  # noqa: ANN001
+def test_inputs_are_not_mutated_and_arrays_are_read_only(name, world, fresh_pop) -> None:
     prob, _, _ = world
     pop = fresh_pop()
     rng = np.random.default_rng(2)
@@ -118,7 +118,7 @@ def test_inputs_are_not_mutated_and_arrays_are_read_only(name, world, fresh_pop)
 
 
 @pytest.mark.parametrize("name", ALL_OPERATORS)
-def test_same_seed_gives_identical_output(name, world, fresh_pop) -> None:  # noqa: ANN001
+def test_same_seed_gives_identical_output(name, world, fresh_pop) -> None:
     prob, _, _ = world
     runs = []
     for _ in range(2):
@@ -135,7 +135,7 @@ def test_same_seed_gives_identical_output(name, world, fresh_pop) -> None:  # no
 
 
 @pytest.mark.parametrize("name", PATH_OPERATORS)
-def test_different_seeds_give_different_outputs_for_random_operators(name, world, fresh_pop) -> None:  # noqa: ANN001
+def test_different_seeds_give_different_outputs_for_random_operators(name, world, fresh_pop) -> None:
     prob, _, _ = world
     outs = []
     for seed in (10, 11):
@@ -147,7 +147,7 @@ def test_different_seeds_give_different_outputs_for_random_operators(name, world
 
 
 @pytest.mark.parametrize("name", ALL_OPERATORS)
-def test_cached_clearances_and_metrics_match_a_fresh_build(name, world, fresh_pop) -> None:  # noqa: ANN001
+def test_cached_clearances_and_metrics_match_a_fresh_build(name, world, fresh_pop) -> None:
     prob, _, _ = world
     pop = fresh_pop()
     rng = np.random.default_rng(4)
@@ -162,7 +162,7 @@ def test_cached_clearances_and_metrics_match_a_fresh_build(name, world, fresh_po
 
 
 @pytest.mark.parametrize("name", PATH_OPERATORS)
-def test_evaluations_are_counted_for_new_paths_only(name, world, fresh_pop) -> None:  # noqa: ANN001
+def test_evaluations_are_counted_for_new_paths_only(name, world, fresh_pop) -> None:
     prob, _, _ = world
     pop = fresh_pop()
     rng = np.random.default_rng(5)
@@ -176,7 +176,7 @@ def test_evaluations_are_counted_for_new_paths_only(name, world, fresh_pop) -> N
 
 
 @pytest.mark.parametrize("name", PATH_OPERATORS)
-def test_children_continue_the_lineage_of_their_first_input(name, world, fresh_pop) -> None:  # noqa: ANN001
+def test_children_continue_the_lineage_of_their_first_input(name, world, fresh_pop) -> None:
     prob, _, _ = world
     pop = fresh_pop()
     rng = np.random.default_rng(6)

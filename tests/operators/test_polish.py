@@ -22,13 +22,13 @@ from habc_gym.planner import HABCGA
 
 
 @pytest.fixture(scope="module")
-def random_world(maps):  # noqa: ANN001, ANN201
+def random_world(maps):
     occ = maps.random_map()
     prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL)
     return prob, occ, maps.population_fn(prob, 6, seed=11)
 
 
-def test_relax_band_matches_the_plain_reference(random_world) -> None:  # noqa: ANN001
+def test_relax_band_matches_the_plain_reference(random_world) -> None:
     prob, _, pop = random_world
     for z in pop:
         pts = resample(np.array(z.points), 2.0)
@@ -42,7 +42,7 @@ def test_relax_band_matches_the_plain_reference(random_world) -> None:  # noqa: 
             assert prob.path_clearances(fast).min() >= z.mindis
 
 
-def test_widen_band_matches_the_plain_reference(random_world) -> None:  # noqa: ANN001
+def test_widen_band_matches_the_plain_reference(random_world) -> None:
     prob, _, pop = random_world
     for z in pop:
         pts = resample(np.array(z.points), 2.0)
@@ -62,7 +62,7 @@ def test_widen_band_matches_the_plain_reference(random_world) -> None:  # noqa: 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(seed=st.integers(0, 10_000), density=st.sampled_from([0.03, 0.08, 0.15]), extra=st.floats(0.05, 4.0))
-def test_hypothesis_widening_keeps_every_promise(seed, density, extra, maps) -> None:  # noqa: ANN001
+def test_hypothesis_widening_keeps_every_promise(seed, density, extra, maps) -> None:
     occ = maps.random_map(seed=seed, density=density)
     prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL)
     try:
@@ -84,7 +84,7 @@ def test_hypothesis_widening_keeps_every_promise(seed, density, extra, maps) -> 
     assert raised_clear.min() >= before.min()
 
 
-def test_raise_clearance_centres_a_path_that_hugs_a_corridor_wall(maps, checker) -> None:  # noqa: ANN001
+def test_raise_clearance_centres_a_path_that_hugs_a_corridor_wall(maps, checker) -> None:
     # free rows 11..19 between walls whose cell centres lie on y=10 and y=20: the centre line y=15
     # clears 5 px, and so do the endpoints
     occ = np.ones((30, 100), dtype=bool)
@@ -104,7 +104,7 @@ def test_raise_clearance_centres_a_path_that_hugs_a_corridor_wall(maps, checker)
     assert BandPolish(widen=False)(prob, z, None)[0].mindis < 2.6  # the band alone keeps the wall it hugs
 
 
-def test_raise_clearance_stops_at_the_endpoints_clearance(maps) -> None:  # noqa: ANN001
+def test_raise_clearance_stops_at_the_endpoints_clearance(maps) -> None:
     occ = np.ones((30, 100), dtype=bool)
     occ[11:20, :] = False
     prob = maps.make_problem_fn(occ, (10.0, 13.0), (90.0, 15.0))  # the start clears 3 px only
@@ -121,7 +121,7 @@ def test_resample_keeps_the_polyline_and_bounds_the_spacing() -> None:
     assert (out[0] == pts[0]).all() and (out[-1] == pts[-1]).all() and [10.0, 0.0] in out.tolist()
 
 
-def test_a_right_angle_in_open_space_is_rounded(maps) -> None:  # noqa: ANN001
+def test_a_right_angle_in_open_space_is_rounded(maps) -> None:
     prob = maps.make_problem_fn(maps.empty_map(40), (5.0, 5.0), (35.0, 35.0))
     z = Individual.build(prob, np.array([[5.0, 5.0], [5.0, 35.0], [35.0, 35.0]]))
     assert z.smoothness == pytest.approx(math.pi / 2)
@@ -132,7 +132,7 @@ def test_a_right_angle_in_open_space_is_rounded(maps) -> None:  # noqa: ANN001
     assert out.mindis >= z.mindis and out.objective < z.objective
 
 
-def test_polish_keeps_mindis_and_never_worsens_f(random_world, checker) -> None:  # noqa: ANN001
+def test_polish_keeps_mindis_and_never_worsens_f(random_world, checker) -> None:
     prob, occ, pop = random_world
     improved = 0
     for z in pop:
@@ -146,7 +146,7 @@ def test_polish_keeps_mindis_and_never_worsens_f(random_world, checker) -> None:
     assert improved == len(pop)  # raw RRT* paths always have corners to round
 
 
-def test_polish_respects_min_segment_and_max_vertices(maps) -> None:  # noqa: ANN001
+def test_polish_respects_min_segment_and_max_vertices(maps) -> None:
     occ = maps.random_map()
     prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL, min_segment=3.0)
     paths = grow_population(prob, RRTStar(iterations=2000, step=6.0), 4, np.random.default_rng(2))[0]
@@ -158,7 +158,7 @@ def test_polish_respects_min_segment_and_max_vertices(maps) -> None:  # noqa: AN
         assert len(capped.points) <= max(60, len(z.points))
 
 
-def test_a_path_too_long_for_the_vertex_cap_is_polished_more_coarsely(maps) -> None:  # noqa: ANN001
+def test_a_path_too_long_for_the_vertex_cap_is_polished_more_coarsely(maps) -> None:
     occ = np.zeros((60, 2000), dtype=bool)
     prob = maps.make_problem_fn(occ, (10.0, 10.0), (1990.0, 50.0))
     steps = np.array([[10.0, 10.0], [1000.0, 10.0], [1000.0, 50.0], [1990.0, 50.0]])  # 2020 px
@@ -172,7 +172,7 @@ def test_a_path_too_long_for_the_vertex_cap_is_polished_more_coarsely(maps) -> N
 
 @pytest.mark.parametrize("kw", [{"spacing": 0.0}, {"spacing": float("nan")}, {"rounds": -1}, {"sweeps": 1.5},
                                 {"max_vertices": 2}])
-def test_bad_polish_settings_are_refused(kw) -> None:  # noqa: ANN001
+def test_bad_polish_settings_are_refused(kw) -> None:
     key = next(iter(kw))
     with pytest.raises(InputError, match=f"polish_{key}=") as err:
         BandPolish(**kw)
@@ -180,7 +180,7 @@ def test_bad_polish_settings_are_refused(kw) -> None:  # noqa: ANN001
         assert "expected an integer >= 3" in str(err.value)
 
 
-def test_the_planner_polishes_its_best_path_only_when_asked(random_world, checker) -> None:  # noqa: ANN001
+def test_the_planner_polishes_its_best_path_only_when_asked(random_world, checker) -> None:
     prob, occ, _ = random_world
     config = preset("paper").replace(rrt_iterations=2000)
     plain = HABCGA(prob, config, Budget(generations=30), seed=4).run()
@@ -206,7 +206,7 @@ def test_fast_preset_polishes_and_paper_does_not() -> None:
     assert preset("paper").polish is False is PlannerConfig().polish
 
 
-def test_polish_returned_prefers_the_better_route_when_it_polishes_lower(maps) -> None:  # noqa: ANN001
+def test_polish_returned_prefers_the_better_route_when_it_polishes_lower(maps) -> None:
     prob = maps.make_problem_fn(maps.empty_map(40), (5.0, 20.0), (35.0, 20.0))
     detour = Individual.build(prob, np.array([[5.0, 20.0], [20.0, 8.0], [35.0, 20.0]]))
     hairpin = Individual.build(prob, np.array([[5.0, 20.0], [20.0, 20.0], [19.0, 20.5], [20.5, 20.2],
@@ -224,7 +224,7 @@ def test_polish_returned_prefers_the_better_route_when_it_polishes_lower(maps) -
     assert source == "best" and evals_same == BandPolish()(prob, hairpin, None)[1]
 
 
-def test_the_planner_tracks_its_best_route_only_when_polishing(random_world) -> None:  # noqa: ANN001
+def test_the_planner_tracks_its_best_route_only_when_polishing(random_world) -> None:
     prob, _, _ = random_world
     config = preset("paper").replace(rrt_iterations=2000)
     plain = HABCGA(prob, config, Budget(generations=20), seed=1)

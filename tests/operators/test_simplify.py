@@ -21,7 +21,7 @@ from habc_gym.operators.simplify import reduce_vertices, simplify
 from habc_gym.planner import HABCGA
 
 
-def polished_paths(maps, occ: np.ndarray, seed: int, count: int = 3):  # noqa: ANN001, ANN201
+def polished_paths(maps, occ: np.ndarray, seed: int, count: int = 3):
     prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL)
     paths = grow_population(prob, RRTStar(iterations=2000), count, np.random.default_rng(seed))[0]
     return prob, [BandPolish()(prob, Individual.build(prob, p), None)[0].points for p in paths]
@@ -29,7 +29,7 @@ def polished_paths(maps, occ: np.ndarray, seed: int, count: int = 3):  # noqa: A
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 10_000), density=st.floats(0.0, 0.12), tol=st.sampled_from([1e-9, 1e-6, 1e-3]))
-def test_hypothesis_simplify_keeps_every_promise(seed, density, tol, maps) -> None:  # noqa: ANN001
+def test_hypothesis_simplify_keeps_every_promise(seed, density, tol, maps) -> None:
     occ = maps.random_map(seed=seed, density=density)
     prob, paths = polished_paths(maps, occ, seed)
     for path in paths:
@@ -45,7 +45,7 @@ def test_hypothesis_simplify_keeps_every_promise(seed, density, tol, maps) -> No
         assert index == sorted(index)
 
 
-def test_polished_paths_lose_most_of_their_vertices(maps, checker) -> None:  # noqa: ANN001
+def test_polished_paths_lose_most_of_their_vertices(maps, checker) -> None:
     occ = maps.random_map()
     prob, paths = polished_paths(maps, occ, seed=4)
     for path in paths:
@@ -56,7 +56,7 @@ def test_polished_paths_lose_most_of_their_vertices(maps, checker) -> None:  # n
         assert report["objective"] <= prob.evaluate(path).objective + 1e-6 + 1e-9
 
 
-def test_collinear_vertices_go_and_a_corner_stays(maps) -> None:  # noqa: ANN001
+def test_collinear_vertices_go_and_a_corner_stays(maps) -> None:
     prob = maps.make_problem_fn(maps.empty_map(40), (5.0, 5.0), (35.0, 35.0))
     line = np.column_stack([np.linspace(5, 35, 61), np.linspace(5, 35, 61)])
     np.testing.assert_array_equal(simplify(prob, line, 1e-6), line[[0, -1]])
@@ -68,7 +68,7 @@ def test_collinear_vertices_go_and_a_corner_stays(maps) -> None:  # noqa: ANN001
     assert len(out) < len(corner)
 
 
-def test_a_shortcut_that_would_lower_mindis_is_refused(maps) -> None:  # noqa: ANN001
+def test_a_shortcut_that_would_lower_mindis_is_refused(maps) -> None:
     occ = maps.empty_map(40)
     occ[20, 19:22] = True  # a small block between start and goal
     prob = maps.make_problem_fn(occ, (5.0, 20.0), (35.0, 20.0))
@@ -79,13 +79,13 @@ def test_a_shortcut_that_would_lower_mindis_is_refused(maps) -> None:  # noqa: A
     np.testing.assert_array_equal(out, around)
 
 
-def test_zero_tolerance_returns_the_path_as_it_is(maps) -> None:  # noqa: ANN001
+def test_zero_tolerance_returns_the_path_as_it_is(maps) -> None:
     prob, paths = polished_paths(maps, maps.random_map(), seed=1, count=1)
     np.testing.assert_array_equal(simplify(prob, paths[0], 0.0), paths[0])
 
 
 @pytest.mark.parametrize("cap", [2, 5, 12, 40])
-def test_reduce_vertices_stays_feasible_and_under_the_cap(cap, maps, checker) -> None:  # noqa: ANN001
+def test_reduce_vertices_stays_feasible_and_under_the_cap(cap, maps, checker) -> None:
     occ = maps.random_map(density=0.05)
     prob, paths = polished_paths(maps, occ, seed=3, count=2)
     for path in paths:
@@ -99,7 +99,7 @@ def test_reduce_vertices_stays_feasible_and_under_the_cap(cap, maps, checker) ->
         assert checker.check(occ, {"path": out.tolist()})["feasible"]
 
 
-def test_reduce_vertices_cannot_go_below_what_the_corridor_needs(maps) -> None:  # noqa: ANN001
+def test_reduce_vertices_cannot_go_below_what_the_corridor_needs(maps) -> None:
     occ = maps.maze_map()
     start, goal = (3.0, 5.0), (15.0, 15.0)
     prob = maps.make_problem_fn(occ, start, goal)
@@ -111,7 +111,7 @@ def test_reduce_vertices_cannot_go_below_what_the_corridor_needs(maps) -> None: 
 @pytest.mark.parametrize(("key", "value"), [("simplify_tolerance", -1.0), ("simplify_tolerance", math.nan),
                                             ("simplify_tolerance", math.inf), ("max_vertices", 1),
                                             ("max_vertices", 2.5), ("max_vertices", True)])
-def test_bad_settings_are_refused(key, value) -> None:  # noqa: ANN001
+def test_bad_settings_are_refused(key, value) -> None:
     with pytest.raises(InputError, match=key):
         PlannerConfig().replace(**{key: value})
 
@@ -122,7 +122,7 @@ def test_presets_simplify_in_fast_only() -> None:
     assert preset("paper").max_vertices is None is preset("fast").max_vertices
 
 
-def test_the_planner_simplifies_after_the_search_and_the_polish(maps, checker) -> None:  # noqa: ANN001
+def test_the_planner_simplifies_after_the_search_and_the_polish(maps, checker) -> None:
     occ = maps.random_map()
     prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL)
     config = preset("fast").replace(rrt_iterations=2000)

@@ -55,11 +55,11 @@ def context(problem: Problem, seed: int = 0, **settings: float) -> PhaseContext:
 
 
 @pytest.fixture
-def pop(random_problem, make_population) -> list[Individual]:  # noqa: ANN001
+def pop(random_problem, make_population) -> list[Individual]:
     return make_population(random_problem, POP, seed=11)
 
 
-def test_abc_neighbour_search_is_greedy_and_feasible(random_problem, pop) -> None:  # noqa: ANN001
+def test_abc_neighbour_search_is_greedy_and_feasible(random_problem, pop) -> None:
     for seed in range(5):
         ctx = context(random_problem, seed)
         out = ABCNeighbourEmployed()(pop, ctx)
@@ -71,7 +71,7 @@ def test_abc_neighbour_search_is_greedy_and_feasible(random_problem, pop) -> Non
         pop = out
 
 
-def test_abc_neighbour_search_improves_over_generations(random_problem, pop) -> None:  # noqa: ANN001
+def test_abc_neighbour_search_improves_over_generations(random_problem, pop) -> None:
     phase, before = ABCNeighbourEmployed(), min(ind.objective for ind in pop)
     for seed in range(20):
         pop = phase(pop, context(random_problem, seed))
@@ -86,7 +86,7 @@ def test_point_at_fraction_walks_the_polyline() -> None:
     assert np.allclose(point_at_fraction(pts, 1.0), [10, 10])
 
 
-def test_standard_ga_keeps_the_best_size_and_feasibility(random_problem, pop) -> None:  # noqa: ANN001
+def test_standard_ga_keeps_the_best_size_and_feasibility(random_problem, pop) -> None:
     best = min(ind.objective for ind in pop)
     ctx = context(random_problem, 3, p_c=1.0, p_m=1.0)
     out = StandardGAEmployed()(pop, ctx)
@@ -97,7 +97,7 @@ def test_standard_ga_keeps_the_best_size_and_feasibility(random_problem, pop) ->
     assert len({id(ind) for ind in out}) == POP  # no individual twice (stagnation counters stay per path)
 
 
-def test_standard_ga_one_point_crossover_joins_at_a_common_index(random_problem, pop) -> None:  # noqa: ANN001
+def test_standard_ga_one_point_crossover_joins_at_a_common_index(random_problem, pop) -> None:
     a, b = pop[0], pop[1]
     for c in range(1, min(len(a.points), len(b.points)) - 1):
         child = StandardGAEmployed._cross(random_problem, a, b, c)
@@ -108,7 +108,7 @@ def test_standard_ga_one_point_crossover_joins_at_a_common_index(random_problem,
         assert np.array_equal(child.points[c + 1:], b.points[c + 1:])
 
 
-def test_random_mutation_onlooker_never_worsens(random_problem, pop) -> None:  # noqa: ANN001
+def test_random_mutation_onlooker_never_worsens(random_problem, pop) -> None:
     ctx = context(random_problem, 4)
     out = RandomMutationOnlooker()(pop, ctx)
     assert all(new.objective <= old.objective for new, old in zip(out, pop, strict=True))
@@ -116,7 +116,7 @@ def test_random_mutation_onlooker_never_worsens(random_problem, pop) -> None:  #
     assert ctx.stats["onlooker.attempts"] == POP
 
 
-def test_random_point_mutation_moves_one_node_or_nothing(random_problem, pop) -> None:  # noqa: ANN001
+def test_random_point_mutation_moves_one_node_or_nothing(random_problem, pop) -> None:
     rng = np.random.default_rng(0)
     for ind in pop:
         new, evals = RandomPointMutation()(random_problem, ind, rng)
@@ -124,7 +124,7 @@ def test_random_point_mutation_moves_one_node_or_nothing(random_problem, pop) ->
         assert (new is ind and evals == 0) or (moved is not None and moved.sum() <= 1 and evals == 1)
 
 
-def test_random_restart_replaces_exactly_the_stagnant_paths(random_problem, pop) -> None:  # noqa: ANN001
+def test_random_restart_replaces_exactly_the_stagnant_paths(random_problem, pop) -> None:
     for i, ind in enumerate(pop):
         ind.stagnation = 20 if i % 2 else 3
     ctx = context(random_problem, 6)
@@ -138,7 +138,7 @@ def test_random_restart_replaces_exactly_the_stagnant_paths(random_problem, pop)
     assert_all_feasible(random_problem, out)
 
 
-def test_random_paths_are_simple_loop_erased_walks(random_problem) -> None:  # noqa: ANN001
+def test_random_paths_are_simple_loop_erased_walks(random_problem) -> None:
     scout = RandomRestartScout()
     rng = np.random.default_rng(1)
     paths = [scout.random_path(random_problem, rng) for _ in range(5)]
@@ -150,7 +150,7 @@ def test_random_paths_are_simple_loop_erased_walks(random_problem) -> None:  # n
 
 
 @pytest.mark.parametrize("name", ("HABC-GA_NG", "HABC-GA_WO", "HABC-GA_NB", "HABC-GA_ND"))
-def test_each_ablation_is_the_planner_with_one_phase_swapped(random_problem, name) -> None:  # noqa: ANN001
+def test_each_ablation_is_the_planner_with_one_phase_swapped(random_problem, name) -> None:
     config = PlannerConfig(pop_size=POP)
     phases = ablation_phases(name, config)
     planner = HABCGA(random_problem, config, Budget(generations=20), seed=0, **phases)
@@ -164,6 +164,6 @@ def test_each_ablation_is_the_planner_with_one_phase_swapped(random_problem, nam
     assert named.algorithm == name
 
 
-def test_an_ablation_takes_a_preset(random_problem) -> None:  # noqa: ANN001
+def test_an_ablation_takes_a_preset(random_problem) -> None:
     result = run_algorithm("HABC-GA_NB:fast", random_problem, Budget(generations=2), seed=0)
     assert result.settings["restart_source"] == "roadmap"

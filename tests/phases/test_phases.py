@@ -25,12 +25,12 @@ def context(problem: Problem, seed: int = 0, epsilon: float = 0.3, **settings: f
 
 
 @pytest.fixture
-def pop(random_problem, make_population) -> list[Individual]:  # noqa: ANN001
+def pop(random_problem, make_population) -> list[Individual]:
     return make_population(random_problem, POP, seed=21)
 
 
 # -- employed --------------------------------------------------------------------------------------
-def test_employed_without_crossover_or_mutation_keeps_the_best_and_spends_nothing(random_problem, pop) -> None:  # noqa: ANN001
+def test_employed_without_crossover_or_mutation_keeps_the_best_and_spends_nothing(random_problem, pop) -> None:
     best = min(pop, key=lambda ind: ind.objective)
     best_points = best.points.copy()
     ctx = context(random_problem, p_c=0.0, p_m=0.0)
@@ -50,7 +50,7 @@ class RecordingCrossover(PathCrossover):
         self.pairs: list[tuple[Individual, Individual]] = []
         self.evals = 0
 
-    def __call__(self, problem, zi, zr, rng):  # noqa: ANN001, ANN204
+    def __call__(self, problem, zi, zr, rng):
         self.pairs.append((zi, zr))
         child, evals = super().__call__(problem, zi, zr, rng)
         self.evals += evals
@@ -63,14 +63,14 @@ class RecordingMutation(ObstacleAwareMutation):
         self.inputs: list[Individual] = []
         self.evals = 0
 
-    def __call__(self, problem, z, rng):  # noqa: ANN001, ANN204
+    def __call__(self, problem, z, rng):
         self.inputs.append(z)
         out, evals = super().__call__(problem, z, rng)
         self.evals += evals
         return out, evals
 
 
-def test_employed_partner_comes_from_the_top_half_and_is_never_itself(random_problem, pop) -> None:  # noqa: ANN001
+def test_employed_partner_comes_from_the_top_half_and_is_never_itself(random_problem, pop) -> None:
     order = sorted(range(POP), key=lambda i: pop[i].objective)
     top = {id(pop[i]) for i in order[: math.ceil(POP / 2)]}
     partners: Counter = Counter()
@@ -93,7 +93,7 @@ def test_employed_partner_comes_from_the_top_half_and_is_never_itself(random_pro
     assert set(partners) == top  # every top-half path serves as a partner at some point
 
 
-def test_employed_probabilities_are_per_individual(random_problem, pop) -> None:  # noqa: ANN001
+def test_employed_probabilities_are_per_individual(random_problem, pop) -> None:
     crossed = mutated = 0
     for seed in range(20):
         cross, mut = RecordingCrossover(), RecordingMutation()
@@ -118,13 +118,13 @@ def eq11(pop: list[Individual]) -> np.ndarray:
 OPS = ("length_shortcut", "safety_push", "smoothness_cut")
 
 
-def recording(cls):  # noqa: ANN001, ANN201
+def recording(cls):
     class Recording(cls):
         def __init__(self, log: list) -> None:
             super().__init__()
             self.log = log
 
-        def __call__(self, problem, z, rng):  # noqa: ANN001, ANN204
+        def __call__(self, problem, z, rng):
             self.log.append((self.name, id(z)))
             return super().__call__(problem, z, rng)
 
@@ -132,7 +132,7 @@ def recording(cls):  # noqa: ANN001, ANN201
 
 
 @pytest.mark.parametrize("rule", ["worst", "literal"])
-def test_onlooker_picks_the_metric_by_the_rule_and_never_worsens(rule, random_problem, pop) -> None:  # noqa: ANN001
+def test_onlooker_picks_the_metric_by_the_rule_and_never_worsens(rule, random_problem, pop) -> None:
     norm = eq11(pop)
     np.testing.assert_allclose(normalised_metrics(pop), norm, atol=1e-12)
     choice = norm.argmax(axis=1) if rule == "worst" else norm.argmin(axis=1)
@@ -159,7 +159,7 @@ def test_onlooker_picks_the_metric_by_the_rule_and_never_worsens(rule, random_pr
 
 
 @pytest.mark.parametrize("rule", ["worst", "literal"])
-def test_onlooker_stats_with_default_operators(rule, random_problem, pop) -> None:  # noqa: ANN001
+def test_onlooker_stats_with_default_operators(rule, random_problem, pop) -> None:
     choice = eq11(pop).argmax(axis=1) if rule == "worst" else eq11(pop).argmin(axis=1)
     ctx = context(random_problem)
     out = ObjectiveGuidedOnlooker(rule=rule)(pop, ctx)
@@ -169,12 +169,12 @@ def test_onlooker_stats_with_default_operators(rule, random_problem, pop) -> Non
     assert all(new.objective <= old.objective for new, old in zip(out, pop, strict=True))
 
 
-def test_onlooker_on_identical_metrics_normalises_to_zero(random_problem, pop) -> None:  # noqa: ANN001
+def test_onlooker_on_identical_metrics_normalises_to_zero(random_problem, pop) -> None:
     same = [pop[0].copy() for _ in range(4)]
     assert not normalised_metrics(same).any()
 
 
-def test_onlooker_does_not_rerun_a_deterministic_operator_that_failed(random_problem, pop) -> None:  # noqa: ANN001
+def test_onlooker_does_not_rerun_a_deterministic_operator_that_failed(random_problem, pop) -> None:
     log: list = []
     ops = tuple(recording(c)(log) for c in (LengthShortcut, SafetyPush, SmoothnessCut))
     onlooker = ObjectiveGuidedOnlooker(operators=ops)
@@ -208,7 +208,7 @@ class RecordingSource:
         return path
 
 
-def test_scout_restarts_exactly_the_stagnant_paths(random_problem, pop, checker, random60) -> None:  # noqa: ANN001
+def test_scout_restarts_exactly_the_stagnant_paths(random_problem, pop, checker, random60) -> None:
     stag = [0, 3, 4, 5, 9, 0, 4, 5, 16, 2]
     for ind, s in zip(pop, stag, strict=True):
         ind.stagnation = s
@@ -251,7 +251,7 @@ def test_scout_restarts_exactly_the_stagnant_paths(random_problem, pop, checker,
     assert ctx.evaluations == mutation.evals + 3 * len(redrawn)
 
 
-def test_scout_keeps_a_path_whose_redraws_all_fail_but_restarts_its_counter(random_problem, pop) -> None:  # noqa: ANN001
+def test_scout_keeps_a_path_whose_redraws_all_fail_but_restarts_its_counter(random_problem, pop) -> None:
     worst = max(range(POP), key=lambda i: pop[i].objective)
     for i, ind in enumerate(pop):
         ind.stagnation = 20 if i == worst else 0
@@ -266,7 +266,7 @@ def test_scout_keeps_a_path_whose_redraws_all_fail_but_restarts_its_counter(rand
     assert all(out[i] is pop[i] for i in range(POP) if i != worst)
 
 
-def test_scout_with_nothing_stagnant_changes_nothing(random_problem, pop) -> None:  # noqa: ANN001
+def test_scout_with_nothing_stagnant_changes_nothing(random_problem, pop) -> None:
     for ind in pop:
         ind.stagnation = 15
     ctx = context(random_problem, stag_max=15)
@@ -276,7 +276,7 @@ def test_scout_with_nothing_stagnant_changes_nothing(random_problem, pop) -> Non
 
 
 @pytest.mark.parametrize("share", [0.0, 0.4, 1.0])
-def test_scout_draws_each_restart_from_the_roadmap_with_the_share(random_problem, pop, share) -> None:  # noqa: ANN001
+def test_scout_draws_each_restart_from_the_roadmap_with_the_share(random_problem, pop, share) -> None:
     for ind in pop:
         ind.stagnation = 20
     redraws = POP - math.ceil(POP / 2)
