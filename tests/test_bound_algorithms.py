@@ -1,0 +1,49 @@
+"""No algorithm of the registry finds a feasible path below the lower bound (property test on random maps)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from habc_gym.algorithms import run_algorithm
+from habc_gym.bound import lower_bound
+from habc_gym.budget import Budget
+from habc_gym.errors import NoFeasiblePath
+from habc_gym.grid.generate import pick_endpoints
+from habc_gym.grid.gridmap import GridMap
+from habc_gym.problem import Problem
+
+ALGORITHMS = ("HABC-GA", "HABC-GA:fast", "HABC-GA_NG", "HABC-GA_WO", "HABC-GA_NB", "HABC-GA_ND", "PSO-MFB", "PSO-SA",
+              "IAACO", "IMOABC", "SPSFA", "RRT*")
+
+
+def random_problem(seed: int, density: float) -> Problem | None:
+    """A 48 x 48 map of random square obstacles with distant, clear endpoints (None if it has none)."""
+    rng = np.random.default_rng(seed)
+    occ = np.zeros((48, 48), dtype=bool)
+    for _ in range(int(density * 60)):
+        y, x = rng.integers(0, 46, 2)
+        s = int(rng.integers(1, 5))
+        occ[y:y + s, x:x + s] = True
+    ends = pick_endpoints(occ, 1.5, rng, min_fraction=0.5)
+    return None if ends is None else Problem(GridMap(occ), ends[0], ends[1])
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), density=st.floats(0.1, 1.0))
+@pytest.mark.parametrize("algorithm", ALGORITHMS)
+def test_no_algorithm_beats_the_lower_bound(algorithm: str, seed: int, density: float) -> None:
+    problem = random_problem(seed, density)
+    if problem is None:
+        return
+    bound = lower_bound(problem)
+    try:
+        result = run_algorithm(algorithm, problem, Budget(evaluations=150), seed=seed)
+    except NoFeasiblePath:
+        return
+    assert result.feasible and result.mindis >= problem.min_clearance
+    assert result.length >= bound.length - 1e-9
+    assert result.mindis <= bound.clearance + 1e-9
+    assert result.objective >= bound.objective - 1e-12
