@@ -522,6 +522,8 @@ def _measure(config: ExperimentConfig) -> tuple[str, str]:
         return "generation", "evaluations"
     if config.budget.evaluations is not None:
         return "evaluations", "seconds"
+    if config.budget.checks is not None:
+        return "checks", "seconds"
     return "seconds", "evaluations"
 
 

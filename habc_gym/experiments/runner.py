@@ -14,10 +14,10 @@ workers or which runs came before it. A run that finds no path (``NoFeasiblePath
 under a seconds budget) stops the experiment with one line; the runs stored so far stay.
 
 Record fields: ``instance algorithm seed feasible reason objective length mindis safety
-smoothness vertices path generations evaluations seconds init_seconds wall_seconds history
+smoothness vertices path generations evaluations checks seconds init_seconds wall_seconds history
 counters settings polish budget config versions backend workers host finished``. ``seconds`` is the
 algorithm's own clock (the budget's), ``wall_seconds`` the whole run with the problem set-up.
-``history`` is column-wise (``generation``, ``evaluations``, ``seconds``, ``objective`` lists)
+``history`` is column-wise (``generation``, ``evaluations``, ``checks``, ``seconds``, ``objective`` lists)
 and keeps the first entry, every entry where the best ``f`` changed and the last one: the
 best-so-far curve without its flat repeats.
 """
@@ -115,14 +115,14 @@ def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]
     except NoFeasiblePath as exc:
         return {**head, "feasible": False, "reason": str(exc), "objective": None, "length": None, "mindis": None,
                 "safety": None, "smoothness": None, "vertices": 0, "path": None, "generations": None,
-                "evaluations": None, "seconds": time.perf_counter() - t0, "init_seconds": None,
+                "evaluations": None, "checks": None, "seconds": time.perf_counter() - t0, "init_seconds": None,
                 "wall_seconds": time.perf_counter() - t0, "history": compact_history([]), "counters": {},
                 "settings": {}, "polish": None, "budget": dict(task["budget"]), "versions": versions()}
     d = result.to_dict()
     record = {**head, "feasible": bool(result.feasible),
               "reason": None if result.feasible else "the algorithm returned an infeasible path"}
     for key in ("objective", "length", "mindis", "safety", "smoothness", "vertices", "path", "generations",
-                "evaluations", "seconds", "init_seconds"):
+                "evaluations", "checks", "seconds", "init_seconds"):
         record[key] = d[key]
     record["wall_seconds"] = time.perf_counter() - t0
     record["history"] = compact_history(d["history"])
@@ -135,7 +135,7 @@ def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]
 
 def compact_history(history: list[dict[str, float]]) -> dict[str, list[float]]:
     """Column-wise history with the first, the last and every entry where ``objective`` changed."""
-    keys = ("generation", "evaluations", "seconds", "objective")
+    keys = ("generation", "evaluations", "checks", "seconds", "objective")
     columns: dict[str, list[float]] = {k: [] for k in keys}
     last = None
     for i, entry in enumerate(history):

@@ -150,3 +150,19 @@ def test_report_of_an_empty_or_missing_dir_is_one_line(tmp_path: Path, capsys: p
     assert main(["report", str(tmp_path / "nothing"), "--out", str(tmp_path / "r")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "not a run directory" in err
+
+
+def test_a_checks_budget_is_stored_and_reported_against_checks(tmp_path) -> None:
+    from habc_gym.experiments.report import load_experiment, write_report
+    from habc_gym.experiments.runner import run_experiment
+
+    make_maps(tmp_path)
+    config = load_config(write_config(tmp_path, algorithms=["HABC-GA:fast"], seeds=1, budget={"checks": 400_000}))
+    run_experiment(config, tmp_path / "run", workers=1, progress=False)
+    _, records = load_experiment(tmp_path / "run")
+    assert len(records) == 2
+    for record in records:
+        checks = record["history"]["checks"]
+        assert checks == sorted(checks) and checks[-2 if len(checks) > 1 else -1] < 400_000 <= record["checks"]
+    write_report(tmp_path / "run", tmp_path / "report", figures=True)
+    assert "against checks" in (tmp_path / "report" / "report.md").read_text()
