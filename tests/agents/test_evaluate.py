@@ -51,7 +51,8 @@ def test_evaluate_is_an_experiment_config_and_its_report(trained_run: Path, tmp_
     # the paper policy's runs are the paper's planner runs, bit for bit; the learned ones plan(policy=model)
     for r in records:
         if r["algorithm"] == "HABC-GA":
-            assert r["objective"] == plan(instance=r["instance"], generations=8, seed=r["seed"]).objective
+            assert r["objective"] == plan(instance=r["instance"], preset="paper", generations=8,
+                                          seed=r["seed"]).objective
         if r["algorithm"] == learned and r["seed"] == 0:
             assert r["objective"] == plan(instance=r["instance"], generations=8, seed=0, policy=model).objective
     table = (out / "table.md").read_text()
