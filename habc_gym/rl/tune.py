@@ -223,8 +223,8 @@ def _run(job: tuple[str, int, dict[str, Any], dict[str, Any]]) -> dict[str, Any]
     except NoFeasiblePath:
         return {"f": None, "wall": time.perf_counter() - t0, "generations": 0}
     out = {"f": float(result.objective), "wall": time.perf_counter() - t0, "generations": result.generations}
-    if "checks" in result.counters:
-        out["checks"] = int(result.counters["checks"])
+    if getattr(result, "checks", None) is not None:
+        out["checks"] = int(result.checks)
     return out
 
 
@@ -365,6 +365,7 @@ def tune(instances: Sequence[str], seeds: Sequence[int], budget: Budget, out: Pa
                       "params": {k: plain(v) for k, v in values.items()},
                       "ratios": dict(zip(keys, rs, strict=True)),
                       "failures": [k for k, r in zip(keys, results, strict=True) if r["f"] is None],
+                      "generations": [r["generations"] for r in results],
                       "wall": time.perf_counter() - started,
                       "run_wall": sum(r["wall"] for r in results)}
             with log_path.open("a", encoding="utf-8") as fh:
