@@ -22,19 +22,19 @@ from habc_gym.result import PlanResult
 
 
 def make_budget(generations: int | None = None, evaluations: int | None = None,
-                seconds: float | None = None) -> Budget:
-    """A Budget from at most one of the three (default: :data:`DEFAULT_GENERATIONS` generations)."""
-    if generations is None and evaluations is None and seconds is None:
+                seconds: float | None = None, checks: int | None = None) -> Budget:
+    """A Budget from at most one of the four (default: :data:`DEFAULT_GENERATIONS` generations)."""
+    if generations is None and evaluations is None and seconds is None and checks is None:
         generations = DEFAULT_GENERATIONS
-    return Budget(generations=generations, evaluations=evaluations, seconds=seconds)
+    return Budget(generations=generations, evaluations=evaluations, seconds=seconds, checks=checks)
 
 
 def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Sequence[float] | None = None,
          goal: Sequence[float] | None = None, *, instance: str | None = None, preset: str | None = None,
          config: PlannerConfig | None = None, generations: int | None = None, evaluations: int | None = None,
-         seconds: float | None = None, seed: int | None = 0, weights: Weights | None = None,
-         unknown: str = "occupied", policy: Any = "paper", callback: Callable[[Any], None] | None = None,
-         **settings: Any) -> PlanResult:
+         seconds: float | None = None, checks: int | None = None, seed: int | None = 0,
+         weights: Weights | None = None, unknown: str = "occupied", policy: Any = "paper",
+         callback: Callable[[Any], None] | None = None, **settings: Any) -> PlanResult:
     """Plan a path with HABC-GA.
 
     Args:
@@ -47,16 +47,18 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
             Default :data:`~habc_gym.config.DEFAULT_PRESET` (``"fast"``, the best measured);
             ``"paper"`` reproduces the paper.
         config: explicit settings.
-        generations, evaluations, seconds: the budget (at most one; default
-            :data:`~habc_gym.budget.DEFAULT_GENERATIONS` generations). ``seconds`` is the whole
+        generations, evaluations, seconds, checks: the budget (at most one; default
+            :data:`~habc_gym.budget.DEFAULT_GENERATIONS` generations); ``checks`` is the
+            deterministic cost budget (:class:`~habc_gym.budget.Budget`). ``seconds`` is the whole
             wall time of this call: reading the map and building the problem, the initial
             population, the search and the polish.
-        seed: seed of the run (same seed and generation/evaluation budget: same result, bit for bit).
+        seed: seed of the run (same seed and generation/evaluation/checks budget: same result, bit
+            for bit).
         weights: objective weights (Eq. 9), overriding the preset's.
         unknown: ``"occupied"`` (default) or ``"free"``: how unknown cells of ROS maps count.
-        policy: the controller that sets ``p_c``, ``p_m``, ``stag_max`` each generation:
+        policy: the policy that sets ``p_c``, ``p_m``, ``stag_max`` each generation:
             ``"paper"`` (default: the preset's fixed settings, no environment involved),
-            ``"learned"`` (the shipped trained controller ``agents/policies/ppo_habcga.zip``), a path
+            ``"learned"`` (the shipped trained policy ``agents/policies/ppo_habcga.zip``), a path
             to a ``.zip`` saved by ``agents/train.py`` (PPO, A2C or SAC, detected), or an object with
             SB3's ``predict`` (an SB3 model, ``habc_gym.envs.control.StaticPolicy``...). Any policy but
             ``"paper"`` runs through ``HABCGA-v0`` on this one problem (the same observations it was
@@ -107,14 +109,14 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         settings["weights"] = weights
     if settings:
         cfg = cfg.replace(**settings)
-    budget = make_budget(generations, evaluations, seconds)
+    budget = make_budget(generations, evaluations, seconds, checks)
     if not (isinstance(policy, str) and policy == "paper"):
         from habc_gym.envs.rollout import plan_with_policy, require_generation_budget
         from habc_gym.rl import resolve_policy
 
         require_generation_budget(budget, policy)
-        controller, label = resolve_policy(policy)
-        return plan_with_policy(controller, grid, start, goal, cfg, budget, seed, label=label, name=name)
+        model, label = resolve_policy(policy)
+        return plan_with_policy(model, grid, start, goal, cfg, budget, seed, label=label, name=name)
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
                       min_segment=cfg.min_segment)
     result = HABCGA(problem, cfg, budget, seed=seed, callback=callback, started=started).run()

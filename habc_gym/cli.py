@@ -110,6 +110,8 @@ def build_parser() -> argparse.ArgumentParser:
     budget.add_argument("--seconds", type=_positive_float, help="wall-clock budget (not reproducible)")
     budget.add_argument("--generations", type=_positive_int, help=f"generation budget (default {DEFAULT_GENERATIONS})")
     budget.add_argument("--evaluations", type=_positive_int, help="objective-evaluation budget")
+    budget.add_argument("--checks", type=_positive_int,
+                        help="cost budget in weighted segment checks (deterministic, tracks time)")
     p.add_argument("--seed", type=_seed, default=0, help="random seed, an integer >= 0 (default 0)")
     p.add_argument("--preset", default=None,
                    help=f"planner preset in configs/planner (default {DEFAULT_PRESET}, the best measured, or "
@@ -128,8 +130,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"write a picture of the path here ({', '.join(FIGURE_SUFFIXES)})")
     p.add_argument("--quiet", action="store_true", help="print nothing on success (no progress line either)")
     p.add_argument("--policy", default="paper", metavar="paper|learned|PATH.zip",
-                   help="controller of p_c, p_m, stag_max: paper (the paper's fixed settings, default), learned "
-                        "(the shipped trained controller) or a model .zip from agents/train.py (generation "
+                   help="policy of p_c, p_m, stag_max: paper (the paper's fixed settings, default), learned "
+                        "(the shipped trained policy) or a model .zip from agents/train.py (generation "
                         "budgets only)")
 
     b = sub.add_parser("bound", help="lower bound of f on a map or built-in instances (w1 L* + w2 / C*)")
@@ -150,8 +152,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 _RL_COMMANDS = {
-    "train": "train an SB3 controller on HABCGA-v0 (agents/train.py; see habc-gym train --help)",
-    "evaluate": "compare a trained controller with the paper's settings (agents/evaluate.py)",
+    "train": "train an SB3 policy on HABCGA-v0 (agents/train.py; see habc-gym train --help)",
+    "evaluate": "compare a trained policy with the paper's settings (agents/evaluate.py)",
 }
 
 
@@ -187,7 +189,8 @@ def _plan(args: argparse.Namespace) -> int:
     try:
         result = plan(grid, args.start, args.goal, instance=args.instance, config=config,
                       generations=args.generations, evaluations=args.evaluations, seconds=args.seconds,
-                      seed=args.seed, unknown=args.unknown, policy=args.policy, callback=progress)
+                      checks=args.checks, seed=args.seed, unknown=args.unknown, policy=args.policy,
+                      callback=progress)
     except NoFeasiblePath as exc:
         if args.out is not None:
             _write_json(args.out, {"feasible": False, "reason": str(exc), "map": args.map, "instance": args.instance,
@@ -207,12 +210,13 @@ def _plan(args: argparse.Namespace) -> int:
         from habc_gym.render import save_path_figure
 
         title = (f"{result.instance or Path(result.map).name}\nf={result.objective:.4f}  L={result.length:.1f}  "
-                 f"mindis={result.mindis:.2f}  turn={result.smoothness:.3f}  n={result.vertices}")
+                 f"mindis={result.mindis:.2f}  smoothness={result.smoothness:.3f}  n={result.vertices}")
         save_path_figure(grid, result.path, result.start, result.goal, args.figure, title=title)
     if not args.quiet:
         print(f"{result.instance or result.map}: f={result.objective:.4f} length={result.length:.2f} "
               f"mindis={result.mindis:.3f} smoothness={result.smoothness:.4f} vertices={result.vertices} "
-              f"generations={result.generations} evaluations={result.evaluations} seconds={result.seconds:.2f}"
+              f"generations={result.generations} evaluations={result.evaluations} checks={result.checks} "
+              f"seconds={result.seconds:.2f}"
               + ("" if label == "paper" else f" policy={label}")
               + ("" if result.polish is None else
                  f" (polished from f={result.polish['objective_before']:.4f}, "

@@ -1,4 +1,4 @@
-"""``agents/evaluate.py`` and the trained controller as a product: ``plan(..., policy=...)``, ``--policy``."""
+"""``agents/evaluate.py`` and the trained policy as a product: ``plan(..., policy=...)``, ``--policy``."""
 
 from __future__ import annotations
 
@@ -94,7 +94,7 @@ def test_paper_policy_is_the_default_bit_for_bit() -> None:
 def test_policy_errors(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="not found"):
         plan(instance="B_HA", generations=3, policy=tmp_path / "missing.zip")
-    with pytest.raises(InputError, match="only a generation budget"):
+    with pytest.raises(InputError, match="only a generation or checks budget"):
         plan(instance="B_HA", seconds=1.0, policy=PaperPolicy())
     with pytest.raises(InputError, match="expected 'paper', 'learned'"):
         plan(instance="B_HA", generations=3, policy=42)
