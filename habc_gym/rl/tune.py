@@ -41,7 +41,8 @@ leaves a valid preset; ``paper.json``. Copy ``tuned.yml`` to ``configs/planner/`
 
 **Compare** (``--compare PRESET ...``): every preset and ``paper`` on the same (instance, seed)
 pairs and budget; prints per preset the geometric-mean ratio to ``paper``, the pairs it wins and
-the Wilcoxon signed-rank p-value (``scipy.stats.wilcoxon``, two-sided) over the paired ``f``.
+the Wilcoxon signed-rank p-value (``scipy.stats.wilcoxon``, two-sided) over the paired ``f``;
+then the first preset against each of the others the same way.
 """
 
 from __future__ import annotations
@@ -472,6 +473,16 @@ def _main(argv: list[str]) -> int:
         for name, r in results.items():
             print(f"| {name} | {r['geo_ratio']:.4f} | {r['wins']} | {r['losses']} | {r['p']:.3g} | "
                   f"{r['failures']} | {r['wall']:.2f} |")
+        first = args.compare[0]
+        for other in args.compare[1:]:
+            a, b = results[first]["f"], results[other]["f"]
+            diffs = [x - y for x, y in zip(a, b, strict=True)]
+            from scipy.stats import wilcoxon
+
+            p = float(wilcoxon(a, b).pvalue) if any(diffs) else 1.0
+            print(f"{first} vs {other}: geo-mean f ratio {geo_mean(x / y for x, y in zip(a, b, strict=True)):.4f}, "
+                  f"better in {sum(d < 0 for d in diffs)}, worse in {sum(d > 0 for d in diffs)} of {len(diffs)}, "
+                  f"Wilcoxon p = {p:.3g}")
         return 0
     study = tune(instances, seeds, budget, args.out, trials=args.trials, timeout=args.timeout,
                  sampler_seed=args.sampler_seed, workers=args.workers, knobs=args.knobs, enqueue=args.enqueue,
