@@ -4,7 +4,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout without installing
 
-from habc_gym.rl.tune import main  # noqa: E402
+from habc_gym.rl.tune import main
 
 if __name__ == "__main__":
     sys.exit(main())
