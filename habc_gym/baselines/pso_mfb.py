@@ -26,6 +26,7 @@ import math
 import numpy as np
 
 from habc_gym.baselines.encoding import Peer, Search, initial_solutions, pso_move
+from habc_gym.baselines.pso_sa import PSO_PARAMS
 from habc_gym.budget import Budget
 from habc_gym.operators.base import Param
 from habc_gym.problem import Problem
@@ -37,13 +38,7 @@ class PSOMFB(Peer):
 
     algorithm = "PSO-MFB"
     params = (
-        Param("swarm", 2, 1000, 20, integer=True, doc="particles (= bats)"),
-        Param("k_min", 1, 200, 6, integer=True, doc="fewest waypoints of the encoding"),
-        Param("w_max", 0.0, 2.0, 0.9, doc="inertia weight at the start"),
-        Param("w_min", 0.0, 2.0, 0.4, doc="inertia weight at the end of the budget"),
-        Param("c1", 0.0, 4.0, 1.5, doc="cognitive coefficient"),
-        Param("c2", 0.0, 4.0, 1.5, doc="social coefficient"),
-        Param("vmax", 0.001, 1.0, 0.05, doc="largest velocity per coordinate, in map spans"),
+        *PSO_PARAMS,
         Param("f_min", 0.0, 10.0, 0.0, doc="lowest bat frequency"),
         Param("f_max", 0.0, 10.0, 1.0, doc="highest bat frequency"),
         Param("loudness", 0.0, 1.0, 0.9, doc="initial loudness A_i"),

@@ -40,11 +40,8 @@ def metropolis(new: float, old: float, temperature: float, rng: np.random.Genera
     return bool(rng.random() < math.exp(-(new - old) / temperature))
 
 
-class PSOSA(Peer):
-    """PSO-SA with its settings (keyword arguments; the defaults are the run's)."""
-
-    algorithm = "PSO-SA"
-    params = (
+#: The particle swarm's settings, shared by PSO-SA and PSO-MFB.
+PSO_PARAMS = (
         Param("swarm", 2, 1000, 20, integer=True, doc="particles"),
         Param("k_min", 1, 200, 6, integer=True, doc="fewest waypoints of the encoding"),
         Param("w_max", 0.0, 2.0, 0.9, doc="inertia weight at the start"),
@@ -52,6 +49,15 @@ class PSOSA(Peer):
         Param("c1", 0.0, 4.0, 1.5, doc="cognitive coefficient"),
         Param("c2", 0.0, 4.0, 1.5, doc="social coefficient"),
         Param("vmax", 0.001, 1.0, 0.05, doc="largest velocity per coordinate, in map spans"),
+)
+
+
+class PSOSA(Peer):
+    """PSO-SA with its settings (keyword arguments; the defaults are the run's)."""
+
+    algorithm = "PSO-SA"
+    params = (
+        *PSO_PARAMS,
         Param("cooling", 0.5, 1.0, 0.97, doc="temperature factor per generation"),
         Param("sa_steps", 0, 1000, 5, integer=True, doc="annealing moves from the best per generation"),
         Param("sigma", 0.0, 1.0, 0.02, doc="annealing step at T0, in map spans"),
