@@ -98,12 +98,28 @@ def _grid(map_path: str, unknown: str, builtin: bool, digest: str) -> GridMap:
     return grid
 
 
+_WARM = False
+
+
+def _warm_up_once() -> None:
+    """Load the planner's compiled kernels once per process before the first wall-clock run, so
+    that no run's seconds budget pays for it (:func:`habc_gym.api.warm_up`, as the CLI does)."""
+    global _WARM
+    if not _WARM:
+        from habc_gym.api import warm_up
+
+        warm_up()
+        _WARM = True
+
+
 def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]:
     """Run one task (``instance`` spec dict, ``algorithm``, ``seed``, ``budget``, ``min_clearance``)
     and return its record (without the fields the main process adds)."""
     from habc_gym.algorithms import run_algorithm
     from habc_gym.problem import Problem
 
+    if "seconds" in task["budget"]:
+        _warm_up_once()
     t0 = time.perf_counter()
     spec = InstanceSpec.from_dict(task["instance"])
     if grid is None:

@@ -128,3 +128,19 @@ def test_ray_backend_on_a_local_ray_instance(tmp_path: Path, maps: Path) -> None
     one, on_ray = by_key(lines(tmp_path / "one" / "runs.jsonl")), by_key(lines(tmp_path / "ray" / "runs.jsonl"))
     assert {r["backend"] for r in on_ray.values()} == {"ray"}
     assert {k: deterministic(v) for k, v in one.items()} == {k: deterministic(v) for k, v in on_ray.items()}
+
+
+def test_wall_clock_runs_load_the_kernels_once_before_their_clock(tmp_path: Path, maps: Path,
+                                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    import habc_gym.api
+    from habc_gym.experiments import runner
+
+    calls = []
+    monkeypatch.setattr(habc_gym.api, "warm_up", lambda: calls.append(1))
+    monkeypatch.setattr(runner, "_WARM", False)
+    config = load_config(write_config(tmp_path, algorithms=["HABC-GA"], seeds=1, budget={"generations": 2}))
+    run_experiment(config, tmp_path / "gens", workers=1, progress=False)
+    assert calls == []  # a deterministic budget never needs it
+    config = load_config(write_config(tmp_path, algorithms=["HABC-GA"], seeds=2, budget={"seconds": 0.3}))
+    run_experiment(config, tmp_path / "secs", workers=1, progress=False)
+    assert calls == [1] and len(read_runs(tmp_path / "secs" / "runs.jsonl")) == 4
