@@ -30,6 +30,7 @@ import math
 
 import numpy as np
 
+from habc_gym.objective import Metrics
 from habc_gym.problem import Problem
 
 
@@ -106,6 +107,17 @@ def _pass(problem: Problem, pts: np.ndarray, clear: np.ndarray, f_cap: float, ne
     return pts[kept]
 
 
+def _start(problem: Problem, path: np.ndarray) -> tuple[Metrics, np.ndarray, np.ndarray] | None:
+    """What both reductions start from: the input's exact metrics, its points without consecutive
+    duplicates and their segment clearances; None when the input is not feasible."""
+    before = problem.evaluate(path, exact=True)
+    if before is None:
+        return None
+    pts = _dedupe(path)
+    clear = problem.path_clearances(pts)
+    return None if (clear < 0).any() else (before, pts, clear)
+
+
 def simplify(problem: Problem, path: np.ndarray, tolerance: float) -> np.ndarray:
     """``path`` without the vertices whose removal raises ``f`` by less than ``tolerance`` in total
     and clears no segment below its ``mindis`` (see the module docstring); the input itself when
@@ -118,13 +130,10 @@ def simplify(problem: Problem, path: np.ndarray, tolerance: float) -> np.ndarray
     path = np.ascontiguousarray(path, dtype=np.float64)
     if tolerance <= 0.0 or len(path) <= 2:
         return path
-    before = problem.evaluate(path, exact=True)
-    if before is None:
+    start = _start(problem, path)
+    if start is None:
         return path
-    pts = _dedupe(path)
-    clear = problem.path_clearances(pts)
-    if (clear < 0).any():
-        return path
+    before, pts, clear = start
     need = max(problem.min_clearance, float(clear.min()))
     cap = before.objective + tolerance
     for _ in range(4):  # a second pass may drop vertices whose neighbours have gone
@@ -181,13 +190,10 @@ def reduce_vertices(problem: Problem, path: np.ndarray, max_vertices: int) -> np
     path = np.ascontiguousarray(path, dtype=np.float64)
     if len(path) <= max_vertices:
         return path
-    before = problem.evaluate(path, exact=True)
-    if before is None:
+    start = _start(problem, path)
+    if start is None:
         return path
-    pts = _dedupe(path)
-    clear = problem.path_clearances(pts)
-    if (clear < 0).any():
-        return path
+    before, pts, clear = start
     low, keep = problem.min_clearance, max(problem.min_clearance, float(clear.min()))
     candidates = [_reduce(problem, pts, clear, before.objective, max_vertices, needs)
                   for needs in ((low,), (keep, low))]
