@@ -430,7 +430,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_action = settings_to_action(self.action_params, self._last_applied).astype(np.float64)
         if self.reward_name == "paired":
             self._run_paper(planner)
-            self._phi = self._potential(planner)
+            self._phi = 0.0  # the same initial population (also when it spent the whole budget)
         info = self._get_info()
         info["skipped"] = tuple(skipped)
         info["init_seconds"] = planner.init_seconds
@@ -454,14 +454,17 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         """Play the paper policy on this episode: a fork of the freshly initialised planner (the
         same problem object, population and generator state, so the same initial population and
         the same draws as an env with ``policy="paper"`` and this seed) run to the budget with
-        the config's settings; record its best f against the budget used."""
+        the config's settings; record its best f against the budget used. Like an episode, it runs
+        at least one generation, also when the initialisation alone spent the budget."""
         shadow = copy.deepcopy(planner, {id(planner.problem): planner.problem})
         assert shadow.best is not None
         used, best = [budget_used(shadow)], [shadow.best.objective]
-        while shadow.has_next():
+        while True:  # at least one generation, as an episode has at least one step
             shadow.step()
             used.append(budget_used(shadow))
             best.append(shadow.best.objective)
+            if not shadow.has_next():
+                break
         self._paper_used, self._paper_best = used, best
 
     def _paper_at(self, used: float) -> float:

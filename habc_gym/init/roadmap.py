@@ -372,7 +372,7 @@ class RoadmapRestart(Configurable):
     def __init__(self, fallback: RRTStar, **settings: Any) -> None:
         self.fallback = fallback
         self.configure(settings)
-        self._paid: list[Roadmap] = []
+        self._paid: set[tuple[int, float, float]] = set()  # (problem, spacing, radius) already charged
 
     def roadmap(self, problem: Problem) -> Roadmap:
         """The roadmap of ``problem``, built once per problem and settings and shared by every
@@ -387,8 +387,11 @@ class RoadmapRestart(Configurable):
         if key not in built:
             built[key] = Roadmap(problem, spacing, radius)
         roadmap = built[key]
-        if not any(paid is roadmap for paid in self._paid):
-            self._paid.append(roadmap)
+        # keyed by value, not by the Roadmap object: a deep copy of this source (the env's paired
+        # reference run forks the planner) then knows what it has paid without copying roadmaps
+        paid = (id(problem), *key)
+        if paid not in self._paid:
+            self._paid.add(paid)
             problem.geometry.tally[:] += roadmap.tally
         return roadmap
 

@@ -210,3 +210,25 @@ def test_pickled_env_draws_the_same_maps_and_paper_runs() -> None:
     _, again = clone.reset(seed=8)
     assert again["instance"] == info["instance"] and again["best_path"] == info["best_path"]
     assert again["paper_final"] == info["paper_final"]
+
+
+def reference_action(env: gym.Env) -> np.ndarray:
+    from habc_gym.envs.control import settings_to_action
+
+    unwrapped = env.unwrapped
+    return settings_to_action(unwrapped.action_params, {p.name: getattr(unwrapped.config, p.name)
+                                                        for p in unwrapped.action_params})
+
+
+@pytest.mark.parametrize("checks", [4_000_000, 1_000])
+def test_paired_reward_is_zero_for_the_reference_settings_under_a_checks_budget(checks: int) -> None:
+    """An agent that plays the reference's own settings plays the reference's episode: the fork
+    pays the restart roadmap as the agent's run does, and when the initialisation alone spends the
+    budget (``checks=1000``) both runs make the one generation an episode always has."""
+    env = make(instances=["B_MD"], reward="paired", action_set="full", budget={"checks": checks},
+               config={"stag_max": 3})
+    for seed in (0, 1):
+        _, rewards, infos = play(env, seed, reference_action(env))
+        assert rewards == [0.0] * len(rewards)
+        assert infos[-1]["paper_final"] == infos[-1]["best_objective"]
+        assert (len(rewards) == 1) == (checks == 1_000)
