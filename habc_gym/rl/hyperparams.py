@@ -33,6 +33,7 @@ from habc_gym.errors import InputError
 __all__ = [
     "ALGOS",
     "DEFAULT_KEY",
+    "ACTION_INITS",
     "META_KEYS",
     "RESERVED_KEYS",
     "SCHEDULE_KEYS",
@@ -47,8 +48,12 @@ ALGOS = ("ppo", "sac", "a2c")
 """Algorithms the scripts know, by their rl-zoo names."""
 DEFAULT_KEY = "default"
 """Top-level key used when a file has no entry for the env id."""
-META_KEYS = ("n_timesteps", "policy", "n_envs", "env_kwargs")
+META_KEYS = ("n_timesteps", "policy", "n_envs", "env_kwargs", "action_init")
 """Keys read by the training script itself (not passed to the algorithm)."""
+ACTION_INITS = (None, "reference")
+"""Values of the ``action_init`` key: None (the network's own initialisation) or ``"reference"``
+(the policy's mean action starts at the settings of the env's preset, see
+:func:`habc_gym.rl.train.start_at_reference`)."""
 RESERVED_KEYS = ("env", "seed", "device", "verbose", "tensorboard_log", "_init_setup_model")
 """Constructor arguments set from the command line; a config file may not set them."""
 SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf")
@@ -208,14 +213,16 @@ def split_hyperparams(algo: str, hyperparams: Mapping[str, Any], where: str = "c
 
     Returns:
         ``(meta, algo_kwargs)``: ``meta`` holds ``n_timesteps`` (int), ``policy`` (str),
-        ``n_envs`` (int) and ``env_kwargs`` (dict), with defaults 1e6, ``MlpPolicy``, 1, ``{}``.
+        ``n_envs`` (int), ``env_kwargs`` (dict) and ``action_init`` (see :data:`ACTION_INITS`),
+        with defaults 1e6, ``MlpPolicy``, 1, ``{}``, None.
 
     Raises:
         InputError: an unknown or reserved key, or a bad value (one line naming the key).
     """
     cls = algo_class(algo)
     accepted = set(inspect.signature(cls.__init__).parameters) - {"self", "policy", "env"}
-    meta: dict[str, Any] = {"n_timesteps": 1_000_000, "policy": "MlpPolicy", "n_envs": 1, "env_kwargs": {}}
+    meta: dict[str, Any] = {"n_timesteps": 1_000_000, "policy": "MlpPolicy", "n_envs": 1, "env_kwargs": {},
+                            "action_init": None}
     kwargs: dict[str, Any] = {}
     for key, value in hyperparams.items():
         if key in META_KEYS:
@@ -240,6 +247,12 @@ def split_hyperparams(algo: str, hyperparams: Mapping[str, Any], where: str = "c
     if not isinstance(meta["env_kwargs"], Mapping):
         raise InputError(f"{where}: env_kwargs {meta['env_kwargs']!r}, expected a mapping")
     meta["env_kwargs"] = dict(meta["env_kwargs"])
+    if meta["action_init"] not in ACTION_INITS:
+        raise InputError(f"{where}: action_init {meta['action_init']!r}, expected null (the network's own "
+                         "initialisation) or 'reference' (start at the env preset's settings)")
+    if meta["action_init"] is not None and algo == "sac":
+        raise InputError(f"{where}: action_init {meta['action_init']!r} needs a Gaussian policy head (ppo, a2c), "
+                         "not sac")
     policy = meta["policy"]
     if not isinstance(policy, str) or policy not in cls.policy_aliases:
         raise InputError(f"{where}: policy {policy!r}, expected one of {', '.join(cls.policy_aliases)}")

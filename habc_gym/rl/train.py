@@ -40,7 +40,7 @@ from habc_gym.rl import check_spaces
 from habc_gym.rl.args import ArgParser, int_at_least, next_folder, parse_kwargs_tokens, run_main
 from habc_gym.rl.hyperparams import ALGOS, algo_class, read_hyperparams, split_hyperparams
 
-__all__ = ["EVAL_SEED_OFFSET", "build_parser", "main", "make_env", "train"]
+__all__ = ["EVAL_SEED_OFFSET", "build_parser", "main", "make_env", "start_at_reference", "train"]
 
 EVAL_SEED_OFFSET = 100_000
 """The evaluation env's seed is the run's seed plus this."""
@@ -163,13 +163,38 @@ def _resolve_setup(args: argparse.Namespace) -> _Setup:
     return _Setup(args, conf_file, conf_key, raw, meta, algo_kwargs)
 
 
-def _controlled_params(env_id: str, env_kwargs: Mapping[str, Any]) -> tuple[str, ...]:
-    """Make one env to check the id and kwargs; the names of the parameters its actions set."""
+def _probe(env_id: str, env_kwargs: Mapping[str, Any]) -> tuple[tuple[str, ...], Any, dict[str, Any]]:
+    """Make one env to check the id and kwargs. Returns the names of the parameters its actions
+    set, the action of its preset's settings (None for another env) and its policy card fields
+    (:mod:`habc_gym.rl.card`)."""
+    from habc_gym.rl.card import env_card
+
     probe = _check_env(env_id, env_kwargs)
     try:
-        return tuple(p.name for p in getattr(probe.unwrapped, "action_params", ()))
+        env = probe.unwrapped
+        params = tuple(p.name for p in getattr(env, "action_params", ()))
+        reference = None
+        if params:
+            from habc_gym.envs.control import settings_to_action
+
+            reference = settings_to_action(env.action_params, {p.name: getattr(env.config, p.name)
+                                                               for p in env.action_params})
+        return params, reference, env_card(env)
     finally:
         probe.close()
+
+
+def start_at_reference(model: Any, action: Any) -> None:
+    """Make a Gaussian actor's mean action ``action`` for every observation, to begin with: the
+    last layer's weights shrink 100-fold and its bias becomes ``action``. Training then starts
+    from the preset's settings (the baseline to beat) instead of the middle of every range.
+    """
+    import torch
+
+    head = model.policy.action_net
+    with torch.no_grad():
+        head.weight.mul_(0.01)
+        head.bias.copy_(torch.as_tensor(action, dtype=head.bias.dtype))
 
 
 def _draw_seed(seed: int | None) -> int:
@@ -286,7 +311,9 @@ def train(argv: list[str]) -> Path:
     args = build_parser().parse_args(argv)
     cls = algo_class(args.algo)
     setup = _resolve_setup(args)
-    params = _controlled_params(args.env, setup.env_kwargs)
+    params, reference, card = _probe(args.env, setup.env_kwargs)
+    if setup.meta["action_init"] == "reference" and reference is None:
+        raise InputError(f"action_init 'reference': env {args.env} has no preset settings to start from")
     seed = _draw_seed(args.seed)
 
     import torch
@@ -296,12 +323,21 @@ def train(argv: list[str]) -> Path:
     env, eval_env, callbacks = _make_vec_envs(setup, seed, run, params)
     try:
         model = _make_model(cls, setup, env, seed, run)
+        if setup.meta["action_init"] == "reference" and args.trained_agent is None:
+            start_at_reference(model, reference)
         seconds = _learn(model, setup, callbacks)
         model.save(run / f"{args.env}.zip")
         if args.verbose:
             print(f"saved {run / (args.env + '.zip')} ({model.num_timesteps} timesteps, {seconds:.0f} s)")
         record.update(num_timesteps=int(model.num_timesteps), train_seconds=round(seconds, 1))
         _dump_yaml(run / "args.yml", record, flow=False)
+        from habc_gym.rl.card import write_card
+
+        card.update(algo=args.algo, env_id=args.env, seed=seed, num_timesteps=int(model.num_timesteps),
+                    train_seconds=round(seconds, 1), run_folder=str(run))
+        for saved in (run / f"{args.env}.zip", run / "best_model.zip"):
+            if saved.is_file():
+                write_card(saved, card)
     finally:
         env.close()
         if eval_env is not None:
