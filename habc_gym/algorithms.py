@@ -5,10 +5,12 @@ Names:
     ``HABC-GA:PRESET``             HABC-GA under a named preset (``HABC-GA:fast``);
     ``HABC-GA+static:PC,PM,STAG``  HABC-GA with fixed ``p_c``, ``p_m``, ``stag_max``;
     ``HABC-GA+policy:PATH.zip``    HABC-GA driven by a trained policy (``learned``: the shipped
-                                   one), one decision per generation;
-    ``HABC-GA+random[:SET]``       HABC-GA under uniform random actions, one per generation, from a
-                                   generator seeded with the run's seed (``SET``: the action set,
-                                   ``basic`` by default, or ``extended``);
+                                   one), one decision per generation, under the preset it was
+                                   trained with (its card);
+    ``HABC-GA+random[:SET[:PRESET]]``  HABC-GA under uniform random actions, one per generation,
+                                   from a generator seeded with the run's seed (``SET``: the action
+                                   set, ``basic`` by default, ``extended`` or ``full``; ``PRESET``:
+                                   the other settings, ``paper`` by default);
     and every name added with :func:`register` (ablations, peers, RRT*, OMPL).
 
 Each returns a :class:`~habc_gym.result.PlanResult` whose objective, metrics and feasibility are
@@ -111,28 +113,32 @@ def _static_runner(problem: Problem, budget: Budget, seed: int | None, arg: str)
 
 
 def _policy_runner(problem: Problem, budget: Budget, seed: int | None, arg: str) -> PlanResult:
-    from habc_gym.envs.rollout import plan_with_policy, require_generation_budget
-    from habc_gym.rl import resolve_policy
+    """A trained policy under the settings it was trained with (its card's preset; ``paper``
+    for a model without a card)."""
+    from habc_gym.envs.rollout import plan_with_policy
+    from habc_gym.rl import policy_config, resolve_policy
 
-    require_generation_budget(budget, arg)
     model, label = resolve_policy(arg)
-    cfg = preset("paper").replace(weights=problem.weights, min_clearance=problem.min_clearance,
-                                  min_segment=problem.min_segment)
+    cfg = (policy_config(arg) or preset("paper")).replace(weights=problem.weights, min_clearance=problem.min_clearance,
+                                                        min_segment=problem.min_segment)
     return plan_with_policy(model, problem.grid, problem.start, problem.goal, cfg, budget, seed, label=label)
 
 
 def _random_runner(problem: Problem, budget: Budget, seed: int | None, arg: str) -> PlanResult:
     """Uniform random actions in [-1, 1] each generation (``RandomPolicy``), its generator seeded
-    with the run's seed: the random baseline of the RL evaluation, paired with the others by seed."""
+    with the run's seed: the random baseline of the RL evaluation, paired with the others by seed.
+    ``arg`` is ``SET`` or ``SET:PRESET`` (the action set, and the preset of the knobs it does not
+    set; default ``paper``)."""
     from habc_gym.envs.control import ACTION_SETS, RandomPolicy
-    from habc_gym.envs.rollout import plan_with_policy, require_generation_budget
+    from habc_gym.envs.rollout import plan_with_policy
 
-    if arg not in ACTION_SETS:
-        raise InputError(f"algorithm 'HABC-GA+random:{arg}': expected an action set, one of {', '.join(ACTION_SETS)}")
-    policy = RandomPolicy(seed=seed, source=arg)
-    require_generation_budget(budget, "random")
-    cfg = preset("paper").replace(weights=problem.weights, min_clearance=problem.min_clearance,
-                                  min_segment=problem.min_segment)
+    action_set, _, base = arg.partition(":")
+    if action_set not in ACTION_SETS:
+        raise InputError(f"algorithm 'HABC-GA+random:{arg}': expected an action set, one of {', '.join(ACTION_SETS)}"
+                         ", optionally with a preset (HABC-GA+random:full:tuned)")
+    policy = RandomPolicy(seed=seed, source=action_set)
+    cfg = preset(base or "paper").replace(weights=problem.weights, min_clearance=problem.min_clearance,
+                                          min_segment=problem.min_segment)
     return plan_with_policy(policy, problem.grid, problem.start, problem.goal, cfg, budget, seed, label="random")
 
 
@@ -143,7 +149,8 @@ register("HABC-GA+static", _static_runner, "HABC-GA with fixed p_c, p_m, stag_ma
 register("HABC-GA+policy", _policy_runner,
          "HABC-GA under a trained policy: HABC-GA+policy:learned or HABC-GA+policy:PATH.zip", argument="required")
 register("HABC-GA+random", _random_runner, "HABC-GA under uniform random actions each generation, seeded by the "
-         "run's seed (the RL evaluation's baseline); :extended for the extended action set",
+         "run's seed (the RL evaluation's baseline); :extended or :full for a larger action set, "
+         ":full:tuned for another preset",
          argument="optional", default="basic")
 
 

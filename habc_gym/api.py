@@ -42,13 +42,13 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         start, goal: pixel coordinates ``(x, y)`` (``x`` column, ``y`` row).
         instance: a built-in instance name (``"A_MD"`` ... ``"F_VA"``) giving map, start and goal.
         preset: planner preset name (``configs/planner/<name>.yml``); ignored when ``config`` is given.
-            Default: ``fast`` (:data:`~habc_gym.config.DEFAULT_PRESET`), or ``paper`` under a policy
-            other than ``"paper"`` (:func:`~habc_gym.config.default_preset`).
-            Default :data:`~habc_gym.config.DEFAULT_PRESET` (``"fast"``, the best measured);
-            ``"paper"`` reproduces the paper.
+            Default: ``fast`` (:data:`~habc_gym.config.DEFAULT_PRESET`, the best measured;
+            ``"paper"`` reproduces the paper); under a learned ``policy`` the preset it was trained
+            with (its card, :mod:`habc_gym.rl.card`), else ``paper``.
         config: explicit settings.
         generations, evaluations, seconds, checks: the budget (at most one; default
-            :data:`~habc_gym.budget.DEFAULT_GENERATIONS` generations); ``checks`` is the
+            :data:`~habc_gym.budget.DEFAULT_GENERATIONS` generations, or under a learned
+            ``policy`` the budget it was trained with, from its card); ``checks`` is the
             deterministic cost budget (:class:`~habc_gym.budget.Budget`). ``seconds`` is the whole
             wall time of this call: reading the map and building the problem, the initial
             population, the search and the polish.
@@ -56,13 +56,15 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
             for bit).
         weights: objective weights (Eq. 9), overriding the preset's.
         unknown: ``"occupied"`` (default) or ``"free"``: how unknown cells of ROS maps count.
-        policy: the policy that sets ``p_c``, ``p_m``, ``stag_max`` each generation:
+        policy: the policy that sets the per-generation knobs (``p_c``, ``p_m``, ``stag_max``,
+            and with a larger action set the elite, onlooker and restart knobs) each generation:
             ``"paper"`` (default: the preset's fixed settings, no environment involved),
             ``"learned"`` (the shipped trained policy ``agents/policies/ppo_habcga.zip``), a path
             to a ``.zip`` saved by ``agents/train.py`` (PPO, A2C or SAC, detected), or an object with
             SB3's ``predict`` (an SB3 model, ``habc_gym.envs.control.StaticPolicy``...). Any policy but
             ``"paper"`` runs through ``HABCGA-v0`` on this one problem (the same observations it was
-            trained on, deterministic actions) and needs a generation budget; the result's
+            trained on, deterministic actions) under any budget (with ``seconds`` its
+            ``budget_used`` observation is the share of the time spent); the result's
             ``settings`` then hold ``policy`` (its label) and ``schedule`` (the settings applied at
             each generation).
         callback: called with the planner after its initial population and after every generation
@@ -73,9 +75,8 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
             ``simplify_tolerance``.
 
     Raises:
-        InputError, MapError: bad input (one-line message), a policy file that is missing or does
-            not match the env's spaces, or a seconds/evaluations budget with a policy other than
-            ``"paper"``.
+        InputError, MapError: bad input (one-line message), or a policy file that is missing or
+            does not match the env's spaces.
         NoFeasiblePath: the goal is unreachable or no path was found.
     """
     from habc_gym.planner import HABCGA
@@ -104,19 +105,27 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         grid = resolve_map(map, unknown)
     if start is None or goal is None:
         raise InputError("plan: expected both start and goal (x, y)")
-    cfg = config or load_preset(preset if preset is not None else default_preset(policy))
+    learned = not (isinstance(policy, str) and policy == "paper")
+    trained_for = None  # a learned policy's card: its preset and budget are the defaults under it
+    if learned and config is None and preset is None:
+        from habc_gym.rl import policy_config
+
+        trained_for = policy_config(policy)
+    cfg = config or trained_for or load_preset(preset if preset is not None else default_preset(policy))
     if weights is not None:
         settings["weights"] = weights
     if settings:
         cfg = cfg.replace(**settings)
+    given = generations is not None or evaluations is not None or seconds is not None or checks is not None
     budget = make_budget(generations, evaluations, seconds, checks)
-    if not (isinstance(policy, str) and policy == "paper"):
-        from habc_gym.envs.rollout import plan_with_policy, require_generation_budget
-        from habc_gym.rl import resolve_policy
+    if learned:
+        from habc_gym.envs.rollout import plan_with_policy
+        from habc_gym.rl import policy_budget, resolve_policy
 
-        require_generation_budget(budget, policy)
         model, label = resolve_policy(policy)
-        return plan_with_policy(model, grid, start, goal, cfg, budget, seed, label=label, name=name)
+        budget = budget if given else (policy_budget(policy) or budget)
+        return plan_with_policy(model, grid, start, goal, cfg, budget, seed, label=label, name=name,
+                                started=started)
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
                       min_segment=cfg.min_segment)
     result = HABCGA(problem, cfg, budget, seed=seed, callback=callback, started=started).run()

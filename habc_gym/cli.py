@@ -100,14 +100,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help="line K of --scen (0 = its first scenario; lines with an endpoint on an obstacle are dropped)")
     budget = p.add_mutually_exclusive_group()
     budget.add_argument("--seconds", type=_positive_float, help="wall-clock budget (not reproducible)")
-    budget.add_argument("--generations", type=_positive_int, help=f"generation budget (default {DEFAULT_GENERATIONS})")
+    budget.add_argument("--generations", type=_positive_int,
+                        help=f"generation budget (default {DEFAULT_GENERATIONS}; under a learned --policy the "
+                             "budget it was trained with)")
     budget.add_argument("--evaluations", type=_positive_int, help="objective-evaluation budget")
     budget.add_argument("--checks", type=_positive_int,
                         help="cost budget in weighted segment checks (deterministic, tracks time)")
     p.add_argument("--seed", type=_seed, default=0, help="random seed, an integer >= 0 (default 0)")
     p.add_argument("--preset", default=None,
-                   help=f"planner preset in configs/planner (default {DEFAULT_PRESET}, the best measured, or "
-                        f"{POLICY_PRESET} under a learned --policy; paper: the paper's settings)")
+                   help=f"planner preset in configs/planner (default {DEFAULT_PRESET}, the best measured; under a "
+                        f"learned --policy the preset it was trained with, else {POLICY_PRESET}; paper: the "
+                        "paper's settings)")
     p.add_argument("--config", type=Path, help="YAML file of planner settings (overrides the preset)")
     p.add_argument("--set", dest="overrides", action="append", type=key_value, default=[], metavar="KEY=VALUE",
                    help="override one planner setting, e.g. --set pop_size=30 (repeatable)")
@@ -122,9 +125,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"write a picture of the path here ({', '.join(FIGURE_SUFFIXES)})")
     p.add_argument("--quiet", action="store_true", help="print nothing on success (no progress line either)")
     p.add_argument("--policy", default="paper", metavar="paper|learned|PATH.zip",
-                   help="policy of p_c, p_m, stag_max: paper (the paper's fixed settings, default), learned "
-                        "(the shipped trained policy) or a model .zip from agents/train.py (generation "
-                        "budgets only)")
+                   help="policy of the per-generation knobs: paper (the preset's fixed settings, default), "
+                        "learned (the shipped trained policy) or a model .zip from agents/train.py; a learned "
+                        "policy runs by default under the preset and budget it was trained with (its card)")
 
     b = sub.add_parser("bound", help="lower bound of f on a map or built-in instances (w1 L* + w2 / C*)")
     b.add_argument("map", nargs="?", help="map file (as for plan)")
@@ -161,8 +164,17 @@ def _plan(args: argparse.Namespace) -> int:
     if args.instance is None and args.scen is None and (args.start is None or args.goal is None):
         raise InputError("plan: expected --start X Y and --goal X Y (or --scen FILE) with a MAP file")
     _check_outputs(args)
-    name = args.preset if args.preset is not None else default_preset(args.policy)
-    config = PlannerConfig.from_yaml(args.config) if args.config else preset(name)
+    if args.config:
+        config = PlannerConfig.from_yaml(args.config)
+    elif args.preset is not None:
+        config = preset(args.preset)
+    else:  # a learned policy runs under the preset it was trained with (its card), if it has one
+        trained_for = None
+        if args.policy != "paper":
+            from habc_gym.rl import policy_config
+
+            trained_for = policy_config(args.policy)
+        config = trained_for or preset(default_preset(args.policy))
     overrides = dict(args.overrides)
     if args.min_clearance is not None:
         overrides["min_clearance"] = args.min_clearance
@@ -173,10 +185,14 @@ def _plan(args: argparse.Namespace) -> int:
     grid = _grid_for(args)
     if args.scen is not None:
         args.start, args.goal = _scenario(args.scen, args.scen_index, grid, Path(args.map).name)
-    if args.seconds is not None:  # load the compiled kernels before the budget's clock starts
+    if args.seconds is not None:  # load the compiled kernels (and the policy) before the budget's clock starts
         from habc_gym.api import warm_up
 
         warm_up()
+        if args.policy != "paper":
+            from habc_gym.rl import resolve_policy
+
+            resolve_policy(args.policy)
     progress = None if args.quiet or not _is_terminal(sys.stderr) else Progress(sys.stderr)
     try:
         result = plan(grid, args.start, args.goal, instance=args.instance, config=config,

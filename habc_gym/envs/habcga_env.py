@@ -106,7 +106,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     | Index  | Name                | Meaning                                                               | Range     |
     |--------|---------------------|-----------------------------------------------------------------------|-----------|
-    | 0      | `budget_used`       | generations done / generation budget                                  | [0, 1]    |
+    | 0      | `budget_used`       | share of the budget spent: generations, evaluations, checks or time   | [0, 1]    |
     | 1      | `best_rel`          | best f so far / f0                                                    | [0, 1]    |
     | 2      | `mean_rel`          | population mean of f / f0                                             | [0, 10]   |
     | 3      | `std_rel`           | population std of f / f0                                              | [0, 10]   |
@@ -330,6 +330,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._low = self.observation_space.low.astype(np.float64)
         self._high = self.observation_space.high.astype(np.float64)
         self._planner: HABCGA | None = None
+        self._started: float | None = None
         self._reset_episode_state()
 
     # -- instances -------------------------------------------------------------------------------
@@ -363,7 +364,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def _start(self, target: Target, seed: int | None, prepared: PreparedProblem | None = None) -> HABCGA:
         prepared = prepared if prepared is not None else self._prepare(target)
-        planner = HABCGA(prepared.problem, self.config, self.budget, seed=seed, rng=self.np_random)
+        planner = HABCGA(prepared.problem, self.config, self.budget, seed=seed, rng=self.np_random,
+                         started=self._started)
         declared = {p.name: p for p in planner.tunables}
         for param in self.action_params:
             got = declared.get(param.name)
@@ -381,7 +383,9 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
         Args:
             seed: seeds ``self.np_random`` (the only generator of the env and its planner).
-            options: ``{"instance": name}`` to pick the instance instead of drawing it.
+            options: ``{"instance": name}`` to pick the instance instead of drawing it;
+                ``{"started": t}``: a seconds budget counts from ``time.perf_counter()`` value ``t``
+                instead of this reset (``habc_gym.plan`` under a policy: the whole call).
 
         Raises:
             NoFeasiblePath: see Starting State in the class docstring.
@@ -389,9 +393,14 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         """
         super().reset(seed=seed)
         options = dict(options or {})
-        unknown = sorted(set(options) - {"instance"})
+        unknown = sorted(set(options) - {"instance", "started"})
         if unknown:
-            raise InputError(f"reset options: unknown key {unknown[0]!r}, expected 'instance'")
+            raise InputError(f"reset options: unknown key {unknown[0]!r}, expected 'instance' or 'started'")
+        started = options.pop("started", None)
+        if started is not None and (isinstance(started, bool) or not isinstance(started, (int, float))
+                                    or not math.isfinite(started)):
+            raise InputError(f"reset options: started={started!r}, expected a time.perf_counter() value")
+        self._started = None if started is None else float(started)
         self._planner = None
         self._reset_episode_state()
         skipped: list[str] = []

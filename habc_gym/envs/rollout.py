@@ -9,6 +9,7 @@ algorithm and ``agents/evaluate.py`` all go through these two.
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -17,11 +18,10 @@ from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.envs.control import policy_action_set
 from habc_gym.envs.spaces import check_spaces
-from habc_gym.errors import InputError
 from habc_gym.grid.gridmap import GridMap
 from habc_gym.result import PlanResult
 
-__all__ = ["Episode", "plan_with_policy", "policy_label", "require_generation_budget", "run_episode"]
+__all__ = ["Episode", "plan_with_policy", "policy_label", "run_episode"]
 
 
 @dataclass
@@ -45,21 +45,32 @@ class Episode:
     result: PlanResult
 
 
-def run_episode(env: Any, policy: Any, seed: int | None, instance: str | None = None) -> Episode:
+def run_episode(env: Any, policy: Any, seed: int | None, instance: str | None = None,
+                started: float | None = None) -> Episode:
     """Play one episode of ``policy`` (SB3's ``predict``, deterministic actions) on ``env``.
+
+    An initial population that spent the whole budget leaves no generation to play: the episode
+    then ends at the reset, as :meth:`HABCGA.run <habc_gym.planner.HABCGA.run>` does, so a policy
+    that plays a preset's settings returns exactly what that preset returns.
 
     Args:
         env: an ``HABCGAEnv``, wrapped or not (``gym.make("HABCGA-v0", ...)``).
         policy: an object with ``predict(obs, deterministic=True) -> (action, state)``.
         seed: passed to ``env.reset`` (it fixes the initial population).
         instance: the instance to play (``reset`` option); None lets the env draw one.
+        started: the ``time.perf_counter()`` value a seconds budget counts from (``reset`` option;
+            default: the reset).
     """
-    options = {"instance": instance} if instance is not None else None
-    obs, info = env.reset(seed=seed, options=options)
+    options: dict[str, Any] = {}
+    if instance is not None:
+        options["instance"] = instance
+    if started is not None:
+        options["started"] = started
+    obs, info = env.reset(seed=seed, options=options or None)
     f0 = float(info["best_objective"])
     names = [p.name for p in env.unwrapped.action_params]
     curve, schedule = [1.0], []
-    done = False
+    done = not env.unwrapped.planner.has_next()
     while not done:
         action, _ = policy.predict(obs, deterministic=True)
         obs, _, terminated, truncated, info = env.step(action)
@@ -75,18 +86,9 @@ def policy_label(policy: Any) -> str:
     return repr(str(policy)) if isinstance(policy, (str, os.PathLike)) else type(policy).__name__
 
 
-def require_generation_budget(budget: Budget, policy: Any) -> None:
-    """Raise :class:`InputError` unless ``budget`` counts generations or checks (a policy decides
-    once per generation and the episode must be reproducible)."""
-    if budget.generations is None and budget.checks is None:
-        given = f"seconds={budget.seconds:g}" if budget.seconds is not None else f"evaluations={budget.evaluations}"
-        raise InputError(f"policy {policy_label(policy)}: only a generation or checks budget is supported under a "
-                         f"policy (got {given}); give generations=N or checks=N")
-
-
 def plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: Sequence[float],
                      config: PlannerConfig, budget: Budget, seed: int | None, *, label: str | None = None,
-                     name: str | None = None) -> PlanResult:
+                     name: str | None = None, started: float | None = None) -> PlanResult:
     """HABC-GA under a policy: ``HABCGA-v0`` on this one problem, one ``predict`` per generation.
 
     Args:
@@ -94,21 +96,24 @@ def plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: S
             policy); ``habc_gym.rl.resolve_policy`` turns a name or a ``.zip`` into one.
         grid, start, goal: the problem.
         config: the planner settings (the policy overrides what it controls, each generation).
-        budget: a generation or checks budget.
+        budget: any budget. Under ``seconds`` the observation's ``budget_used`` is the share of the
+            time spent, and the clock counts from ``started`` (the whole call, as for ``plan``);
+            the other budgets are reproducible bit for bit.
         seed: the episode's seed.
         label: the policy's name in the result (default: its class name).
         name: the instance name recorded in the result (None for a plain map).
+        started: the ``time.perf_counter()`` value a seconds budget counts from (default: now).
 
     Returns:
         The planner's result; its ``settings`` also hold ``policy`` (the label) and ``schedule``
         (the settings applied at each generation).
 
     Raises:
-        InputError: a budget other than generations, or a policy whose spaces do not match the env's.
+        InputError: a policy whose spaces do not match the env's.
     """
     from habc_gym.envs.habcga_env import HABCGAEnv
 
-    require_generation_budget(budget, policy)
+    started = time.perf_counter() if started is None else started
     label = label if label is not None else type(policy).__name__
     target: dict[str, Any] = {"map": grid, "start": tuple(start), "goal": tuple(goal)}
     if name is not None:
@@ -117,7 +122,7 @@ def plan_with_policy(policy: Any, grid: GridMap, start: Sequence[float], goal: S
     try:
         if hasattr(policy, "observation_space"):
             check_spaces(policy, env, label)
-        episode = run_episode(env, policy, seed)
+        episode = run_episode(env, policy, seed, started=started)
     finally:
         env.close()
     result = episode.result

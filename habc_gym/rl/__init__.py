@@ -5,7 +5,9 @@
   random and the best static setting on held-out instances.
 - :mod:`habc_gym.rl.hyperparams`: ``configs/<algo>.yml`` reading.
 - :mod:`habc_gym.rl.args`: the scripts' shared argument types and error handling.
-- :func:`load_model`: a saved ``.zip`` as a policy for ``habc_gym.plan(..., policy=...)``.
+- :func:`load_model`: a saved ``.zip`` as a policy for ``habc_gym.plan(..., policy=...)``;
+  :func:`policy_card`, :func:`policy_config`, :func:`policy_budget`: what it was trained for
+  (:mod:`habc_gym.rl.card`), the defaults of a run under it.
 
 Importing this package does not import torch or SB3; the functions do.
 """
@@ -23,7 +25,8 @@ from habc_gym.envs.spaces import check_spaces
 from habc_gym.errors import InputError
 from habc_gym.rl.args import ArgParser, run_main
 
-__all__ = ["SHIPPED_MODEL", "ArgParser", "check_spaces", "detect_algo", "load_model", "resolve_policy", "run_main"]
+__all__ = ["SHIPPED_MODEL", "ArgParser", "check_spaces", "detect_algo", "load_model", "policy_budget", "policy_card",
+           "policy_config", "resolve_policy", "run_main"]
 
 SHIPPED_MODEL = _paths.REPO_ROOT / "agents" / "policies" / "ppo_habcga.zip"
 """The trained policy shipped with the repository (``policy="learned"``)."""
@@ -80,6 +83,20 @@ def load_model(path: str | os.PathLike, env: Any = None, algo: str | None = None
     return model
 
 
+_LOADED: dict[tuple[str, int, int], Any] = {}
+
+
+def _load_cached(file: Path) -> Any:
+    """:func:`load_model`, once per file version in a process (a policy's ``predict`` keeps no
+    state between calls): the CLI loads the model before a seconds budget's clock starts, and an
+    experiment's runs under one policy share it."""
+    stat = file.stat()
+    key = (str(file.resolve()), stat.st_mtime_ns, stat.st_size)
+    if key not in _LOADED:
+        _LOADED[key] = load_model(file)
+    return _LOADED[key]
+
+
 def resolve_policy(policy: Any) -> tuple[Any, str]:
     """A policy for ``habc_gym.plan(..., policy=...)`` and its label.
 
@@ -98,13 +115,50 @@ def resolve_policy(policy: Any) -> tuple[Any, str]:
     if isinstance(policy, str) and policy == "learned":
         if not SHIPPED_MODEL.is_file():
             raise InputError(f"policy 'learned': the shipped model {SHIPPED_MODEL} is missing")
-        return load_model(SHIPPED_MODEL), "learned"
+        return _load_cached(SHIPPED_MODEL), "learned"
     if isinstance(policy, (str, os.PathLike)):
         file = Path(policy)
         if not file.is_file():
             raise InputError(f"policy {str(policy)!r}: file not found, expected 'paper', 'learned' or a .zip "
                              "saved by agents/train.py")
-        return load_model(file), str(policy)
+        return _load_cached(file), str(policy)
     if callable(getattr(policy, "predict", None)):
         return policy, type(policy).__name__
     raise InputError(f"policy {policy!r}: expected 'paper', 'learned', a .zip path or an object with predict()")
+
+
+def policy_card(policy: Any) -> dict[str, Any] | None:
+    """The card (:mod:`habc_gym.rl.card`) of ``"learned"`` (the shipped model) or of a ``.zip``
+    path; None for a policy object, a missing file or a model saved without one.
+
+    Raises:
+        InputError: an unreadable or invalid card.
+    """
+    from habc_gym.rl.card import read_card
+
+    if isinstance(policy, str) and policy == "learned":
+        return read_card(SHIPPED_MODEL)
+    if isinstance(policy, (str, os.PathLike)) and Path(policy).is_file():
+        return read_card(policy)
+    return None
+
+
+def policy_config(policy: Any) -> Any:
+    """The planner settings a policy was trained under (its card's preset and overrides), or None
+    without a card: the settings of a run under it when the caller names no preset."""
+    from habc_gym.config import preset
+
+    card = policy_card(policy)
+    if card is None:
+        return None
+    base = preset(card["preset"])
+    return base.replace(**card["config"]) if card.get("config") else base
+
+
+def policy_budget(policy: Any) -> Any:
+    """The budget a policy was trained with (its card's), or None without a card: the budget of a
+    run under it when the caller gives none."""
+    from habc_gym.budget import Budget
+
+    card = policy_card(policy)
+    return None if card is None else Budget(**card["budget"])

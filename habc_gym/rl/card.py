@@ -70,10 +70,16 @@ def read_card(model: str | os.PathLike) -> dict[str, Any] | None:
                          "written by agents/train.py") from None
     if not isinstance(card, dict):
         raise InputError(f"{path}: policy card {card!r}, expected a JSON object")
+    from habc_gym.budget import KINDS
+
     budget = card.get("budget")
-    if not isinstance(budget, dict) or len(budget) != 1:
-        raise InputError(f"{path}: budget {budget!r}, expected one kind, e.g. {{\"checks\": 12500000}}")
-    Budget(**budget)
+    if not isinstance(budget, dict) or len(budget) != 1 or not set(budget) <= set(KINDS):
+        raise InputError(f"{path}: budget {budget!r}, expected one of {', '.join(KINDS)}, "
+                         "e.g. {\"checks\": 12500000}")
+    try:
+        Budget(**budget)
+    except InputError as exc:
+        raise InputError(f"{path}: budget {exc}") from None
     if not isinstance(card.get("preset"), str):
         raise InputError(f"{path}: preset {card.get('preset')!r}, expected a preset name")
     load_preset(card["preset"])

@@ -17,7 +17,10 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 ENV_ID = "HABCGA-v0"
 #: A tiny problem: map B's HA instance (fast RRT*), 8 generations per episode.
-TINY_ENV_KWARGS = "{instances: [B_HA], generations: 8}"
+#: Every key the shipped config sets is named, so the tiny run does not take the shipped run's
+#: checks budget, preset or generated maps.
+TINY_ENV_KWARGS = ("{instances: [B_HA], generations: 8, budget: null, generated: null, preset: paper, "
+                   "action_set: basic, reward: improvement}")
 TINY_HYPERPARAMS = ("-params", "n_steps:128", "batch_size:64", "n_epochs:2")
 
 

@@ -111,8 +111,6 @@ def test_paper_policy_is_the_default_bit_for_bit() -> None:
 def test_policy_errors(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="not found"):
         plan(instance="B_HA", generations=3, policy=tmp_path / "missing.zip")
-    with pytest.raises(InputError, match="only a generation or checks budget"):
-        plan(instance="B_HA", seconds=1.0, policy=PaperPolicy())
     with pytest.raises(InputError, match="expected 'paper', 'learned'"):
         plan(instance="B_HA", generations=3, policy=42)
     bad = tmp_path / "bad.zip"
@@ -135,7 +133,12 @@ def test_cli_policy(trained_run: Path, tmp_path: Path) -> None:
 
     line = one_line_error(cli("plan", "--instance", "B_HA", "--generations", "3", "--policy", "missing.zip"))
     assert "missing.zip" in line
-    one_line_error(cli("plan", "--instance", "B_HA", "--seconds", "1", "--policy", str(trained_run / "best_model.zip")))
+    timed = tmp_path / "timed.json"
+    proc = cli("plan", "--instance", "B_HA", "--seconds", "1", "--out", str(timed),
+               "--policy", str(trained_run / "best_model.zip"))
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(timed.read_text())
+    assert data["feasible"] and data["budget"] == {"seconds": 1.0} and data["generations"] >= 1
     out = tmp_path / "r.json"
     proc = cli("plan", "--instance", "B_HA", "--generations", "8", "--seed", "5", "--out", str(out),
                "--policy", str(trained_run / f"{ENV_ID}.zip"))
@@ -154,3 +157,32 @@ def test_shipped_policy_loads_and_matches_the_env() -> None:
     assert SHIPPED_MODEL.stat().st_size < 500_000
     result = plan(instance="B_HA", generations=5, seed=0, policy="learned")
     assert result.feasible and result.settings["policy"] == "learned"
+
+
+@pytest.mark.slow
+def test_the_policy_card_sets_the_defaults_of_a_run(trained_run: Path, tmp_path: Path) -> None:
+    """agents/train.py writes NAME.json beside the model: the preset, budget and action set it was
+    trained for; plan under that policy takes the card's preset and budget unless told otherwise."""
+    import shutil
+
+    from habc_gym.config import preset
+    from habc_gym.rl.card import read_card, write_card
+
+    card = read_card(trained_run / f"{ENV_ID}.zip")
+    assert card is not None and card["budget"] == {"generations": 8} and card["preset"] == "paper"
+    assert card["action_set"] == "basic" and card["num_timesteps"] == 256 and card["seed"] == 1
+    assert read_card(trained_run / "best_model.zip") == card
+    model = tmp_path / "m.zip"
+    shutil.copy(trained_run / f"{ENV_ID}.zip", model)
+    write_card(model, {**card, "preset": "fast", "config": {"pop_size": 12}, "budget": {"generations": 3}})
+    result = plan(instance="B_HA", seed=1, policy=model)
+    assert result.generations == 3 and result.settings["pop_size"] == 12
+    assert result.settings["polish"] == preset("fast").polish != preset("paper").polish
+    told = plan(instance="B_HA", seed=1, policy=model, preset="paper", generations=2)
+    assert told.generations == 2 and told.settings["pop_size"] == preset("paper").pop_size
+    (tmp_path / "m.json").write_text('{"budget": {"hours": 1}, "preset": "fast"}')
+    with pytest.raises(InputError, match=r"m\.json: .*budget"):
+        plan(instance="B_HA", seed=1, policy=model)
+    (tmp_path / "m.json").write_text("{not json")
+    with pytest.raises(InputError, match=r"m\.json: unreadable policy card"):
+        plan(instance="B_HA", seed=1, policy=model)

@@ -49,14 +49,34 @@ def test_plan_with_the_paper_policy_is_plan_bit_for_bit() -> None:
     assert got.settings["policy"] == "PaperPolicy" and got.settings["schedule"] == [paper_settings()] * 7
 
 
-def test_a_learned_policy_needs_a_generation_budget_before_anything_is_loaded(tmp_path: Path) -> None:
+def test_a_policy_plays_under_every_budget() -> None:
+    """Evaluations and checks are reproducible under a policy, exactly as for the preset alone;
+    under seconds the observation's budget_used is the share of the time spent."""
     inst = get_instance(NAME)
-    problem = Problem(instance_grid(NAME), inst.start, inst.goal)
-    with pytest.raises(InputError, match=r"policy '.*missing\.zip': only a generation or checks budget .*"
-                       r"evaluations=50"):
-        run_algorithm(f"HABC-GA+policy:{tmp_path / 'missing.zip'}", problem, Budget(evaluations=50))
-    with pytest.raises(InputError, match="only a generation or checks budget .*seconds=1"):
-        plan(instance=NAME, seconds=1.0, policy=tmp_path / "missing.zip")
+    grid = instance_grid(NAME)
+    for budget in (Budget(evaluations=400), Budget(checks=3_000_000)):
+        got = plan_with_policy(PaperPolicy("full"), grid, inst.start, inst.goal, preset("paper"), budget, seed=2)
+        want = plan(instance=NAME, preset="paper", seed=2, **budget.to_dict())
+        assert np.array_equal(got.path, want.path) and got.objective == want.objective
+        assert got.generations == want.generations > 1 and got.checks == want.checks
+    timed = plan(instance=NAME, preset="paper", seconds=0.5, seed=2, policy=PaperPolicy())
+    assert timed.feasible and timed.generations >= 1 and len(timed.settings["schedule"]) == timed.generations
+    env = gym.make(ENV_ID, instances=[NAME], budget={"seconds": 0.5})
+    obs, _ = env.reset(seed=1)
+    obs, *_ = env.step(env.action_space.sample() * 0)
+    assert 0.0 < obs[0] < 1.0  # budget_used: time spent / 0.5 s
+    env.close()
+
+
+def test_an_initial_population_that_spends_the_budget_leaves_no_generation() -> None:
+    """As ``HABCGA.run``: a checks budget that the initialisation spends runs no generation, under
+    a policy too (so a policy playing a preset's settings returns the preset's result)."""
+    inst = get_instance(NAME)
+    got = plan_with_policy(PaperPolicy("full", preset="fast"), instance_grid(NAME), inst.start, inst.goal,
+                           preset("fast"), Budget(checks=1_000), seed=3)
+    want = plan(instance=NAME, preset="fast", checks=1_000, seed=3)
+    assert got.generations == want.generations == 0 and got.settings["schedule"] == []
+    assert np.array_equal(got.path, want.path) and got.objective == want.objective
 
 
 @pytest.mark.skipif(not SHIPPED_MODEL.is_file(), reason="no shipped policy")
@@ -81,10 +101,15 @@ def test_the_random_algorithm_is_a_seeded_random_policy() -> None:
     other = run_algorithm("HABC-GA+random", problem, Budget(generations=5), seed=4)
     assert len({tuple(s.values()) for s in got.settings["schedule"]}) > 1
     assert got.settings["schedule"] != other.settings["schedule"]
-    with pytest.raises(InputError, match="only a generation or checks budget"):
-        run_algorithm("HABC-GA+random", problem, Budget(seconds=1.0), seed=3)
     with pytest.raises(InputError, match="expected an action set"):
         run_algorithm("HABC-GA+random:huge", problem, Budget(generations=2), seed=3)
+    with pytest.raises(InputError, match="unknown preset|not found|expected"):
+        run_algorithm("HABC-GA+random:full:nope", problem, Budget(generations=2), seed=3)
+    # :SET:PRESET: random actions of the full set over another preset's other settings
+    tuned = run_algorithm("HABC-GA+random:full:fast", problem, Budget(generations=4), seed=3)
+    want = plan(instance=NAME, generations=4, seed=3, preset="fast", policy=RandomPolicy(seed=3, source="full"))
+    assert tuned.objective == want.objective and tuned.settings["pop_size"] == preset("fast").pop_size
+    assert set(tuned.settings["schedule"][0]) == {p.name for p in RandomPolicy(source="full").params}
 
 
 def _imports(module: Path) -> set[str]:
