@@ -1,28 +1,36 @@
-"""Evaluate a learned policy against the paper's settings, random actions and a static setting.
+"""Evaluate a learned policy against the paper's, the tuned and the fast settings and random actions.
 
     python agents/evaluate.py [--model agents/policies/ppo_habcga.zip] [--split test] [--seeds 10]
-                              [--generations 100] [--static P_C P_M STAG_MAX] [--workers N] [--out DIR]
+                              [--budget checks=12500000] [--generated 12] [--workers N] [--out DIR]
 
 A face of the experiment runner, not a protocol of its own: it writes an experiment config
 (``DIR/rl_eval.yaml``, the shape of ``configs/experiments/rl_eval.yaml``), runs it with
 :func:`habc_gym.experiments.run_experiment` into ``DIR/runs`` and writes its report with
 :func:`habc_gym.experiments.write_report` into ``DIR/report``. Every policy is an algorithm of the
-registry and plays the same (instance, seed) runs under the same generation budget (the seed fixes
-the RRT* initial population, so the runs are paired):
+registry and plays the same (instance, seed) runs under the same budget (the seed fixes the
+initial population, so the runs are paired):
 
 - ``learned``: ``HABC-GA+policy:learned`` (the shipped ``agents/policies/ppo_habcga.zip``) or
-  ``HABC-GA+policy:PATH.zip`` (deterministic actions);
+  ``HABC-GA+policy:PATH.zip`` (deterministic actions), under the preset of its card;
 - ``paper``: ``HABC-GA`` (``p_c`` 0.6, ``p_m`` 0.8, ``stag_max`` 15 throughout);
-- ``random``: ``HABC-GA+random`` (uniform actions each generation, a generator seeded with the run's seed);
-- ``static``: ``HABC-GA+static:P_C,P_M,STAG_MAX``: ``--static``, or else the best of
-  :data:`SEARCH_GRID` by mean relative improvement ``(f0 - f) / f0`` on the *train* split
+- ``tuned``, ``fast``: ``HABC-GA:tuned``, ``HABC-GA:fast`` (the best static setting found by
+  Optuna, ``configs/planner/tuned.yml``, and the fast preset);
+- ``random``: ``HABC-GA+random:SET:PRESET`` (uniform actions of the learned policy's action set
+  each generation, a generator seeded with the run's seed, over the learned policy's preset);
+- ``static`` (only when asked): ``HABC-GA+static:P_C,P_M,STAG_MAX``: ``--static``, or else the best
+  of :data:`SEARCH_GRID` by mean relative improvement ``(f0 - f) / f0`` on the *train* split
   (``--search-seeds`` seeds from :data:`SEARCH_SEED`), found by a second experiment (``DIR/search``).
+
+The budget is ``--budget KIND=N`` (or ``--generations N``), by default the one on the model's card
+(the budget it was trained with). ``--generated K`` adds K generated maps (:mod:`habc_gym.grid.generate`,
+the six kinds in turn, sides 200-1000 px) made from seeds :data:`GENERATED_SEED` ... (never drawn by
+training, whose maps come from the env's generator), saved as ``DIR/maps/*.npy``, to the instances.
 
 The report's paired comparisons put the first policy (``learned`` when compared) against each
 other one: wins, Wilcoxon signed-rank p, rank-biserial r and the geometric-mean ``f`` ratio with a
-bootstrap interval. ``DIR/table.md`` (printed too) holds the static setting, a row per policy (mean
-final ``f`` and RPI over the instances, runs with a path, evaluations and seconds per run) and the
-paired comparisons. Rerunning the same command on the same ``--out`` resumes.
+bootstrap interval. ``DIR/table.md`` (printed too) holds a row per policy (mean final ``f`` and RPI
+over the instances, runs with a path, evaluations and seconds per run) and the paired
+comparisons. Rerunning the same command on the same ``--out`` resumes.
 """
 
 from __future__ import annotations
@@ -42,10 +50,15 @@ from habc_gym.errors import InputError
 from habc_gym.rl import SHIPPED_MODEL
 from habc_gym.rl.args import ArgParser, int_at_least, next_folder, run_main
 
-__all__ = ["POLICIES", "SEARCH_GRID", "SEARCH_SEED", "build_parser", "eval_config", "evaluate", "main"]
+__all__ = ["DEFAULT_POLICIES", "GENERATED_SEED", "POLICIES", "SEARCH_GRID", "SEARCH_SEED", "build_parser",
+           "eval_config", "evaluate", "generated_instances", "main"]
 
-POLICIES = ("learned", "paper", "random", "static")
-"""The compared policies, in table order."""
+POLICIES = ("learned", "paper", "tuned", "fast", "random", "static")
+"""The policies that can be compared, in table order."""
+DEFAULT_POLICIES = ("learned", "paper", "tuned", "fast", "random")
+"""The policies compared unless ``--policies`` says otherwise."""
+GENERATED_SEED = 900_000
+"""Seed of the first generated evaluation map (``--generated``)."""
 _PC, _PM, _STAG = (_p.default for _p in action_params("basic"))  # the paper's, as declared
 SEARCH_GRID: tuple[tuple[float, float, int], ...] = (
     (_PC, _PM, _STAG),   # the paper's
@@ -76,14 +89,19 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--instances", nargs="+", help="instance names (instead of --split)")
     p.add_argument("--seeds", type=int_at_least(1), default=10, help="seeds per instance (default 10)")
     p.add_argument("--first-seed", type=int_at_least(0), default=0, help="first seed (default 0)")
-    p.add_argument("--generations", type=int_at_least(1),
-                   help=f"generation budget (default: the env's, {EPISODE_GENERATIONS})")
+    budget = p.add_mutually_exclusive_group()
+    budget.add_argument("--budget", type=_budget_arg, metavar="KIND=N",
+                        help="budget of every run: checks=N, generations=N, evaluations=N or seconds=S (default: "
+                             f"the model card's, else generations={EPISODE_GENERATIONS})")
+    budget.add_argument("--generations", type=int_at_least(1), help="generation budget (as --budget generations=N)")
+    p.add_argument("--generated", type=int_at_least(0), default=0, metavar="K",
+                   help=f"add K generated maps (seeds {GENERATED_SEED}...; the six kinds in turn) to the instances")
     p.add_argument("--static", nargs=3, type=float, metavar=("P_C", "P_M", "STAG_MAX"),
                    help="the static setting to compare (skips the search)")
     p.add_argument("--search-split", default="train", help="split searched for the static setting (default train)")
     p.add_argument("--search-seeds", type=int_at_least(1), default=2, help="seeds per instance in the search (2)")
-    p.add_argument("--policies", nargs="+", choices=POLICIES, default=list(POLICIES),
-                   help="policies to compare (default all)")
+    p.add_argument("--policies", nargs="+", choices=POLICIES, default=list(DEFAULT_POLICIES),
+                   help=f"policies to compare (default {' '.join(DEFAULT_POLICIES)})")
     p.add_argument("--workers", type=int_at_least(1), help="local worker processes (default all cores)")
     p.add_argument("--out", type=Path, help="output folder (default logs/eval/<n>)")
     p.add_argument("--torch-threads", type=int_at_least(1), default=1, help="torch CPU threads per worker (default 1)")
@@ -92,16 +110,50 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _budget_arg(text: str) -> dict[str, float]:
+    """``KIND=N`` as a budget mapping (checked by :class:`~habc_gym.budget.Budget`)."""
+    from habc_gym.budget import KINDS, Budget
+
+    kind, sep, value = text.partition("=")
+    if not sep or kind not in KINDS:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected KIND=N with KIND one of {', '.join(KINDS)}")
+    try:
+        number = float(value) if kind == "seconds" else int(value)
+        Budget(**{kind: number})
+    except (ValueError, InputError) as exc:
+        raise argparse.ArgumentTypeError(f"{text!r}: {exc}") from None
+    return {kind: number}
+
+
+def generated_instances(count: int, folder: Path, first_seed: int = GENERATED_SEED) -> list[dict[str, Any]]:
+    """``count`` generated maps (kinds in turn, side drawn in [200, 1000] from the seed) saved as
+    ``folder/<name>.npy`` (the planner's obstacle cells), as experiment instance mappings."""
+    from habc_gym.grid.generate import KINDS, generate_instance
+
+    folder.mkdir(parents=True, exist_ok=True)
+    out = []
+    for i in range(count):
+        inst = generate_instance(first_seed + i, kind=KINDS[i % len(KINDS)])
+        path = folder / f"{inst.name}.npy"
+        if not path.is_file():
+            np.save(path, inst.grid.occupied)
+        out.append({"name": inst.name, "map": str(path.resolve()), "start": list(inst.start),
+                    "goal": list(inst.goal)})
+    return out
+
+
 def static_name(p_c: float, p_m: float, stag_max: int) -> str:
     """The registry name of a static setting."""
     return f"HABC-GA+static:{p_c:g},{p_m:g},{int(stag_max)}"
 
 
-def eval_config(instances: Sequence[str], algorithms: Sequence[str], seeds: Sequence[int], generations: int,
-                note: str = "") -> dict[str, Any]:
-    """The experiment config of an evaluation (what ``DIR/rl_eval.yaml`` holds)."""
+def eval_config(instances: Sequence[Any], algorithms: Sequence[str], seeds: Sequence[int],
+                budget: int | dict[str, float], note: str = "") -> dict[str, Any]:
+    """The experiment config of an evaluation (what ``DIR/rl_eval.yaml`` holds); ``budget`` is a
+    budget mapping or a generation count."""
+    budget = {"generations": int(budget)} if isinstance(budget, int) else dict(budget)
     return {"note": note, "instances": list(instances), "algorithms": list(algorithms), "seeds": list(seeds),
-            "budget": {"generations": int(generations)}}
+            "budget": budget}
 
 
 def _say(quiet: bool, text: str) -> None:
@@ -146,7 +198,7 @@ def _learned_name(args: argparse.Namespace) -> tuple[str, str]:
 
 
 def _search_static(args: argparse.Namespace, out: Path, instances: Sequence[str],
-                   generations: int) -> tuple[tuple[float, float, int], list[dict[str, Any]]]:
+                   budget: dict[str, float]) -> tuple[tuple[float, float, int], list[dict[str, Any]]]:
     """The best :data:`SEARCH_GRID` setting by mean relative improvement on the search split (an
     experiment in ``out/search``), and every setting's scores."""
     from habc_gym.envs.splits import get_split
@@ -158,11 +210,11 @@ def _search_static(args: argparse.Namespace, out: Path, instances: Sequence[str]
     seeds = list(range(SEARCH_SEED, SEARCH_SEED + args.search_seeds))
     algorithms = [static_name(*s) for s in SEARCH_GRID]
     path = out / "search.yaml"
-    _write_yaml(path, eval_config(names, algorithms, seeds, generations,
+    _write_yaml(path, eval_config(names, algorithms, seeds, budget,
                                   f"static search: {len(SEARCH_GRID)} settings on the {args.search_split} split"),
                 "# The static search of agents/evaluate.py (habc-gym experiment config).\n")
     _say(args.quiet, f"static search: {len(SEARCH_GRID)} settings x {len(names)} {args.search_split} instances x "
-                     f"{len(seeds)} seeds, {generations} generations")
+                     f"{len(seeds)} seeds, {_budget_text(budget)}")
     records = _run(path, out / "search", args)
     scores = []
     for setting, name in zip(SEARCH_GRID, algorithms, strict=True):
@@ -212,6 +264,26 @@ def summary(records: list[dict[str, Any]], instances: Sequence[str], algorithms:
     return "\n".join(lines) + "\n"
 
 
+def _budget(args: argparse.Namespace) -> dict[str, float]:
+    """The runs' budget: ``--budget``, ``--generations``, the model card's, or the env's default."""
+    if args.budget is not None:
+        return args.budget
+    if args.generations is not None:
+        return {"generations": args.generations}
+    if "learned" in args.policies:
+        from habc_gym.rl.card import read_card
+
+        card = read_card(args.model) if Path(args.model).is_file() else None
+        if card is not None:
+            return dict(card["budget"])
+    return {"generations": EPISODE_GENERATIONS}
+
+
+def _budget_text(budget: dict[str, float]) -> str:
+    ((kind, value),) = budget.items()
+    return f"{value:g} {kind}" if kind != "seconds" else f"{value:g} s"
+
+
 def evaluate(argv: list[str]) -> Path:
     """Parse ``argv``, write the evaluation's config, run it and write its report; returns the folder.
 
@@ -223,28 +295,35 @@ def evaluate(argv: list[str]) -> Path:
     from habc_gym.instances import get_instance
 
     args = build_parser().parse_args(argv)
-    instances = tuple(get_instance(n).name for n in args.instances) if args.instances else get_split(args.split)
+    instances: list[Any] = (list(get_instance(n).name for n in args.instances) if args.instances
+                            else list(get_split(args.split)))
     if args.static is not None and not float(args.static[2]).is_integer():
         raise InputError(f"--static: stag_max {args.static[2]!r}, expected an integer")
-    generations = args.generations or EPISODE_GENERATIONS
+    budget = _budget(args)
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     policies = [p for p in POLICIES if p in args.policies]
     os.environ["OMP_NUM_THREADS"] = str(args.torch_threads)  # the workers' torch threads
     if "torch" in sys.modules:
         sys.modules["torch"].set_num_threads(args.torch_threads)
 
-    names: dict[str, str] = {"paper": "HABC-GA"}
-    action_set = "basic"
+    names: dict[str, str] = {"paper": "HABC-GA", "tuned": "HABC-GA:tuned", "fast": "HABC-GA:fast"}
+    action_set, base = "basic", "paper"
     if "learned" in policies:
         names["learned"], action_set = _learned_name(args)
-    names["random"] = "HABC-GA+random" if action_set == "basic" else f"HABC-GA+random:{action_set}"
+        from habc_gym.rl.card import read_card
+
+        card = read_card(args.model)
+        base = card["preset"] if card is not None else base
+    names["random"] = ("HABC-GA+random" if (action_set, base) == ("basic", "paper")
+                       else f"HABC-GA+random:{action_set}:{base}")
     out = args.out if args.out is not None else next_folder(Path("logs") / "eval")
     out.mkdir(parents=True, exist_ok=True)
+    instances += generated_instances(args.generated, out / "maps")
     if "static" in policies:
         if args.static is not None:
             setting, given = (args.static[0], args.static[1], int(args.static[2])), True
         else:
-            setting, _ = _search_static(args, out, instances, generations)
+            setting, _ = _search_static(args, out, [i for i in instances if isinstance(i, str)], budget)
             given = False
         names["static"] = static_name(*setting)
         print(f"static setting: p_c={setting[0]:g} p_m={setting[1]:g} stag_max={setting[2]}"
@@ -252,13 +331,14 @@ def evaluate(argv: list[str]) -> Path:
     algorithms = [names[p] for p in policies]
     labels = {names[p]: p for p in policies}
     note = (f"RL evaluation: {', '.join(f'{p} = {names[p]}' for p in policies)}; "
-            f"{len(instances)} instances x {len(seeds)} seeds, {generations} generations.")
+            f"{len(instances)} instances x {len(seeds)} seeds, {_budget_text(budget)}.")
     path = out / "rl_eval.yaml"
-    _write_yaml(path, eval_config(instances, algorithms, seeds, generations, note),
+    _write_yaml(path, eval_config(instances, algorithms, seeds, budget, note),
                 "# Written by agents/evaluate.py; rerun with habc-gym experiment rl_eval.yaml --out runs\n")
     records = _run(path, out / "runs", args)
     written = write_report(out / "runs", out / "report", figures=not args.no_figures)
-    text = summary(records, instances, algorithms, labels)
+    names_run = [i if isinstance(i, str) else i["name"] for i in instances]
+    text = summary(records, names_run, algorithms, labels)
     print(text)
     (out / "table.md").write_text(text, encoding="utf-8")
     _say(args.quiet, f"wrote {path}, {out / 'runs'} and {out / 'report'} ({written})")

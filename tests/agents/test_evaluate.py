@@ -32,7 +32,8 @@ def test_evaluate_is_an_experiment_config_and_its_report(trained_run: Path, tmp_
     out = tmp_path / "eval"
     model = trained_run / f"{ENV_ID}.zip"
     proc = run_script("evaluate.py", "--model", str(model), "--instances", "B_HA", "E_VA", "--seeds", "2",
-                      "--generations", "8", "--static", "0.6", "0.8", "15", "--workers", "1", "--out", str(out))
+                      "--generations", "8", "--static", "0.6", "0.8", "15", "--workers", "1", "--out", str(out),
+                      "--policies", "learned", "paper", "random", "static")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "static setting: p_c=0.6 p_m=0.8 stag_max=15 (given)" in proc.stdout
     # the evaluation is one experiment config of the runner
@@ -66,9 +67,35 @@ def test_evaluate_is_an_experiment_config_and_its_report(trained_run: Path, tmp_
     # the same command resumes: nothing runs again
     again = run_script("evaluate.py", "--model", str(model), "--instances", "B_HA", "E_VA", "--seeds", "2",
                        "--generations", "8", "--static", "0.6", "0.8", "15", "--workers", "1", "--out", str(out),
-                       "--no-figures", "--quiet")
+                       "--policies", "learned", "paper", "random", "static", "--no-figures", "--quiet")
     assert again.returncode == 0, again.stderr[-3000:]
     assert len(read_runs(out / "runs" / "runs.jsonl")) == 16
+
+
+@pytest.mark.slow
+def test_evaluate_at_a_checks_budget_on_generated_maps(trained_run: Path, tmp_path: Path) -> None:
+    """--budget KIND=N and --generated K: the default policies (learned, paper, tuned, fast,
+    random) on a test instance and unseen generated maps saved beside the runs."""
+    out = tmp_path / "eval"
+    model = trained_run / f"{ENV_ID}.zip"
+    proc = run_script("evaluate.py", "--model", str(model), "--instances", "B_HA", "--generated", "1",
+                      "--seeds", "1", "--budget", "checks=1500000", "--workers", "1", "--out", str(out),
+                      "--no-figures", "--quiet")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    config = load_config(out / "rl_eval.yaml")
+    assert config.budget.checks == 1_500_000
+    assert config.algorithms == (f"HABC-GA+policy:{model.resolve()}", "HABC-GA", "HABC-GA:tuned", "HABC-GA:fast",
+                                 "HABC-GA+random")
+    names = [i.name for i in config.instances]
+    assert names[0] == "B_HA" and names[1].startswith("gen-irregular-") and names[1].endswith("-900000")
+    assert (out / "maps" / f"{names[1]}.npy").is_file()
+    records = read_runs(out / "runs" / "runs.jsonl")
+    assert len(records) == 2 * 5 and all(r["feasible"] for r in records)
+    assert all(r["checks"] >= 1_500_000 or r["generations"] == 0 for r in records)
+    rows = [line for line in (out / "table.md").read_text().splitlines() if line.startswith("| ")]
+    assert [r.split(" | ")[0] for r in rows[1:]] == ["| learned", "| paper", "| tuned", "| fast", "| random"]
+    line = one_line_error(run_script("evaluate.py", "--budget", "hours=3", "--out", str(tmp_path / "o")))
+    assert "hours=3" in line
 
 
 @pytest.mark.slow

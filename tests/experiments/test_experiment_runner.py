@@ -97,11 +97,13 @@ def test_a_second_runner_on_the_same_dir_is_refused(tmp_path: Path, maps: Path) 
 
 def test_bad_input_during_a_run_stops_with_one_line(tmp_path: Path, maps: Path,
                                                    capsys: pytest.CaptureFixture) -> None:
-    # a policy needs a generation budget: only the run can tell
-    path = write_config(tmp_path, algorithms=["HABC-GA+policy:learned"], budget={"evaluations": 50}, seeds=1)
+    # a policy file that is not a model: only the run can tell
+    bad = tmp_path / "bad.zip"
+    bad.write_bytes(b"not a zip")
+    path = write_config(tmp_path, algorithms=[f"HABC-GA+policy:{bad}"], budget={"evaluations": 50}, seeds=1)
     assert main(["experiment", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "HABC-GA+policy:learned" in err and "generation or checks budget" in err
+    assert err.count("\n") == 1 and "bad.zip" in err and "not a Stable-Baselines3 model zip" in err
     assert read_runs(tmp_path / "out" / "runs.jsonl") == []
 
 
