@@ -336,9 +336,29 @@ def test_bad_reset_options_and_order() -> None:
     env = make().unwrapped
     with pytest.raises(ResetNeeded):
         env.step(np.zeros(3, np.float32))
-    for options, fragment in (({"instance": "Q_QQ"}, "Q_QQ"), ({"start": (1, 2)}, "start")):
+    for options, fragment in (({"instance": "Q_QQ"}, "Q_QQ"), ({"start": (1, 2)}, "start"),
+                              ({"started": "now"}, "started='now'"), ({"started": float("nan")}, "started=nan")):
         with pytest.raises(InputError, match=re.escape(fragment)):
             env.reset(seed=0, options=options)
+
+
+def test_started_option_moves_the_clock_of_a_seconds_budget() -> None:
+    """``options={"started": t}``: a seconds budget counts from ``t``, so a start 10 s in the past
+    leaves no time for even an initial population; under a generations budget the option changes
+    nothing."""
+    import time
+
+    from habc_gym.errors import NoFeasiblePath
+
+    env = gym.make(ENV_ID, instances=["B_HA"], budget={"seconds": 5.0}).unwrapped
+    with pytest.raises(NoFeasiblePath, match="none within the time budget"):
+        env.reset(seed=0, options={"started": time.perf_counter() - 10.0})
+    env.reset(seed=0)
+    assert env.planner.has_next()
+    plain = make().unwrapped
+    _, a = plain.reset(seed=3)
+    _, b = plain.reset(seed=3, options={"started": time.perf_counter() - 10.0})
+    assert a["best_path"] == b["best_path"] and plain.planner.has_next()
 
 
 def test_infeasible_instances_are_skipped_deterministically() -> None:
