@@ -185,9 +185,10 @@ def _probe(env_id: str, env_kwargs: Mapping[str, Any]) -> tuple[tuple[str, ...],
 
 
 def start_at_reference(model: Any, action: Any) -> None:
-    """Make a Gaussian actor's mean action ``action`` for every observation, to begin with: the
-    last layer's weights shrink 100-fold and its bias becomes ``action``. Training then starts
-    from the preset's settings (the baseline to beat) instead of the middle of every range.
+    """Make a Gaussian actor's mean action ``action`` (to within about 1e-3) for every
+    observation, to begin with: the last layer's weights shrink 100-fold and its bias becomes
+    ``action``. Training then starts from the preset's settings (the baseline to beat) instead of
+    the middle of every range.
     """
     import torch
 

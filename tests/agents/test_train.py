@@ -89,6 +89,7 @@ def test_bad_env_kwargs_through_the_script(tmp_path: Path) -> None:
     ("HABCGA-v0: {policy_kwargs: {net_archh: [8]}}\n", "net_archh"),
     ("other-v0: {n_steps: 8}\n", "no entry for 'HABCGA-v0'"),
     ("HABCGA-v0: [1, 2]\n", "not a mapping"),
+    ("HABCGA-v0: {action_init: middle}\n", "action_init 'middle'"),
 ])
 def test_bad_config(tmp_path: Path, capsys: pytest.CaptureFixture, body: str, fragment: str) -> None:
     conf = tmp_path / "conf.yml"
@@ -114,3 +115,34 @@ def test_cli_dispatches_train_and_evaluate(tmp_path: Path, capsys: pytest.Captur
     assert "nope" in capsys.readouterr().err
     assert cli_main(["evaluate", "--seeds", "0"]) == 2
     assert "--seeds" in capsys.readouterr().err
+
+
+def test_start_at_reference_makes_the_preset_the_policy_mean() -> None:
+    """``action_init: reference``: before any training the deterministic action is the preset's
+    action to within 1e-3 (the shrunk weights still see the observation), whatever the
+    observation; an untouched policy's is not."""
+    import gymnasium as gym
+    import numpy as np
+    from stable_baselines3 import PPO
+
+    from habc_gym.config import preset
+    from habc_gym.envs.control import action_to_settings, settings_to_action
+    from habc_gym.rl.train import start_at_reference
+
+    env = gym.make(ENV_ID, instances=["B_HA"], generations=2, action_set="full", preset="fast")
+    params = env.unwrapped.action_params
+    want = {p.name: getattr(preset("fast"), p.name) for p in params}
+    model = PPO("MlpPolicy", env, n_steps=64, device="cpu", seed=0)
+
+    target = settings_to_action(params, want)
+    start_at_reference(model, target)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        obs = rng.uniform(env.observation_space.low, env.observation_space.high).astype(np.float32)
+        action, _ = model.predict(obs, deterministic=True)
+        assert np.abs(action - target).max() < 1e-3
+        got = action_to_settings(params, np.clip(action, -1, 1))
+        assert got["stag_max"] == want["stag_max"] and got["restart_candidates"] == want["restart_candidates"]
+    untouched = PPO("MlpPolicy", env, n_steps=64, device="cpu", seed=0)
+    action, _ = untouched.predict(obs, deterministic=True)
+    assert np.abs(action - target).max() > 0.1

@@ -110,5 +110,5 @@ def test_shipped_configs_load_and_rl_eval_is_the_test_split() -> None:
             "readme_ablations"} <= set(configs)
     rl = configs["rl_eval"]
     assert tuple(i.name for i in rl.instances) == get_split("test") and len(rl.seeds) == 10
-    assert rl.algorithms[0] == "HABC-GA+policy:learned" and "HABC-GA+random" in rl.algorithms
-    assert rl.budget.generations == 100
+    assert rl.algorithms[0] == "HABC-GA+policy:learned" and "HABC-GA:tuned" in rl.algorithms
+    assert "HABC-GA+random:full:tuned" in rl.algorithms and rl.budget.checks == 12_500_000
