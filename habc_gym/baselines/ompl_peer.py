@@ -14,7 +14,10 @@ and scored by our objective with our exact geometry: one evaluation per generati
 A generation is one ``solve`` call that OMPL's planner continues from where the previous stopped:
 ``iterations`` checks of its termination condition (about one tree extension each for the RRT*
 family; BIT* checks more often, so it gets ``10 x iterations``), so a generation or evaluation
-budget is reproducible for a seed (``ompl.util.RNG.setSeed(seed + 1)`` before each run).
+budget is reproducible for a seed (``ompl.util.RNG.setSeed(seed + 1)`` before each run). Under a
+seconds budget a generation also ends at the budget's deadline (the termination condition reads
+the clock, and a PRM* slice is cut to the time left), so the run holds its budget even where one
+generation would take far longer (BIT* on a 1 px maze: about a minute).
 ``OMPL-PRMstar`` is the exception: the bindings run PRM*'s solution search in a second thread,
 and a Python callback there (our cost, an iteration counter) deadlocks, so PRM* plans with
 OMPL's path-length objective alone (the clearance enters through validity and our final score)
@@ -28,6 +31,7 @@ what ``OMPL-RRTstar`` returns. It is kept under its name because it is what a us
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -115,16 +119,21 @@ class OMPLPlanner(Peer):
         setup.setup()
         simplifier = og.PathSimplifier(si, setup.getGoal(), objective)
         checks = self.iterations * (10 if self.planner == "BITstar" else 1)
+        # under a seconds budget a generation also ends at the deadline: one of BIT*'s can take
+        # a minute on a 1 px maze (every edge of a batch is a motion check); the other budgets
+        # never read the clock, so they stay reproducible
+        deadline = None if budget.seconds is None else search.t0 + float(budget.seconds)
         search.end_init()
         while not search.spent():
             if self.planner == "PRMstar":
-                setup.solve(self.prm_slice)
+                left = self.prm_slice if deadline is None else min(self.prm_slice, deadline - time.perf_counter())
+                setup.solve(max(left, 1e-3))
             else:
                 count = [0]
 
                 def stop(count: list[int] = count) -> bool:
                     count[0] += 1
-                    return count[0] > checks
+                    return count[0] > checks or (deadline is not None and time.perf_counter() >= deadline)
 
                 setup.solve(ob.PlannerTerminationCondition(stop))
             search.evaluations += 1

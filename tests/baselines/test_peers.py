@@ -166,6 +166,19 @@ def test_ompl_same_seed_same_result(problems, name) -> None:
     assert np.array_equal(a.path, b.path)
 
 
+@needs_ompl
+@pytest.mark.parametrize("planner", ["RRTstar", "BITstar", "PRMstar"])
+def test_ompl_generations_end_at_a_seconds_deadline(problems, planner) -> None:
+    """Under a seconds budget one solve call stops at the deadline: with a generation of a hundred
+    million termination checks (or a 60 s PRM* slice) the run still ends with its budget (before,
+    one BIT* generation on the 1 px maze ran 50 s for a 0.3 s budget)."""
+    from habc_gym.baselines.ompl_peer import OMPLPlanner
+
+    peer = OMPLPlanner(planner, iterations=10_000_000, prm_slice=60.0)
+    result = peer.run(problems[1], Budget(seconds=0.3), 0)
+    assert result.generations == 1 and result.seconds < 10.0
+
+
 def test_peer_settings_are_declared_and_validated() -> None:
     from habc_gym.baselines.iaaco import IAACO
     from habc_gym.baselines.pso_mfb import PSOMFB
