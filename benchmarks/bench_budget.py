@@ -7,7 +7,8 @@
 
 Cases: the 24 instances (maps A-F), two scenarios each of ``maps/maze512-1-0.map`` (1 px
 corridors) and ``maps/random512-35-1.map`` (35 % random obstacles, 1 px gaps), and the ROS map
-``maps/willow-2010-02-18-0.10.yaml``. Each run is ``habc_gym.plan(..., seconds=S)`` in this one
+``maps/willow-2010-02-18-0.10.yaml`` (their endpoints: ``benchmarks/cases.py``, which also has
+``turtlebot3``). Each run is ``habc_gym.plan(..., seconds=S)`` in this one
 process, after :func:`habc_gym.warm_up` (so no run pays for loading the compiled kernels), seed 1.
 ``used/S`` is the run's ``seconds`` (the whole call: problem, initial population, search,
 polish) over S; a run holds its budget when ``seconds <= 1.05 S + 0.05``. ``f/bound`` divides
@@ -28,36 +29,21 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 import habc_gym  # noqa: E402
-from habc_gym.api import resolve_map  # noqa: E402
+from benchmarks.cases import NARROW, case  # noqa: E402
 from habc_gym.bound import lower_bound  # noqa: E402
 from habc_gym.errors import NoFeasiblePath  # noqa: E402
-from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid  # noqa: E402
+from habc_gym.instances import INSTANCE_NAMES  # noqa: E402
 from habc_gym.problem import Problem  # noqa: E402
 
-MAPS = REPO / "maps"
-#: name -> (map file, start, goal); scenarios from the maps' Moving AI .scen files
-EXTRA = {
-    "maze-1": ("maze512-1-0.map", (161, 461), (166, 475)),
-    "maze-2": ("maze512-1-0.map", (49, 375), (32, 435)),
-    "random35-1": ("random512-35-1.map", (75, 60), (507, 258)),
-    "random35-2": ("random512-35-1.map", (388, 193), (24, 500)),
-    "willow": ("willow-2010-02-18-0.10.yaml", (172, 9), (349, 569)),
-}
-
-
-def case(name: str) -> tuple[object, tuple[float, float], tuple[float, float]]:
-    if name in EXTRA:
-        file, start, goal = EXTRA[name]
-        return resolve_map(MAPS / file), start, goal
-    inst = get_instance(name)
-    return instance_grid(name), inst.start, inst.goal
+#: the default cases (``benchmarks/cases.py`` holds their maps, starts and goals)
+CASES = (*INSTANCE_NAMES, *NARROW, "willow")
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--presets", nargs="+", default=["fast"])
     parser.add_argument("--budgets", type=float, nargs="+", default=[0.2, 1.0, 5.0])
-    parser.add_argument("--cases", nargs="+", default=list(INSTANCE_NAMES) + list(EXTRA))
+    parser.add_argument("--cases", nargs="+", default=list(CASES))
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
