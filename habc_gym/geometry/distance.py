@@ -139,45 +139,85 @@ def cells_where(mask):
 
 
 @njit(cache=True)
+def _runs(mask):
+    """The runs of True cells of a 2D mask, row by row: ``(lo, hi, first)``, run ``k`` covering
+    columns ``lo[k]..hi[k]`` of its row, and row ``r``'s runs being ``first[r]..first[r + 1] - 1``."""
+    h, w = mask.shape
+    first = np.empty(h + 1, dtype=np.int64)
+    n = 0
+    for r in range(h):
+        first[r] = n
+        prev = False
+        for c in range(w):
+            cur = mask[r, c]
+            if cur and not prev:
+                n += 1
+            prev = cur
+    first[h] = n
+    lo = np.empty(n, dtype=np.int32)
+    hi = np.empty(n, dtype=np.int32)
+    k = 0
+    for r in range(h):
+        prev = False
+        for c in range(w):
+            cur = mask[r, c]
+            if cur and not prev:
+                lo[k] = c
+            elif prev and not cur:
+                hi[k] = c - 1
+                k += 1
+            prev = cur
+        if prev:
+            hi[k] = w - 1
+            k += 1
+    return lo, hi, first
+
+
+@njit(cache=True)
+def _root(parent, k):
+    while parent[k] != k:
+        parent[k] = parent[parent[k]]
+        k = parent[k]
+    return k
+
+
+@njit(cache=True)
 def component_of(mask, r0, c0):
     """The 8-connected component of ``mask`` holding cell ``(r0, c0)``, as a boolean array (empty
     when that cell is not in ``mask``): what ``scipy.ndimage.label`` with a full 3 x 3 structure
-    gives as ``labels == labels[r0, c0]``, by one span flood fill (a row run at a time)."""
+    gives as ``labels == labels[r0, c0]``. The mask's row runs are joined by union-find (two runs of
+    adjacent rows touch when their columns, one widened by a cell each side, overlap), so the
+    grid is read twice in order and written once."""
     h, w = mask.shape
     out = np.zeros((h, w), dtype=np.bool_)
     if not mask[r0, c0]:
         return out
-    stack = np.empty(1024, dtype=np.int64)
-    stack[0] = r0 * w + c0
-    top = 1
-    while top > 0:
-        top -= 1
-        k = stack[top]
-        r = k // w
-        c = k - r * w
-        if out[r, c]:
-            continue
-        lo = c
-        while lo > 0 and mask[r, lo - 1] and not out[r, lo - 1]:
-            lo -= 1
-        hi = c
-        while hi < w - 1 and mask[r, hi + 1] and not out[r, hi + 1]:
-            hi += 1
-        out[r, lo:hi + 1] = True
-        for nr in (r - 1, r + 1):
-            if nr < 0 or nr >= h:
-                continue
-            inside = False
-            for cc in range(max(lo - 1, 0), min(hi + 2, w)):
-                ok = mask[nr, cc] and not out[nr, cc]
-                if ok and not inside:  # the start of a run: one seed for it
-                    if top == stack.shape[0]:
-                        grown = np.empty(2 * top, dtype=np.int64)
-                        grown[:top] = stack
-                        stack = grown
-                    stack[top] = nr * w + cc
-                    top += 1
-                inside = ok
+    lo, hi, first = _runs(mask)
+    parent = np.arange(len(lo), dtype=np.int64)
+    for r in range(1, h):
+        i = first[r - 1]
+        j = first[r]
+        while i < first[r] and j < first[r + 1]:
+            if lo[j] <= hi[i] + 1 and hi[j] >= lo[i] - 1:
+                a = _root(parent, i)
+                b = _root(parent, j)
+                if a != b:
+                    if a < b:
+                        parent[b] = a
+                    else:
+                        parent[a] = b
+            if hi[i] + 1 <= hi[j]:
+                i += 1
+            else:
+                j += 1
+    own = -1
+    for k in range(first[r0], first[r0 + 1]):
+        if lo[k] <= c0 <= hi[k]:
+            own = _root(parent, k)
+    for r in range(h):
+        for k in range(first[r], first[r + 1]):
+            if _root(parent, k) == own:
+                out[r, lo[k]:hi[k] + 1] = True
     return out
 
 

@@ -73,3 +73,14 @@ def test_cells_where_and_component_of_agree_with_numpy_and_ndimage(seed: int) ->
         assert np.array_equal(component_of(mask, r, c), labels == labels[r, c])
     off = np.argwhere(~mask)[0]
     assert not component_of(mask, *off).any()
+
+
+@pytest.mark.parametrize("shape", [(1, 41), (41, 1), (2, 2), (64, 7)])
+def test_component_of_on_thin_masks_joins_diagonal_neighbours(shape: tuple[int, int]) -> None:
+    rng = np.random.default_rng(sum(shape))
+    mask = rng.random(shape) < 0.6
+    mask.flat[0] = True
+    labels, _ = ndimage.label(mask, structure=np.ones((3, 3), dtype=int))
+    assert np.array_equal(component_of(mask, 0, 0), labels == labels[0, 0])
+    stair = np.eye(9, dtype=bool)  # cells touching only at corners: one 8-connected component
+    assert component_of(stair, 0, 0).sum() == 9
