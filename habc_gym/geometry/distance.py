@@ -14,26 +14,25 @@ from numba import njit
 
 
 @njit(cache=True)
-def _voronoi_line(fr, fc, n, d, coor, g):
-    """One line of the separable feature transform (Maurer, Qi and Raghavan 2003), as scipy's
-    ``_VoronoiFT`` does it in 2D, ties included: ``fr``/``fc`` (length ``n``) hold the features
-    found so far along the line (row -1: none); ``d`` is the line's axis (0: a column, 1: a row)
-    and ``coor`` its fixed coordinate. Rewrites them with the nearest feature of each cell."""
+def _row_pass(fr, fc, dist, n, coor, g):
+    """The row pass of the separable feature transform (Maurer, Qi and Raghavan 2003) on one row,
+    as scipy's ``_VoronoiFT`` does it along a row, ties included: ``fr`` (length ``n``) holds the
+    nearest obstacle row of each cell's column (-1: none), the row is ``coor``; writes the nearest
+    feature of each cell (``fr``, ``fc``) and its distance (``dist``; inf without one). Every
+    feature of the row's input sits in its own column, so its column is its index."""
     l = -1
     for ii in range(n):
         if fr[ii] >= 0:
-            fd = fc[ii] if d == 1 else fr[ii]
-            t = (fr[ii] - coor) if d == 1 else (fc[ii] - coor)
+            t = fr[ii] - coor
             w_r = float(t) * float(t)
             while l >= 1:
                 i1 = g[l]
                 i2 = g[l - 1]
-                f1 = fc[i1] if d == 1 else fr[i1]
-                a = float(f1 - (fc[i2] if d == 1 else fr[i2]))
-                b = float(fd - f1)
+                a = float(i1 - i2)
+                b = float(ii - i1)
                 c = a + b
-                tu = float((fr[i2] - coor) if d == 1 else (fc[i2] - coor))
-                tv = float((fr[i1] - coor) if d == 1 else (fc[i1] - coor))
+                tu = float(fr[i2] - coor)
+                tv = float(fr[i1] - coor)
                 if c * (tv * tv) - b * (tu * tu) - a * w_r - a * b * c <= 0.0:
                     break
                 l -= 1
@@ -41,29 +40,24 @@ def _voronoi_line(fr, fc, n, d, coor, g):
             g[l] = ii
     maxl = l
     if maxl < 0:
+        for ii in range(n):
+            fc[ii] = ii
+            dist[ii] = np.inf
         return
-    # the envelope's features, copied: the line is rewritten in place below
+    # the envelope's features, copied: the row is rewritten in place below
     er = np.empty(maxl + 1, dtype=np.int32)
     ec = np.empty(maxl + 1, dtype=np.int32)
     for k in range(maxl + 1):
         er[k] = fr[g[k]]
-        ec[k] = fc[g[k]]
+        ec[k] = g[k]
     l = 0
     for ii in range(n):
-        if d == 1:
-            t0 = float(er[l] - coor)
-            t1 = float(ec[l] - ii)
-        else:
-            t0 = float(er[l] - ii)
-            t1 = float(ec[l] - coor)
+        t0 = float(er[l] - coor)
+        t1 = float(ec[l] - ii)
         delta1 = t0 * t0 + t1 * t1
         while l < maxl:
-            if d == 1:
-                t0 = float(er[l + 1] - coor)
-                t1 = float(ec[l + 1] - ii)
-            else:
-                t0 = float(er[l + 1] - ii)
-                t1 = float(ec[l + 1] - coor)
+            t0 = float(er[l + 1] - coor)
+            t1 = float(ec[l + 1] - ii)
             delta2 = t0 * t0 + t1 * t1
             if delta1 <= delta2:
                 break
@@ -71,6 +65,7 @@ def _voronoi_line(fr, fc, n, d, coor, g):
             l += 1
         fr[ii] = er[l]
         fc[ii] = ec[l]
+        dist[ii] = math.sqrt(delta1)
 
 
 @njit(cache=True)
@@ -85,10 +80,10 @@ def _feature_transform(obstacle):
     near_x = np.empty((h, w), dtype=np.int32)
     # Along the columns first. There every feature of a line lies on it, so the line's envelope
     # keeps them all and each cell takes the nearest obstacle of its column, the upper one on a
-    # tie (what _voronoi_line does with d = 0): two sweeps over the rows give it, row-major.
+    # tie: two sweeps over the rows give it, row-major (the column of each feature is the cell's
+    # own, which the row pass knows).
     for r in range(h):
         for c in range(w):
-            near_x[r, c] = c
             if obstacle[r, c]:
                 near_y[r, c] = r
             else:
@@ -103,16 +98,9 @@ def _feature_transform(obstacle):
             if down >= 0 and (up < 0 or down - r < r - up):
                 near_y[r, c] = down
     dist = np.empty((h, w))
-    for r in range(h):  # then along each row, over the columns' features
-        g = np.empty(w, dtype=np.int64)
-        _voronoi_line(near_y[r], near_x[r], w, 1, r, g)
-        for c in range(w):
-            if near_y[r, c] < 0:
-                dist[r, c] = np.inf
-            else:
-                dy = float(near_y[r, c] - r)
-                dx = float(near_x[r, c] - c)
-                dist[r, c] = math.sqrt(dy * dy + dx * dx)
+    g = np.empty(w, dtype=np.int64)
+    for r in range(h):  # then along each row, over the columns' features, with the distances
+        _row_pass(near_y[r], near_x[r], dist[r], w, r, g)
     return dist, near_y, near_x
 
 
