@@ -149,6 +149,8 @@ def warm_up() -> None:
         HABCGA(problem, cfg, Budget(generations=3), seed=0).run()
     HABCGA(problem, load_preset("fast").replace(pop_size=4, init_attempts=1, rrt_iterations=1,
                                                   rrt_max_iterations=1), Budget(seconds=0.05), seed=0).run()
+    from habc_gym.init.coarse import coarse_routes
     from habc_gym.init.roadmap import grid_route
 
     grid_route(problem)
+    coarse_routes(problem)

@@ -105,8 +105,17 @@ INIT_SHARE = 0.4
 #: after it, by the last generation's duration): the rest belongs to the polish and the result.
 SEARCH_SHARE = 0.85
 #: The share by which the final polish stops (checked between its kernel calls, which are kept
-#: short under a deadline); the exact evaluation of the returned path follows.
+#: short under a deadline); the vertex reduction and the exact evaluation of the returned path follow.
 POLISH_SHARE = 0.92
+#: The share after which the vertex reduction (``simplify_tolerance``) starts no further pass (and
+#: none at all when the polish ended after it); the exact evaluation of the returned path follows.
+SIMPLIFY_SHARE = 0.95
+
+
+def affords(deadline: float | None, seconds: float) -> bool:
+    """True without a deadline (generation, evaluation and checks budgets: no clock is read), else
+    when more than ``seconds`` are left before ``deadline`` (a ``time.perf_counter()`` value)."""
+    return deadline is None or deadline - time.perf_counter() > seconds
 
 
 class Clock:

@@ -61,6 +61,9 @@ PLANNER_PARAMS: tuple[Param, ...] = (
           doc="RRT* runs allowed for the initial population (null: 5 x pop_size)"),
     Param("init_fallback", default="none", choices=("none", "roadmap"),
           doc="when every initial RRT* run fails: report no feasible path (the paper) or try the roadmap first"),
+    Param("init_coarse", default=False, kind="bool",
+          doc="under a seconds budget too short for RRT*'s per-problem arrays (a large map), start the initial "
+              "population from paths on a coarsened grid (habc_gym.init.coarse; false: the paper)"),
     Param("polish", default=False, kind="bool",
           doc="refine the returned path once at the end (habc_gym.operators.polish; false: the paper)"),
     Param("simplify_tolerance", 0.0, default=0.0,

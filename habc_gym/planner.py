@@ -17,13 +17,23 @@ from typing import Any
 
 import numpy as np
 
-from habc_gym.budget import DEFAULT_GENERATIONS, INIT_SHARE, POLISH_SHARE, SEARCH_SHARE, Budget, Clock
+from habc_gym.budget import (
+    DEFAULT_GENERATIONS,
+    INIT_SHARE,
+    POLISH_SHARE,
+    SEARCH_SHARE,
+    SIMPLIFY_SHARE,
+    Budget,
+    Clock,
+    affords,
+)
 from habc_gym.config import PlannerConfig, restart_source_of
 from habc_gym.errors import InputError
 from habc_gym.geometry.kernels import N_TALLY, T_EVALS
 from habc_gym.geometry.model import checks_of
 from habc_gym.individual import Individual
 from habc_gym.init import RoadmapRestart, RRTStar, grow_population
+from habc_gym.init.coarse import coarse_routes
 from habc_gym.operators.base import Param
 from habc_gym.operators.metric import LengthShortcut, SafetyPush, SmoothnessCut
 from habc_gym.operators.mutation import ObstacleAwareMutation
@@ -36,7 +46,9 @@ from habc_gym.result import PlanResult
 
 class _UntilDeadline:
     """An RRT* configuration whose runs end by ``deadline`` (``time.perf_counter()``): each run is
-    capped to the time left, and none starts after it (it returns None at once)."""
+    capped to the time left, and none starts after it, nor one that would first build the
+    problem's sampling arrays with less time left than the distance field took (it returns None
+    at once)."""
 
     def __init__(self, rrt: RRTStar, deadline: float) -> None:
         self.rrt = rrt
@@ -47,10 +59,28 @@ class _UntilDeadline:
 
     def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
         left = self.deadline - time.perf_counter()
-        if left <= 0:
+        if left <= 0 or not (self.rrt.ready(problem) or affords(self.deadline, problem.field_seconds)):
             return None
         cap = left if self.rrt.time_cap is None else min(self.rrt.time_cap, left)
         return self.rrt.replace(time_cap=cap)(problem, rng)
+
+
+class _IfAffordable:
+    """A path source that, before ``deadline`` (a seconds budget's), draws only when ``ready(problem)``
+    (its per-problem structures are built) or when it can afford to build them: when more time
+    is left than the problem's distance field took (:func:`~habc_gym.budget.affords`); else it
+    returns None (a restart then keeps its path; the initial population repeats its paths)."""
+
+    def __init__(self, source: Callable[[Problem, np.random.Generator], np.ndarray | None],
+                 ready: Callable[[Problem], bool], deadline: float | None) -> None:
+        self.source = source
+        self.ready = ready
+        self.deadline = deadline
+
+    def __call__(self, problem: Problem, rng: np.random.Generator) -> np.ndarray | None:
+        if not self.ready(problem) and not affords(self.deadline, problem.field_seconds):
+            return None
+        return self.source(problem, rng)
 
 
 class HABCGA:
@@ -162,12 +192,17 @@ class HABCGA:
         roadmap = next((s for s in (getattr(self.scout, "roadmap", None), source) if isinstance(s, RoadmapRestart)),
                        None)
         fallback = None
+        deadline = self.clock.at(SEARCH_SHARE)
         if self.config.init_fallback == "roadmap":
-            fallback = (roadmap or RoadmapRestart.from_config(self.config, fallback=self.rrt)).seeds()
+            seeds = roadmap or RoadmapRestart.from_config(self.config, fallback=self.rrt)
+            fallback = seeds.seeds()
+            if deadline is not None:  # with a seconds budget: only if the roadmap is built or affordable
+                fallback = _IfAffordable(fallback, seeds.built, deadline)
         paths, rrt = grow_population(self.problem, self.rrt, self.config.pop_size, self.rng,
                                      max_attempts=self.config.init_attempts,
                                      max_iterations=self.config.rrt_max_iterations, fallback=fallback,
-                                     soft_deadline=self.clock.at(INIT_SHARE), deadline=self.clock.at(SEARCH_SHARE))
+                                     soft_deadline=self.clock.at(INIT_SHARE), deadline=deadline,
+                                     quick=coarse_routes if self.config.init_coarse else None)
         if rrt is not self.rrt and isinstance(self.scout, DualRestartScout):  # keep the level reached
             if source is self.rrt:
                 self.scout.source = rrt
@@ -175,9 +210,12 @@ class HABCGA:
                 roadmap.fallback = rrt
         self.rrt = rrt
         if (roadmap is not None and self._params.get("restart_roadmap_share", 0.0) > 0.0
-                and self.clock.left(SEARCH_SHARE) > 0):
+                and self.clock.left(SEARCH_SHARE) > 0
+                and (roadmap.built(self.problem) or affords(deadline, self.problem.field_seconds))):
             # built here (once per problem), not inside a generation, when restarts will use it from
-            # the start; a share raised later (set_params) builds it at the first roadmap restart
+            # the start; a share raised later (set_params) builds it at the first roadmap restart;
+            # a seconds budget with less time left than the distance field took never builds it
+            # (its restarts keep their paths)
             roadmap.roadmap(self.problem)
         self.population = [Individual.build(self.problem, p) for p in paths]
         self.evaluations += len(self.population)
@@ -234,21 +272,28 @@ class HABCGA:
     @contextmanager
     def _restarts_until(self, deadline: float | None) -> Iterator[None]:
         """With a deadline (a seconds budget), the scout's RRT* runs stop there (each run capped to
-        the time left, none started after it); without one nothing changes."""
+        the time left, none started after it) and its roadmap draws only once the roadmap is
+        built or affordable (:class:`_IfAffordable`); without one nothing changes."""
         source = getattr(self.scout, "source", None)
         if deadline is None or source is None:
             yield
             return
+        swaps: list[tuple[Any, str, Any]] = []
+        roadmap = getattr(self.scout, "roadmap", None)
+        if isinstance(roadmap, RoadmapRestart) and not roadmap.built(self.problem):
+            swaps.append((self.scout, "roadmap", _IfAffordable(roadmap, roadmap.built, deadline)))
         target, attr = (source, "fallback") if isinstance(source, RoadmapRestart) else (self.scout, "source")
         rrt = getattr(target, attr)
-        if not isinstance(rrt, RRTStar):
-            yield
-            return
-        setattr(target, attr, _UntilDeadline(rrt, deadline))
+        if isinstance(rrt, RRTStar):
+            swaps.append((target, attr, _UntilDeadline(rrt, deadline)))
+        kept = [(obj, name, getattr(obj, name)) for obj, name, _ in swaps]
+        for obj, name, value in swaps:
+            setattr(obj, name, value)
         try:
             yield
         finally:
-            setattr(target, attr, rrt)
+            for obj, name, value in reversed(kept):
+                setattr(obj, name, value)
 
     def run(self) -> PlanResult:
         """Initialise, step until the budget is spent, return the result."""
@@ -311,7 +356,8 @@ class HABCGA:
         if self._simplified is None or self._simplified[0] is not best:
             t0 = time.perf_counter()
             c0 = self.problem.geometry.snapshot()
-            path = simplify(self.problem, np.array(best.points), cfg.simplify_tolerance)
+            path = simplify(self.problem, np.array(best.points), cfg.simplify_tolerance,
+                            deadline=self.clock.at(SIMPLIFY_SHARE))
             if cfg.max_vertices is not None:
                 path = reduce_vertices(self.problem, path, cfg.max_vertices)
             spent = self._cost + self.problem.geometry.tally - c0

@@ -10,6 +10,7 @@ operators' own moves) takes ``problem.geometry.args`` as one argument.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from functools import cached_property
 
@@ -64,7 +65,12 @@ class Problem:
         self.weights = weights or Weights()
         self.min_clearance = float(min_clearance)
         self.min_segment = float(min_segment)
+        built = time.perf_counter()
         self.field = ClearanceField(grid.occupied)
+        #: Wall seconds the distance field took: what one more pass over the grid costs here. A
+        #: seconds budget builds the per-problem structures (:meth:`built`) only with that much
+        #: time left (:func:`habc_gym.budget.affords`).
+        self.field_seconds = time.perf_counter() - built
         self.geometry = Geometry(self.field, self.min_clearance, self.min_segment, SAMPLE_STEP)
         self.start = self._check_endpoint(as_point(start, "start"), "start")
         self.goal = self._check_endpoint(as_point(goal, "goal"), "goal")
@@ -150,6 +156,16 @@ class Problem:
         row = min(max(int(math.floor(p[1] + 0.5)), 0), self.grid.height - 1)
         col = min(max(int(math.floor(p[0] + 0.5)), 0), self.grid.width - 1)
         return row, col
+
+    #: The per-problem structures built on first use, over the whole grid (RRT*'s and the
+    #: roadmap's): on a 4000 x 4000 map together about as dear as the distance field.
+    STRUCTURES = ("may_be_free", "_start_component", "sampling_cells", "medial_cells")
+
+    def built(self, name: str) -> bool:
+        """True when the structure ``name`` (one of :data:`STRUCTURES`) has been built."""
+        if name not in self.STRUCTURES:
+            raise InputError(f"unknown problem structure {name!r}: expected one of {self.STRUCTURES}")
+        return name in self.__dict__
 
     @cached_property
     def may_be_free(self) -> np.ndarray:

@@ -37,9 +37,9 @@ def test_paper_preset_by_name_and_defaults_agree() -> None:
 def test_fast_preset_differs_from_the_paper_in_the_restart_rrt_polish_and_simplify_only() -> None:
     paper, fast = preset("paper").to_dict(), preset("fast").to_dict()
     keys = ("restart_candidates", "restart_source", "restart_roadmap_share", "rrt_bidirectional", "rrt_medial_share",
-            "init_attempts", "init_fallback", "polish", "simplify_tolerance")
-    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", 1.0, True, 0.8, 4, "roadmap", True, 1e-6)
-    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", 0.0, False, 0.0, None, "none", False, 0.0)
+            "init_attempts", "init_fallback", "init_coarse", "polish", "simplify_tolerance")
+    assert tuple(fast.pop(k) for k in keys) == (1, "roadmap", 1.0, True, 0.8, 4, "roadmap", True, True, 1e-6)
+    assert tuple(paper.pop(k) for k in keys) == (5, "rrt", 0.0, False, 0.0, None, "none", False, False, 0.0)
     assert fast == paper
 
 

@@ -8,6 +8,8 @@
 #    doors) instead of uniformly; once 4 RRT* runs have failed (1 px corridors and gaps), the rest
 #    of the initial population comes from the roadmap (its shortest path first, then random ones),
 #    before "no feasible path" is reported;
+#  - under a seconds budget too short to build RRT*'s sampling arrays (a large map), the initial
+#    population starts from paths found on a coarsened grid (habc_gym/init/coarse.py);
 #  - the returned path is polished once, after the search: centred in the doors it passes (a
 #    higher mindis), then relaxed as an elastic band that keeps that clearance and shares its
 #    turns among many vertices (habc_gym/operators/polish.py), then loses the vertices whose
@@ -20,5 +22,6 @@ rrt_bidirectional: true
 rrt_medial_share: 0.8
 init_attempts: 4
 init_fallback: roadmap
+init_coarse: true
 polish: true
 simplify_tolerance: 1.0e-6

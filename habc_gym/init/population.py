@@ -8,6 +8,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from habc_gym.budget import affords
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.geometry.kernels import length_and_smoothness
 from habc_gym.init.rrt_star import RRTStar
@@ -15,12 +16,15 @@ from habc_gym.problem import Problem
 
 #: Something that draws one new path for a problem, or None: an RRTStar, a RoadmapRestart.
 PathSource = Callable[[Problem, np.random.Generator], "np.ndarray | None"]
+#: Something that draws a few paths for a problem at once, no random numbers, drawing no more
+#: once a ``time.perf_counter()`` value has passed with one found: ``coarse_routes``.
+QuickPaths = Callable[[Problem, "float | None"], "list[np.ndarray]"]
 
 
 def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator, *,
                     max_attempts: int | None = None, max_iterations: int | None = None,
                     fallback: PathSource | None = None, soft_deadline: float | None = None,
-                    deadline: float | None = None) -> tuple[list[np.ndarray], RRTStar]:
+                    deadline: float | None = None, quick: QuickPaths | None = None) -> tuple[list[np.ndarray], RRTStar]:
     """Run RRT* until ``size`` feasible paths exist (SPEC.md, "Initialisation: RRT*"), with an
     escalating per-run iteration budget; returns the paths (each float64 ``(n, 2)`` from
     ``problem.start`` to ``problem.goal``) and the RRT* configuration reached.
@@ -44,6 +48,14 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     found it is "no feasible path" (within the time budget), the fallback untried. Without
     deadlines nothing reads the clock.
 
+    ``quick`` (``coarse_routes``; deadlines only): when RRT*'s per-problem arrays are not built
+    (``RRTStar.ready``) and less time is left before the soft deadline than the problem's
+    distance field took (``Problem.field_seconds``, :func:`~habc_gym.budget.affords`), the
+    population starts from its paths instead; they prove the goal reachable, and RRT* then runs
+    only while it can afford those arrays (else the population is filled as after the soft
+    deadline). A large map under a short budget gets a first path this way; elsewhere the arrays
+    are cheap and nothing changes.
+
     Returns:
         The paths and the RRT* configuration in force at the end (the scout phase reuses it).
     """
@@ -53,8 +65,13 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
         max_attempts = 5 * size
     if max_attempts < 0:
         raise InputError(f"max_attempts={max_attempts!r}: expected an integer >= 0")
-    problem.require_reachable()
     paths: list[np.ndarray] = []
+    soft = soft_deadline if soft_deadline is not None else deadline
+    if quick is not None and deadline is not None and size > 0 and not rrt.ready(problem) \
+            and not affords(soft, problem.field_seconds):
+        paths = quick(problem, soft)[:size]
+    if not paths:
+        problem.require_reachable()
     failures = 0
     late = False
     while len(paths) < size:
@@ -64,6 +81,8 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
             if paths and soft_deadline is not None and now >= soft_deadline:
                 return _fill(problem, paths, size, rng, fallback, deadline), rrt
             end = soft_deadline if paths and soft_deadline is not None else deadline
+            if paths and not rrt.ready(problem) and not affords(end, problem.field_seconds):
+                return _fill(problem, paths, size, rng, fallback, deadline), rrt
             if now >= deadline:
                 late = True  # out of time: the fallback's turn, then failure
             else:

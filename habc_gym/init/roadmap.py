@@ -374,18 +374,26 @@ class RoadmapRestart(Configurable):
         self.configure(settings)
         self._paid: set[tuple[int, float, float]] = set()  # (problem, spacing, radius) already charged
 
+    def _key(self, problem: Problem) -> tuple[float, float]:
+        spacing = self.spacing if self.spacing is not None else 0.5 * self.fallback.step_for(problem)
+        radius = self.radius if self.radius is not None else 2.5 * spacing
+        return float(spacing), float(radius)
+
+    def built(self, problem: Problem) -> bool:
+        """True when the roadmap of ``problem`` with these settings exists (a draw then costs
+        one Dijkstra search, not the roadmap's construction)."""
+        return self._key(problem) in _ROADMAPS.get(problem, {})
+
     def roadmap(self, problem: Problem) -> Roadmap:
         """The roadmap of ``problem``, built once per problem and settings and shared by every
         source (an environment's episodes on one instance reuse it). Every source pays its
         building cost (:attr:`Roadmap.tally`) into the problem's tally once, on first use, whether
         it built the roadmap or found it built: a run's ``checks`` do not depend on which runs
         came before it on the same problem."""
-        spacing = self.spacing if self.spacing is not None else 0.5 * self.fallback.step_for(problem)
-        radius = self.radius if self.radius is not None else 2.5 * spacing
+        key = self._key(problem)
         built = _ROADMAPS.setdefault(problem, {})
-        key = (float(spacing), float(radius))
         if key not in built:
-            built[key] = Roadmap(problem, spacing, radius)
+            built[key] = Roadmap(problem, *key)
         roadmap = built[key]
         # keyed by value, not by the Roadmap object: a deep copy of this source (the env's paired
         # reference run forks the planner) then knows what it has paid without copying roadmaps

@@ -537,6 +537,14 @@ class RRTStar(Configurable):
         size = max(problem.grid.width, problem.grid.height)
         return max(0.04 * size, 2.0 * problem.min_clearance, problem.min_segment)
 
+    def ready(self, problem: Problem) -> bool:
+        """True when the per-problem arrays a run samples from (``Problem.sampling_cells``, and
+        ``Problem.medial_cells`` with ``medial_share``) are built, so that a run pays only for
+        itself."""
+        if not self.sample_free:
+            return True
+        return problem.built("sampling_cells") and (self.medial_share <= 0 or problem.built("medial_cells"))
+
     def grow(self, problem: Problem, rng: np.random.Generator) -> Tree:
         """Grow one tree (two with ``bidirectional``) until it joins the goal or the budget runs out
         (no straight-line try).

@@ -27,6 +27,7 @@ that vertex dropped follow from prefix and suffix minima and maxima). No random 
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
@@ -107,6 +108,10 @@ def _pass(problem: Problem, pts: np.ndarray, clear: np.ndarray, f_cap: float, ne
     return pts[kept]
 
 
+def _late(deadline: float | None) -> bool:
+    return deadline is not None and time.perf_counter() >= deadline
+
+
 def _start(problem: Problem, path: np.ndarray) -> tuple[Metrics, np.ndarray, np.ndarray] | None:
     """What both reductions start from: the input's exact metrics, its points without consecutive
     duplicates and their segment clearances; None when the input is not feasible."""
@@ -118,17 +123,19 @@ def _start(problem: Problem, path: np.ndarray) -> tuple[Metrics, np.ndarray, np.
     return None if (clear < 0).any() else (before, pts, clear)
 
 
-def simplify(problem: Problem, path: np.ndarray, tolerance: float) -> np.ndarray:
+def simplify(problem: Problem, path: np.ndarray, tolerance: float, deadline: float | None = None) -> np.ndarray:
     """``path`` without the vertices whose removal raises ``f`` by less than ``tolerance`` in total
     and clears no segment below its ``mindis`` (see the module docstring); the input itself when
-    nothing can go or ``tolerance`` is 0.
+    nothing can go or ``tolerance`` is 0. With a ``deadline`` (a ``time.perf_counter()`` value: a
+    seconds budget's) no pass starts after it (what the passes before it dropped stays dropped,
+    under the same guarantees; with none, the input comes back).
 
     Guarantees (checked exactly, else the input is returned): the output is feasible, starts and
     ends where the input does, its exact ``mindis`` is at least the input's and its exact ``f`` at
     most the input's plus ``tolerance``.
     """
     path = np.ascontiguousarray(path, dtype=np.float64)
-    if tolerance <= 0.0 or len(path) <= 2:
+    if tolerance <= 0.0 or len(path) <= 2 or _late(deadline):
         return path
     start = _start(problem, path)
     if start is None:
@@ -136,7 +143,11 @@ def simplify(problem: Problem, path: np.ndarray, tolerance: float) -> np.ndarray
     before, pts, clear = start
     need = max(problem.min_clearance, float(clear.min()))
     cap = before.objective + tolerance
-    for _ in range(4):  # a second pass may drop vertices whose neighbours have gone
+    for k in range(4):  # a second pass may drop vertices whose neighbours have gone
+        if _late(deadline):
+            if k == 0:
+                return path
+            break
         out = _pass(problem, pts, clear, cap, need, 2)
         if len(out) == len(pts):
             break

@@ -1,0 +1,175 @@
+"""The coarse first path (habc_gym.init.coarse) and the laziness of the per-problem structures
+under a seconds budget. No test asserts a speed: each checks a path's feasibility, what is built
+and what stays bit-identical."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+from habc_gym.budget import Budget, affords
+from habc_gym.config import preset
+from habc_gym.errors import InputError
+from habc_gym.grid.gridmap import GridMap
+from habc_gym.init import RoadmapRestart, RRTStar, grow_population
+from habc_gym.init.coarse import CoarseGrid, block_clearance, block_size, coarse_routes, pull_taut
+from habc_gym.operators.simplify import simplify
+from habc_gym.planner import HABCGA
+from habc_gym.problem import Problem
+
+
+def dots_map(side: int = 240, seed: int = 0, count: int = 30, grow: int = 6) -> np.ndarray:
+    """Random dots grown into discs (the kind of map benchmarks/bench_large.py generates)."""
+    rng = np.random.default_rng(seed)
+    yy, xx = np.mgrid[:side, :side]
+    occ = np.zeros((side, side), dtype=bool)
+    for y, x in rng.integers(20, side - 20, (count, 2)):
+        occ |= (yy - y) ** 2 + (xx - x) ** 2 <= grow * grow
+    return occ
+
+
+@pytest.fixture(scope="module")
+def dots() -> Problem:
+    return Problem(GridMap(dots_map()), (5.0, 5.0), (234.0, 233.0))
+
+
+def test_block_clearance_is_the_least_clearance_of_each_block(dots: Problem) -> None:
+    clear = dots.field.map_clearance
+    got = block_clearance(clear, 7)
+    assert got.shape == (35, 35)  # ceil(240 / 7): the edge blocks hold fewer cells
+    for r, c in ((0, 0), (12, 30), (34, 34), (34, 3)):
+        assert got[r, c] == clear[7 * r:7 * r + 7, 7 * c:7 * c + 7].min()
+    assert block_size(4000, 4000) == 8 and block_size(100, 100) == 2
+
+
+def test_coarse_paths_join_start_and_goal_and_are_feasible(dots: Problem, checker) -> None:
+    paths = coarse_routes(dots)
+    assert len(paths) >= 2
+    for path in paths:
+        assert dots.path_feasible(path)
+        report = checker.check(dots.grid.occupied, {"path": path.tolist()})
+        assert report["feasible"]
+        assert abs(report["objective"] - dots.evaluate(path).objective) <= 1e-9
+    # the widest margin first: its path clears more than the last one (margin 0)
+    assert dots.evaluate(paths[0]).mindis > dots.evaluate(paths[-1]).mindis
+    for k in ("may_be_free", "_start_component", "sampling_cells", "medial_cells"):
+        assert not dots.built(k)  # it never needs RRT*'s arrays
+
+
+def test_every_segment_of_a_margin_route_clears_the_margin_away_from_the_ends(dots: Problem) -> None:
+    path = CoarseGrid(dots, 6).route(3.0)
+    assert path is not None
+    clear = dots.path_clearances(path)
+    assert (clear[1:-1] >= dots.min_clearance + 3.0).all()  # the two end links need only be feasible
+    assert (clear >= dots.min_clearance).all()
+
+
+def test_a_straight_segment_is_the_whole_answer_on_an_empty_map() -> None:
+    problem = Problem(GridMap(np.zeros((50, 50), dtype=bool)), (3.0, 4.0), (45.0, 40.0))
+    (path,) = coarse_routes(problem)
+    assert np.array_equal(path, [problem.start, problem.goal])
+
+
+def test_a_passage_narrower_than_a_block_gives_no_coarse_path(gap40, make_problem) -> None:
+    wall = gap40.copy()
+    wall[26:31, 20] = True  # only the 1 px gap is left
+    problem = make_problem(wall, (5.0, 20.0), (35.0, 20.0))
+    assert coarse_routes(problem) == []
+
+
+def test_pull_taut_keeps_the_ends_and_checks_every_segment(dots: Problem) -> None:
+    path = CoarseGrid(dots, 4).route(0.0)
+    assert path is not None
+    dense = np.vstack([np.linspace(a, b, 9)[:-1] for a, b in zip(path[:-1], path[1:], strict=True)] + [path[-1:]])
+    taut = pull_taut(dots, dense)
+    assert np.array_equal(taut[0], dense[0]) and np.array_equal(taut[-1], dense[-1])
+    assert all((dense == v).all(axis=1).any() for v in taut)  # a subsequence of the input's points
+    assert len(taut) < len(dense) and (dots.path_clearances(taut) >= 0).all()
+
+
+def test_structures_report_when_they_are_built(random_problem) -> None:
+    problem = Problem(random_problem.grid, random_problem.start, random_problem.goal)
+    rrt = RRTStar(iterations=500, medial_share=0.5)
+    assert not problem.built("sampling_cells") and not rrt.ready(problem)
+    problem.sampling_cells  # noqa: B018 - builds it
+    assert problem.built("sampling_cells") and problem.built("_start_component") and not rrt.ready(problem)
+    problem.medial_cells  # noqa: B018
+    assert rrt.ready(problem) and RRTStar(sample_free=False).ready(Problem(problem.grid, problem.start, problem.goal))
+    with pytest.raises(InputError, match="structure"):
+        problem.built("field")
+    source = RoadmapRestart(fallback=rrt)
+    assert not source.built(problem)
+    source.roadmap(problem)
+    assert source.built(problem)
+
+
+def test_affords_reads_no_clock_without_a_deadline() -> None:
+    assert affords(None, 1e9)
+    assert affords(time.perf_counter() + 60.0, 1.0) and not affords(time.perf_counter() + 0.5, 1.0)
+
+
+def _unaffordable(problem: Problem) -> Problem:
+    """A copy of ``problem`` whose distance field claims to have taken a day: no seconds budget
+    can afford its per-problem structures."""
+    copy = Problem(problem.grid, problem.start, problem.goal)
+    copy.field_seconds = 86400.0
+    return copy
+
+
+def test_an_unaffordable_deadline_starts_the_population_from_coarse_paths(dots: Problem) -> None:
+    problem = _unaffordable(dots)
+    soon = time.perf_counter() + 30.0
+    paths, _ = grow_population(problem, RRTStar(iterations=3000), 6, np.random.default_rng(0),
+                               soft_deadline=soon, deadline=soon + 30.0, quick=coarse_routes)
+    found = coarse_routes(problem)
+    assert len(paths) == 6 and all(problem.path_feasible(p) for p in paths)
+    assert all(np.array_equal(a, b) for a, b in zip(paths, found, strict=False))  # the coarse paths first
+    assert not problem.built("sampling_cells")  # no RRT* run: the rest are copies
+
+
+def test_an_affordable_deadline_leaves_the_rrt_population_as_it_was(dots: Problem) -> None:
+    problem = Problem(dots.grid, dots.start, dots.goal)
+    far = time.perf_counter() + 600.0
+    with_quick, _ = grow_population(problem, RRTStar(iterations=3000), 4, np.random.default_rng(0),
+                                    soft_deadline=far, deadline=far, quick=coarse_routes)
+    without, _ = grow_population(problem, RRTStar(iterations=3000), 4, np.random.default_rng(0))
+    assert all(np.array_equal(a, b) for a, b in zip(with_quick, without, strict=True))
+
+
+def test_a_seconds_budget_run_with_unaffordable_structures_builds_none_and_returns_a_feasible_path(
+        dots: Problem, checker) -> None:
+    problem = _unaffordable(dots)
+    planner = HABCGA(problem, preset("fast").replace(pop_size=8, stag_max=1), Budget(seconds=3.0), seed=0)
+    result = planner.run()
+    assert result.generations > 0 and problem.path_feasible(np.asarray(result.path))
+    report = checker.check(problem.grid.occupied, {"path": np.asarray(result.path).tolist()})
+    assert report["feasible"] and abs(report["objective"] - result.objective) <= 1e-9
+    for k in Problem.STRUCTURES:
+        assert not problem.built(k)
+    assert not planner.scout.roadmap.built(problem)  # restarts kept their paths instead
+    assert isinstance(planner.scout.roadmap, RoadmapRestart)  # and the source is restored
+
+
+def test_the_paper_preset_never_draws_coarse_paths(dots: Problem) -> None:
+    problem = _unaffordable(dots)
+    HABCGA(problem, preset("paper").replace(pop_size=4), Budget(seconds=5.0), seed=0).initialise()
+    assert problem.built("sampling_cells")
+
+
+def test_laziness_changes_nothing_under_a_generation_budget(dots: Problem) -> None:
+    cfg = preset("fast").replace(pop_size=8, stag_max=2)
+    a = HABCGA(Problem(dots.grid, dots.start, dots.goal), cfg, Budget(generations=8), seed=4).run()
+    b = HABCGA(_unaffordable(dots), cfg, Budget(generations=8), seed=4).run()
+    assert np.array_equal(a.path, b.path) and a.objective == b.objective and a.checks == b.checks
+
+
+def test_a_simplify_past_its_deadline_returns_the_input(random_problem) -> None:
+    planner = HABCGA(random_problem, preset("fast").replace(pop_size=6, simplify_tolerance=0.0),
+                     Budget(generations=3), seed=2)
+    path = np.asarray(planner.run().path)
+    assert len(simplify(random_problem, path, 1e-6)) < len(path)
+    assert np.array_equal(simplify(random_problem, path, 1e-6, deadline=time.perf_counter() - 1.0), path)
+    assert np.array_equal(simplify(random_problem, path, 1e-6, deadline=time.perf_counter() + 600.0),
+                          simplify(random_problem, path, 1e-6))
