@@ -107,8 +107,9 @@ SEARCH_SHARE = 0.85
 #: The share by which the final polish stops (checked between its kernel calls, which are kept
 #: short under a deadline); the vertex reduction and the exact evaluation of the returned path follow.
 POLISH_SHARE = 0.92
-#: The share after which the vertex reduction (``simplify_tolerance``) starts no further pass (and
-#: none at all when the polish ended after it); the exact evaluation of the returned path follows.
+#: The share after which the vertex reduction (``simplify_tolerance``) starts no further pass (it
+#: starts at all only when the polish ended before :data:`POLISH_SHARE`); the exact evaluation of
+#: the returned path follows.
 SIMPLIFY_SHARE = 0.95
 
 

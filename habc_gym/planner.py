@@ -349,15 +349,19 @@ class HABCGA:
 
     def _simplify(self, best: Individual) -> tuple[np.ndarray, dict[str, Any] | None]:
         """The returned path's points after ``config.simplify_tolerance`` and ``config.max_vertices``
-        (:mod:`habc_gym.operators.simplify`; once per path) and what they did (None when both are off)."""
+        (:mod:`habc_gym.operators.simplify`; once per path) and what they did (None when both are off).
+        Under a seconds budget the reduction by ``simplify_tolerance`` starts only before
+        :data:`~habc_gym.budget.POLISH_SHARE` and starts no pass after
+        :data:`~habc_gym.budget.SIMPLIFY_SHARE`."""
         cfg = self.config
         if cfg.simplify_tolerance <= 0.0 and cfg.max_vertices is None:
             return np.array(best.points), None
         if self._simplified is None or self._simplified[0] is not best:
             t0 = time.perf_counter()
             c0 = self.problem.geometry.snapshot()
-            path = simplify(self.problem, np.array(best.points), cfg.simplify_tolerance,
-                            deadline=self.clock.at(SIMPLIFY_SHARE))
+            path = np.array(best.points)
+            if self.clock.left(POLISH_SHARE) > 0:  # a polish that used its whole share leaves no time
+                path = simplify(self.problem, path, cfg.simplify_tolerance, deadline=self.clock.at(SIMPLIFY_SHARE))
             if cfg.max_vertices is not None:
                 path = reduce_vertices(self.problem, path, cfg.max_vertices)
             spent = self._cost + self.problem.geometry.tally - c0

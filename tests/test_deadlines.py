@@ -110,3 +110,20 @@ def test_scout_restarts_stop_at_the_search_deadline_and_the_source_is_restored(r
     for _ in range(3):
         planner.step()
     assert planner.scout.source is source
+
+
+def test_past_the_polish_deadline_the_vertex_reduction_is_skipped(random_problem) -> None:
+    def planner() -> HABCGA:
+        p = HABCGA(random_problem, preset("fast").replace(pop_size=6), Budget(seconds=600.0), seed=5)
+        p.initialise()
+        for _ in range(3):
+            p.step()
+        return p
+
+    on_time = planner().result()
+    assert on_time.simplify is not None and len(on_time.path) < on_time.simplify["vertices_before"]
+    late = planner()
+    late.clock.started -= 1e4  # every deadline has passed: no polish sweep, no reduction pass
+    result = late.result()
+    assert len(result.path) == result.simplify["vertices_before"]
+    assert random_problem.path_feasible(np.asarray(result.path))
