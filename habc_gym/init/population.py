@@ -19,6 +19,10 @@ PathSource = Callable[[Problem, np.random.Generator], "np.ndarray | None"]
 #: Something that draws a few paths for a problem at once, no random numbers, drawing no more
 #: once a ``time.perf_counter()`` value has passed with one found: ``coarse_routes``.
 QuickPaths = Callable[[Problem, "float | None"], "list[np.ndarray]"]
+#: Maps of at least this many cells (1000 x 1000) start a seconds-budget population from the
+#: ``quick`` paths whenever they are given (:func:`grow_population`); the 512 x 512 maps never do
+#: while their per-problem arrays are affordable.
+QUICK_CELLS = 1_000_000
 
 
 def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator, *,
@@ -48,13 +52,13 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     found it is "no feasible path" (within the time budget), the fallback untried. Without
     deadlines nothing reads the clock.
 
-    ``quick`` (``coarse_routes``; deadlines only): when RRT*'s per-problem arrays are not built
-    (``RRTStar.ready``) and less time is left before the soft deadline than the problem's
-    distance field took (``Problem.field_seconds``, :func:`~habc_gym.budget.affords`), the
-    population starts from its paths instead; they prove the goal reachable, and RRT* then runs
-    only while it can afford those arrays (else the population is filled as after the soft
-    deadline). A large map under a short budget gets a first path this way; elsewhere the arrays
-    are cheap and nothing changes.
+    ``quick`` (``coarse_routes``; deadlines only): on a map of at least :data:`QUICK_CELLS`
+    cells, or when less time is left before the soft deadline than the problem's distance field
+    took (``Problem.field_seconds``, :func:`~habc_gym.budget.affords`), and RRT*'s per-problem
+    arrays are not built yet (``RRTStar.ready``), the population starts from its paths; they
+    prove the goal reachable, and RRT* then adds paths only while it can afford those arrays
+    (else the population is filled as after the soft deadline). Smaller maps, where the arrays
+    cost a few ms, are left as they were.
 
     Returns:
         The paths and the RRT* configuration in force at the end (the scout phase reuses it).
@@ -67,8 +71,9 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
         raise InputError(f"max_attempts={max_attempts!r}: expected an integer >= 0")
     paths: list[np.ndarray] = []
     soft = soft_deadline if soft_deadline is not None else deadline
+    large = problem.grid.height * problem.grid.width >= QUICK_CELLS
     if quick is not None and deadline is not None and size > 0 and not rrt.ready(problem) \
-            and not affords(soft, problem.field_seconds):
+            and (large or not affords(soft, problem.field_seconds)):
         paths = quick(problem, soft)[:size]
     if not paths:
         problem.require_reachable()

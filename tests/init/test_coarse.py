@@ -13,7 +13,7 @@ from habc_gym.budget import Budget, affords
 from habc_gym.config import preset
 from habc_gym.errors import InputError
 from habc_gym.grid.gridmap import GridMap
-from habc_gym.init import RoadmapRestart, RRTStar, grow_population
+from habc_gym.init import RoadmapRestart, RRTStar, grow_population, population
 from habc_gym.init.coarse import CoarseGrid, block_clearance, block_size, coarse_routes, pull_taut
 from habc_gym.operators.simplify import simplify
 from habc_gym.planner import HABCGA
@@ -136,6 +136,19 @@ def test_an_affordable_deadline_leaves_the_rrt_population_as_it_was(dots: Proble
                                     soft_deadline=far, deadline=far, quick=coarse_routes)
     without, _ = grow_population(problem, RRTStar(iterations=3000), 4, np.random.default_rng(0))
     assert all(np.array_equal(a, b) for a, b in zip(with_quick, without, strict=True))
+
+
+def test_a_large_map_starts_from_coarse_paths_and_rrt_adds_the_rest(dots: Problem, monkeypatch) -> None:
+    monkeypatch.setattr(population, "QUICK_CELLS", dots.grid.height * dots.grid.width)  # dots counts as large
+    problem = Problem(dots.grid, dots.start, dots.goal)
+    far = time.perf_counter() + 600.0
+    paths, _ = grow_population(problem, RRTStar(iterations=3000), 6, np.random.default_rng(0),
+                               soft_deadline=far, deadline=far, quick=coarse_routes)
+    found = coarse_routes(problem)
+    assert all(np.array_equal(a, b) for a, b in zip(paths, found, strict=False))
+    assert problem.built("sampling_cells")  # affordable: RRT* drew the others
+    assert len(paths) == 6 and all(problem.path_feasible(p) for p in paths)
+    assert not any(np.array_equal(paths[-1], p) for p in found)
 
 
 def test_a_seconds_budget_run_with_unaffordable_structures_builds_none_and_returns_a_feasible_path(
