@@ -38,6 +38,18 @@ def test_a_passed_deadline_with_no_path_fails_at_once_naming_the_time_budget(gap
                         soft_deadline=past, deadline=past)
 
 
+def test_a_passed_deadline_draws_no_coarse_path_either(make_problem, empty40) -> None:
+    from habc_gym.init.coarse import coarse_routes
+
+    problem = make_problem(empty40, (2.0, 2.0), (37.0, 37.0))
+    problem.field_seconds = 86400.0  # nothing affordable
+    assert coarse_routes(problem)
+    past = time.perf_counter() - 1.0
+    with pytest.raises(NoFeasiblePath, match="time budget"):
+        grow_population(problem, RRTStar(iterations=500), 5, np.random.default_rng(0),
+                        soft_deadline=past, deadline=past, quick=coarse_routes)
+
+
 def test_past_the_soft_deadline_the_population_is_completed_from_the_paths_found(random_problem) -> None:
     calls = []
 

@@ -55,7 +55,8 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     ``quick`` (``coarse_routes``; deadlines only): on a map of at least :data:`QUICK_CELLS`
     cells, or when less time is left before the soft deadline than the problem's distance field
     took (``Problem.field_seconds``, :func:`~habc_gym.budget.affords`), and RRT*'s per-problem
-    arrays are not built yet (``RRTStar.ready``), the population starts from its paths; they
+    arrays are not built yet (``RRTStar.ready``), the population starts from its paths (when
+    ``deadline`` has not passed: after it, it is "no feasible path" as without them); they
     prove the goal reachable, and RRT* then adds paths only while it can afford those arrays
     (else the population is filled as after the soft deadline). Smaller maps, where the arrays
     cost a few ms, are left as they were.
@@ -73,7 +74,7 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     soft = soft_deadline if soft_deadline is not None else deadline
     large = problem.grid.height * problem.grid.width >= QUICK_CELLS
     if quick is not None and deadline is not None and size > 0 and not rrt.ready(problem) \
-            and (large or not affords(soft, problem.field_seconds)):
+            and (large or not affords(soft, problem.field_seconds)) and time.perf_counter() < deadline:
         paths = quick(problem, soft)[:size]
     if not paths:
         problem.require_reachable()
