@@ -38,6 +38,18 @@ def test_a_passed_deadline_with_no_path_fails_at_once_naming_the_time_budget(gap
                         soft_deadline=past, deadline=past)
 
 
+def test_a_passed_deadline_draws_no_coarse_path_either(make_problem, empty40) -> None:
+    from habc_gym.init.coarse import coarse_routes
+
+    problem = make_problem(empty40, (2.0, 2.0), (37.0, 37.0))
+    problem.field_seconds = 86400.0  # nothing affordable
+    assert coarse_routes(problem)
+    past = time.perf_counter() - 1.0
+    with pytest.raises(NoFeasiblePath, match="time budget"):
+        grow_population(problem, RRTStar(iterations=500), 5, np.random.default_rng(0),
+                        soft_deadline=past, deadline=past, quick=coarse_routes)
+
+
 def test_past_the_soft_deadline_the_population_is_completed_from_the_paths_found(random_problem) -> None:
     calls = []
 
@@ -110,3 +122,20 @@ def test_scout_restarts_stop_at_the_search_deadline_and_the_source_is_restored(r
     for _ in range(3):
         planner.step()
     assert planner.scout.source is source
+
+
+def test_past_the_polish_deadline_the_vertex_reduction_is_skipped(random_problem) -> None:
+    def planner() -> HABCGA:
+        p = HABCGA(random_problem, preset("fast").replace(pop_size=6), Budget(seconds=600.0), seed=5)
+        p.initialise()
+        for _ in range(3):
+            p.step()
+        return p
+
+    on_time = planner().result()
+    assert on_time.simplify is not None and len(on_time.path) < on_time.simplify["vertices_before"]
+    late = planner()
+    late.clock.started -= 1e4  # every deadline has passed: no polish sweep, no reduction pass
+    result = late.result()
+    assert len(result.path) == result.simplify["vertices_before"]
+    assert random_problem.path_feasible(np.asarray(result.path))

@@ -14,26 +14,25 @@ from numba import njit
 
 
 @njit(cache=True)
-def _voronoi_line(fr, fc, n, d, coor, g):
-    """One line of the separable feature transform (Maurer, Qi and Raghavan 2003), as scipy's
-    ``_VoronoiFT`` does it in 2D, ties included: ``fr``/``fc`` (length ``n``) hold the features
-    found so far along the line (row -1: none); ``d`` is the line's axis (0: a column, 1: a row)
-    and ``coor`` its fixed coordinate. Rewrites them with the nearest feature of each cell."""
+def _row_pass(fr, fc, dist, n, coor, g):
+    """The row pass of the separable feature transform (Maurer, Qi and Raghavan 2003) on one row,
+    as scipy's ``_VoronoiFT`` does it along a row, ties included: ``fr`` (length ``n``) holds the
+    nearest obstacle row of each cell's column (-1: none), the row is ``coor``; writes the nearest
+    feature of each cell (``fr``, ``fc``) and its distance (``dist``; inf without one). Every
+    feature of the row's input sits in its own column, so its column is its index."""
     l = -1
     for ii in range(n):
         if fr[ii] >= 0:
-            fd = fc[ii] if d == 1 else fr[ii]
-            t = (fr[ii] - coor) if d == 1 else (fc[ii] - coor)
+            t = fr[ii] - coor
             w_r = float(t) * float(t)
             while l >= 1:
                 i1 = g[l]
                 i2 = g[l - 1]
-                f1 = fc[i1] if d == 1 else fr[i1]
-                a = float(f1 - (fc[i2] if d == 1 else fr[i2]))
-                b = float(fd - f1)
+                a = float(i1 - i2)
+                b = float(ii - i1)
                 c = a + b
-                tu = float((fr[i2] - coor) if d == 1 else (fc[i2] - coor))
-                tv = float((fr[i1] - coor) if d == 1 else (fc[i1] - coor))
+                tu = float(fr[i2] - coor)
+                tv = float(fr[i1] - coor)
                 if c * (tv * tv) - b * (tu * tu) - a * w_r - a * b * c <= 0.0:
                     break
                 l -= 1
@@ -41,29 +40,24 @@ def _voronoi_line(fr, fc, n, d, coor, g):
             g[l] = ii
     maxl = l
     if maxl < 0:
+        for ii in range(n):
+            fc[ii] = ii
+            dist[ii] = np.inf
         return
-    # the envelope's features, copied: the line is rewritten in place below
+    # the envelope's features, copied: the row is rewritten in place below
     er = np.empty(maxl + 1, dtype=np.int32)
     ec = np.empty(maxl + 1, dtype=np.int32)
     for k in range(maxl + 1):
         er[k] = fr[g[k]]
-        ec[k] = fc[g[k]]
+        ec[k] = g[k]
     l = 0
     for ii in range(n):
-        if d == 1:
-            t0 = float(er[l] - coor)
-            t1 = float(ec[l] - ii)
-        else:
-            t0 = float(er[l] - ii)
-            t1 = float(ec[l] - coor)
+        t0 = float(er[l] - coor)
+        t1 = float(ec[l] - ii)
         delta1 = t0 * t0 + t1 * t1
         while l < maxl:
-            if d == 1:
-                t0 = float(er[l + 1] - coor)
-                t1 = float(ec[l + 1] - ii)
-            else:
-                t0 = float(er[l + 1] - ii)
-                t1 = float(ec[l + 1] - coor)
+            t0 = float(er[l + 1] - coor)
+            t1 = float(ec[l + 1] - ii)
             delta2 = t0 * t0 + t1 * t1
             if delta1 <= delta2:
                 break
@@ -71,6 +65,7 @@ def _voronoi_line(fr, fc, n, d, coor, g):
             l += 1
         fr[ii] = er[l]
         fc[ii] = ec[l]
+        dist[ii] = math.sqrt(delta1)
 
 
 @njit(cache=True)
@@ -85,10 +80,10 @@ def _feature_transform(obstacle):
     near_x = np.empty((h, w), dtype=np.int32)
     # Along the columns first. There every feature of a line lies on it, so the line's envelope
     # keeps them all and each cell takes the nearest obstacle of its column, the upper one on a
-    # tie (what _voronoi_line does with d = 0): two sweeps over the rows give it, row-major.
+    # tie: two sweeps over the rows give it, row-major (the column of each feature is the cell's
+    # own, which the row pass knows).
     for r in range(h):
         for c in range(w):
-            near_x[r, c] = c
             if obstacle[r, c]:
                 near_y[r, c] = r
             else:
@@ -103,16 +98,9 @@ def _feature_transform(obstacle):
             if down >= 0 and (up < 0 or down - r < r - up):
                 near_y[r, c] = down
     dist = np.empty((h, w))
-    for r in range(h):  # then along each row, over the columns' features
-        g = np.empty(w, dtype=np.int64)
-        _voronoi_line(near_y[r], near_x[r], w, 1, r, g)
-        for c in range(w):
-            if near_y[r, c] < 0:
-                dist[r, c] = np.inf
-            else:
-                dy = float(near_y[r, c] - r)
-                dx = float(near_x[r, c] - c)
-                dist[r, c] = math.sqrt(dy * dy + dx * dx)
+    g = np.empty(w, dtype=np.int64)
+    for r in range(h):  # then along each row, over the columns' features, with the distances
+        _row_pass(near_y[r], near_x[r], dist[r], w, r, g)
     return dist, near_y, near_x
 
 
@@ -139,45 +127,85 @@ def cells_where(mask):
 
 
 @njit(cache=True)
+def _runs(mask):
+    """The runs of True cells of a 2D mask, row by row: ``(lo, hi, first)``, run ``k`` covering
+    columns ``lo[k]..hi[k]`` of its row, and row ``r``'s runs being ``first[r]..first[r + 1] - 1``."""
+    h, w = mask.shape
+    first = np.empty(h + 1, dtype=np.int64)
+    n = 0
+    for r in range(h):
+        first[r] = n
+        prev = False
+        for c in range(w):
+            cur = mask[r, c]
+            if cur and not prev:
+                n += 1
+            prev = cur
+    first[h] = n
+    lo = np.empty(n, dtype=np.int32)
+    hi = np.empty(n, dtype=np.int32)
+    k = 0
+    for r in range(h):
+        prev = False
+        for c in range(w):
+            cur = mask[r, c]
+            if cur and not prev:
+                lo[k] = c
+            elif prev and not cur:
+                hi[k] = c - 1
+                k += 1
+            prev = cur
+        if prev:
+            hi[k] = w - 1
+            k += 1
+    return lo, hi, first
+
+
+@njit(cache=True)
+def _root(parent, k):
+    while parent[k] != k:
+        parent[k] = parent[parent[k]]
+        k = parent[k]
+    return k
+
+
+@njit(cache=True)
 def component_of(mask, r0, c0):
     """The 8-connected component of ``mask`` holding cell ``(r0, c0)``, as a boolean array (empty
     when that cell is not in ``mask``): what ``scipy.ndimage.label`` with a full 3 x 3 structure
-    gives as ``labels == labels[r0, c0]``, by one span flood fill (a row run at a time)."""
+    gives as ``labels == labels[r0, c0]``. The mask's row runs are joined by union-find (two runs of
+    adjacent rows touch when their columns, one widened by a cell each side, overlap), so the
+    grid is read twice in order and written once."""
     h, w = mask.shape
     out = np.zeros((h, w), dtype=np.bool_)
     if not mask[r0, c0]:
         return out
-    stack = np.empty(1024, dtype=np.int64)
-    stack[0] = r0 * w + c0
-    top = 1
-    while top > 0:
-        top -= 1
-        k = stack[top]
-        r = k // w
-        c = k - r * w
-        if out[r, c]:
-            continue
-        lo = c
-        while lo > 0 and mask[r, lo - 1] and not out[r, lo - 1]:
-            lo -= 1
-        hi = c
-        while hi < w - 1 and mask[r, hi + 1] and not out[r, hi + 1]:
-            hi += 1
-        out[r, lo:hi + 1] = True
-        for nr in (r - 1, r + 1):
-            if nr < 0 or nr >= h:
-                continue
-            inside = False
-            for cc in range(max(lo - 1, 0), min(hi + 2, w)):
-                ok = mask[nr, cc] and not out[nr, cc]
-                if ok and not inside:  # the start of a run: one seed for it
-                    if top == stack.shape[0]:
-                        grown = np.empty(2 * top, dtype=np.int64)
-                        grown[:top] = stack
-                        stack = grown
-                    stack[top] = nr * w + cc
-                    top += 1
-                inside = ok
+    lo, hi, first = _runs(mask)
+    parent = np.arange(len(lo), dtype=np.int64)
+    for r in range(1, h):
+        i = first[r - 1]
+        j = first[r]
+        while i < first[r] and j < first[r + 1]:
+            if lo[j] <= hi[i] + 1 and hi[j] >= lo[i] - 1:
+                a = _root(parent, i)
+                b = _root(parent, j)
+                if a != b:
+                    if a < b:
+                        parent[b] = a
+                    else:
+                        parent[a] = b
+            if hi[i] + 1 <= hi[j]:
+                i += 1
+            else:
+                j += 1
+    own = -1
+    for k in range(first[r0], first[r0 + 1]):
+        if lo[k] <= c0 <= hi[k]:
+            own = _root(parent, k)
+    for r in range(h):
+        for k in range(first[r], first[r + 1]):
+            if _root(parent, k) == own:
+                out[r, lo[k]:hi[k] + 1] = True
     return out
 
 

@@ -8,6 +8,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from habc_gym.budget import affords
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.geometry.kernels import length_and_smoothness
 from habc_gym.init.rrt_star import RRTStar
@@ -15,12 +16,19 @@ from habc_gym.problem import Problem
 
 #: Something that draws one new path for a problem, or None: an RRTStar, a RoadmapRestart.
 PathSource = Callable[[Problem, np.random.Generator], "np.ndarray | None"]
+#: Something that draws a few paths for a problem at once, no random numbers, drawing no more
+#: once a ``time.perf_counter()`` value has passed with one found: ``coarse_routes``.
+QuickPaths = Callable[[Problem, "float | None"], "list[np.ndarray]"]
+#: Maps of at least this many cells (1000 x 1000) start a seconds-budget population from the
+#: ``quick`` paths whenever they are given (:func:`grow_population`); the 512 x 512 maps never do
+#: while their per-problem arrays are affordable.
+QUICK_CELLS = 1_000_000
 
 
 def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator, *,
                     max_attempts: int | None = None, max_iterations: int | None = None,
                     fallback: PathSource | None = None, soft_deadline: float | None = None,
-                    deadline: float | None = None) -> tuple[list[np.ndarray], RRTStar]:
+                    deadline: float | None = None, quick: QuickPaths | None = None) -> tuple[list[np.ndarray], RRTStar]:
     """Run RRT* until ``size`` feasible paths exist (SPEC.md, "Initialisation: RRT*"), with an
     escalating per-run iteration budget; returns the paths (each float64 ``(n, 2)`` from
     ``problem.start`` to ``problem.goal``) and the RRT* configuration reached.
@@ -44,6 +52,15 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     found it is "no feasible path" (within the time budget), the fallback untried. Without
     deadlines nothing reads the clock.
 
+    ``quick`` (``coarse_routes``; deadlines only): on a map of at least :data:`QUICK_CELLS`
+    cells, or when less time is left before the soft deadline than the problem's distance field
+    took (``Problem.field_seconds``, :func:`~habc_gym.budget.affords`), and RRT*'s per-problem
+    arrays are not built yet (``RRTStar.ready``), the population starts from its paths (when
+    ``deadline`` has not passed: after it, it is "no feasible path" as without them); they
+    prove the goal reachable, and RRT* then adds paths only while it can afford those arrays
+    (else the population is filled as after the soft deadline). Smaller maps, where the arrays
+    cost a few ms, are left as they were.
+
     Returns:
         The paths and the RRT* configuration in force at the end (the scout phase reuses it).
     """
@@ -53,8 +70,14 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
         max_attempts = 5 * size
     if max_attempts < 0:
         raise InputError(f"max_attempts={max_attempts!r}: expected an integer >= 0")
-    problem.require_reachable()
     paths: list[np.ndarray] = []
+    soft = soft_deadline if soft_deadline is not None else deadline
+    large = problem.grid.height * problem.grid.width >= QUICK_CELLS
+    if quick is not None and deadline is not None and size > 0 and not rrt.ready(problem) \
+            and (large or not affords(soft, problem.field_seconds)) and time.perf_counter() < deadline:
+        paths = quick(problem, soft)[:size]
+    if not paths:
+        problem.require_reachable()
     failures = 0
     late = False
     while len(paths) < size:
@@ -64,6 +87,8 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
             if paths and soft_deadline is not None and now >= soft_deadline:
                 return _fill(problem, paths, size, rng, fallback, deadline), rrt
             end = soft_deadline if paths and soft_deadline is not None else deadline
+            if paths and not rrt.ready(problem) and not affords(end, problem.field_seconds):
+                return _fill(problem, paths, size, rng, fallback, deadline), rrt
             if now >= deadline:
                 late = True  # out of time: the fallback's turn, then failure
             else:
