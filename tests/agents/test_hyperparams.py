@@ -24,7 +24,9 @@ def test_shipped_configs_resolve(algo: str) -> None:
     raw, key = read_hyperparams(_paths.configs_dir() / f"{algo}.yml", "HABCGA-v0")
     assert key == "HABCGA-v0"
     meta, kwargs = split_hyperparams(algo, raw)
-    assert meta["env_kwargs"]["instances"] == "train" and isinstance(meta["n_timesteps"], int)
+    instances = meta["env_kwargs"]["instances"]
+    assert "train" in ([instances] if isinstance(instances, str) else instances)  # never the test split
+    assert "test" not in instances and isinstance(meta["n_timesteps"], int)
     assert meta["policy"] == "MlpPolicy"
     _, fallback = read_hyperparams(_paths.configs_dir() / f"{algo}.yml", "Pendulum-v1")
     assert fallback == "default"
