@@ -178,12 +178,21 @@ def test_cli_policy(trained_run: Path, tmp_path: Path) -> None:
 
 @pytest.mark.skipif(not SHIPPED_MODEL.is_file(), reason="no shipped policy")
 def test_shipped_policy_loads_and_matches_the_env() -> None:
-    env = gym.make(ENV_ID)
+    """The shipped policy has a card, its spaces are the env's of the card's action set, and a
+    plan under it takes the card's preset and budget."""
+    from habc_gym.config import preset
+    from habc_gym.rl.card import read_card
+
+    card = read_card(SHIPPED_MODEL)
+    assert card is not None and set(card["budget"]) == {"checks"}
+    env = gym.make(ENV_ID, action_set=card["action_set"], preset=card["preset"])
     model = load_model(SHIPPED_MODEL, env=env)
     assert model.observation_space == env.observation_space and model.action_space == env.action_space
     assert SHIPPED_MODEL.stat().st_size < 500_000
-    result = plan(instance="B_HA", generations=5, seed=0, policy="learned")
+    result = plan(instance="B_HA", seed=0, policy="learned")
     assert result.feasible and result.settings["policy"] == "learned"
+    assert result.budget == card["budget"] and result.checks >= card["budget"]["checks"]
+    assert result.settings["pop_size"] == preset(card["preset"]).pop_size
 
 
 @pytest.mark.slow
