@@ -35,14 +35,16 @@ __all__ = ["DEFAULT_PRESET", "OWNERS", "PLANNER_PARAMS", "POLICY_PRESET", "TUNAB
 #: (README, Performance). ``paper`` reproduces the paper and stays the default of ``PlannerConfig()``,
 #: the planner class and the Gymnasium environment.
 DEFAULT_PRESET = "fast"
-#: Preset of a run under a learned policy when none is named: the one the shipped policy was trained
-#: with (its observations and the effect of its actions depend on the other settings).
+#: Preset of a run under a learned policy when none is named and the policy has no card
+#: (:mod:`habc_gym.rl.card`; a card names the preset the policy was trained with, whose other
+#: settings its observations and actions depend on).
 POLICY_PRESET = "paper"
 
 
 def default_preset(policy: Any = "paper") -> str:
     """The preset a run uses when none is named: :data:`DEFAULT_PRESET` under the fixed ``paper``
-    policy (the preset's own settings), :data:`POLICY_PRESET` under any other policy."""
+    policy (the preset's own settings), :data:`POLICY_PRESET` under any other policy (its card's
+    preset comes first where it has one: :func:`habc_gym.rl.policy_config`)."""
     return DEFAULT_PRESET if isinstance(policy, str) and policy == "paper" else POLICY_PRESET
 
 PLANNER_PARAMS: tuple[Param, ...] = (

@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit
 
 from habc_gym.geometry.kernels import HALF_DIAG
+from habc_gym.init._chain import unwind
 from habc_gym.problem import Problem
 
 #: The coarse grid of :func:`coarse_route` has about this many blocks (or fewer) on any map.
@@ -106,18 +107,7 @@ def _block_chain(free, xs, ys, seed_cost, goal_cost, gx, gy):
                     heapq.heappush(heap, (nd + math.hypot(xs[nc] - gx, ys[nr] - gy), nd, np.int64(q)))
     if goal_from < 0:
         return np.empty((0, 2), dtype=np.int64)
-    length = 1
-    k = goal_from
-    while came[k] >= 0:
-        k = came[k]
-        length += 1
-    out = np.empty((length, 2), dtype=np.int64)
-    k = goal_from
-    for i in range(length - 1, -1, -1):
-        out[i, 0] = k // bw
-        out[i, 1] = k - (k // bw) * bw
-        k = came[k]
-    return out
+    return unwind(came, goal_from, bw)
 
 
 def _centres(n_cells: int, block: int) -> np.ndarray:

@@ -42,6 +42,7 @@ from scipy.spatial import cKDTree
 from habc_gym.errors import InputError
 from habc_gym.geometry.kernels import N_TALLY, T_ARCS, T_DRAWS, segment_feasible
 from habc_gym.geometry.model import checks_of
+from habc_gym.init._chain import unwind
 from habc_gym.init.rrt_star import RRTStar
 from habc_gym.params import Configurable, Param
 from habc_gym.problem import Problem
@@ -111,18 +112,7 @@ def _grid_route(geo, free, seed, seed_cost, target, target_cost):
         rr = k // wid
         cc = k % wid
         if target[rr, cc]:
-            length = 1
-            c = k
-            while came[c] >= 0:
-                c = came[c]
-                length += 1
-            out = np.empty((length, 2), dtype=np.int64)
-            c = k
-            for i in range(length - 1, -1, -1):
-                out[i, 0] = c // wid
-                out[i, 1] = c % wid
-                c = came[c]
-            return out
+            return unwind(came, k, wid)
         for dr in range(-1, 2):
             for dc in range(-1, 2):
                 if dr == 0 and dc == 0:
