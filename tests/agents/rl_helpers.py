@@ -21,7 +21,7 @@ ENV_ID = "HABCGA-v0"
 #: checks budget, preset or generated maps.
 TINY_ENV_KWARGS = ("{instances: [B_HA], generations: 8, budget: null, generated: null, preset: paper, "
                    "action_set: basic, reward: improvement}")
-TINY_HYPERPARAMS = ("-params", "n_steps:128", "batch_size:64", "n_epochs:2")
+TINY_HYPERPARAMS = ("-params", "n_steps:128", "batch_size:64", "n_epochs:2", "learning_rate:lin_1e-3")
 
 
 def run_script(script: str, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
