@@ -18,7 +18,7 @@ HABCGA-v0:
   n_epochs: 10
   gamma: 1.0                     # the paired return telescopes only undiscounted
   gae_lambda: 0.95
-  learning_rate: !!float 3e-4     # constant: a run stopped early (Ctrl-C saves the model) is a run trained as planned
+  learning_rate: !!float 3e-4     # constant: a run stopped early (Ctrl-C or SIGTERM saves the model) is a run trained as planned
   clip_range: 0.2
   ent_coef: 0.0
   vf_coef: 0.5

@@ -15,6 +15,8 @@ The evaluation env uses the training ``env_kwargs`` (the train split by default,
 split unless you train on it) with seed ``seed + 100000``, reseeded before each evaluation so
 every evaluation plays the same episodes, and deterministic actions.
 
+Ctrl-C, SIGINT or SIGTERM ends training early and saves the model (and its card) as at the end.
+
 Exit status 0; 2 with one line ``error: ...`` for a bad algorithm, env, config file or key, or env
 keyword argument.
 """
@@ -26,6 +28,7 @@ import functools
 import os
 import shlex
 import sys
+import threading
 import time
 import warnings
 from collections.abc import Mapping, Sequence
@@ -286,10 +289,21 @@ def _make_model(cls: Any, setup: _Setup, env: Any, seed: int, run: Path) -> Any:
     return model
 
 
+def _stop_on_signal(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt
+
+
 def _learn(model: Any, setup: _Setup, callbacks: list[Any]) -> float:
-    """Train for ``n_timesteps`` (an interrupt stops early and keeps the model); returns the seconds."""
+    """Train for ``n_timesteps`` (Ctrl-C, SIGINT or SIGTERM stops early and keeps the model);
+    returns the seconds. Both signals are caught here even where the process inherited SIGINT
+    as ignored (a job started in the background by a non-interactive shell)."""
+    import signal
+
     args = setup.args
     started = time.perf_counter()
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        previous = {sig: signal.signal(sig, _stop_on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", message="Training and eval env are not of the same type")
         try:
@@ -297,6 +311,9 @@ def _learn(model: Any, setup: _Setup, callbacks: list[Any]) -> float:
                         reset_num_timesteps=args.trained_agent is None)
         except KeyboardInterrupt:
             print("interrupted: saving the model", file=sys.stderr)
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
     return time.perf_counter() - started
 
 

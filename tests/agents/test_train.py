@@ -146,3 +146,42 @@ def test_start_at_reference_makes_the_preset_the_policy_mean() -> None:
     untouched = PPO("MlpPolicy", env, n_steps=64, device="cpu", seed=0)
     action, _ = untouched.predict(obs, deterministic=True)
     assert np.abs(action - target).max() > 0.1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signame", ["SIGTERM", "SIGINT"])
+def test_a_signal_stops_training_and_keeps_the_model(tmp_path: Path, signame: str) -> None:
+    """SIGTERM, and SIGINT even when the process inherited it as ignored (a background job of a
+    non-interactive shell), stop training early: the model, its card and args.yml are written."""
+    import json
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from rl_helpers import REPO, TINY_ENV_KWARGS, TINY_HYPERPARAMS
+
+    logs = tmp_path / "logs"
+    proc = subprocess.Popen(
+        [sys.executable, str(REPO / "agents" / "train.py"), "--algo", "ppo", "-n", "1000000", "-f", str(logs),
+         "--env-kwargs", TINY_ENV_KWARGS, "--n-envs", "1", *TINY_HYPERPARAMS, "--eval-freq", "0", "--seed", "2",
+         "--verbose", "0"],
+        cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    run = logs / "ppo" / f"{ENV_ID}_1"
+    deadline = time.monotonic() + 240
+    def rollouts() -> int:
+        progress = run / "progress.csv"
+        return len(progress.read_text().splitlines()) - 1 if progress.is_file() else 0
+
+    while time.monotonic() < deadline and rollouts() < 1 and proc.poll() is None:
+        time.sleep(0.5)  # wait until the first rollout is logged: learning has begun
+    assert rollouts() >= 1, proc.stderr.read() if proc.poll() is not None else "no rollout in time"
+    proc.send_signal(getattr(signal, signame))
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err[-2000:]
+    assert "interrupted: saving the model" in err
+    assert (run / f"{ENV_ID}.zip").is_file()
+    steps = yaml.safe_load((run / "args.yml").read_text())["num_timesteps"]
+    assert 0 < steps < 1_000_000
+    assert json.loads((run / f"{ENV_ID}.json").read_text())["num_timesteps"] == steps
