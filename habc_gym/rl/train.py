@@ -15,7 +15,8 @@ The evaluation env uses the training ``env_kwargs`` (the train split by default,
 split unless you train on it) with seed ``seed + 100000``, reseeded before each evaluation so
 every evaluation plays the same episodes, and deterministic actions.
 
-Ctrl-C, SIGINT or SIGTERM ends training early and saves the model (and its card) as at the end.
+Ctrl-C or SIGTERM (``kill PID``, for a run in the background) ends training early and saves the
+model (and its card) as at the end.
 
 Exit status 0; 2 with one line ``error: ...`` for a bad algorithm, env, config file or key, or env
 keyword argument.
@@ -294,9 +295,9 @@ def _stop_on_signal(signum: int, frame: Any) -> None:
 
 
 def _learn(model: Any, setup: _Setup, callbacks: list[Any]) -> float:
-    """Train for ``n_timesteps`` (Ctrl-C, SIGINT or SIGTERM stops early and keeps the model);
-    returns the seconds. Both signals are caught here even where the process inherited SIGINT
-    as ignored (a job started in the background by a non-interactive shell)."""
+    """Train for ``n_timesteps`` (Ctrl-C or SIGTERM stops early and keeps the model); returns
+    the seconds. SIGTERM is the stop of a run in the background, where a non-interactive shell
+    leaves SIGINT ignored; SIGINT is caught too."""
     import signal
 
     args = setup.args

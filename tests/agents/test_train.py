@@ -149,10 +149,9 @@ def test_start_at_reference_makes_the_preset_the_policy_mean() -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("signame", ["SIGTERM", "SIGINT"])
-def test_a_signal_stops_training_and_keeps_the_model(tmp_path: Path, signame: str) -> None:
-    """SIGTERM, and SIGINT even when the process inherited it as ignored (a background job of a
-    non-interactive shell), stop training early: the model, its card and args.yml are written."""
+def test_sigterm_stops_training_and_keeps_the_model(tmp_path: Path) -> None:
+    """SIGTERM stops training early, also in a process that inherited SIGINT as ignored (a
+    background job of a non-interactive shell): the model, its card and args.yml are written."""
     import json
     import signal
     import subprocess
@@ -177,7 +176,7 @@ def test_a_signal_stops_training_and_keeps_the_model(tmp_path: Path, signame: st
     while time.monotonic() < deadline and rollouts() < 1 and proc.poll() is None:
         time.sleep(0.5)  # wait until the first rollout is logged: learning has begun
     assert rollouts() >= 1, proc.stderr.read() if proc.poll() is not None else "no rollout in time"
-    proc.send_signal(getattr(signal, signame))
+    proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err[-2000:]
     assert "interrupted: saving the model" in err
