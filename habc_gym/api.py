@@ -29,6 +29,21 @@ def make_budget(generations: int | None = None, evaluations: int | None = None,
     return Budget(generations=generations, evaluations=evaluations, seconds=seconds, checks=checks)
 
 
+def base_config(preset: str | None, policy: Any = "paper") -> PlannerConfig:
+    """The settings a run starts from: the named ``preset``; else, under a learned ``policy``
+    with a card, the preset it was trained with (:func:`habc_gym.rl.policy_config`); else
+    :func:`~habc_gym.config.default_preset` (``fast``, or ``paper`` under a policy without a card)."""
+    if preset is not None:
+        return load_preset(preset)
+    if not (isinstance(policy, str) and policy == "paper"):
+        from habc_gym.rl import policy_config
+
+        trained_for = policy_config(policy)
+        if trained_for is not None:
+            return trained_for
+    return load_preset(default_preset(policy))
+
+
 def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Sequence[float] | None = None,
          goal: Sequence[float] | None = None, *, instance: str | None = None, preset: str | None = None,
          config: PlannerConfig | None = None, generations: int | None = None, evaluations: int | None = None,
@@ -106,12 +121,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
     if start is None or goal is None:
         raise InputError("plan: expected both start and goal (x, y)")
     learned = not (isinstance(policy, str) and policy == "paper")
-    trained_for = None  # a learned policy's card: its preset and budget are the defaults under it
-    if learned and config is None and preset is None:
-        from habc_gym.rl import policy_config
-
-        trained_for = policy_config(policy)
-    cfg = config or trained_for or load_preset(preset if preset is not None else default_preset(policy))
+    cfg = config or base_config(preset, policy)
     if weights is not None:
         settings["weights"] = weights
     if settings:

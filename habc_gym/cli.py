@@ -153,8 +153,8 @@ _RL_COMMANDS = {
 
 
 def _plan(args: argparse.Namespace) -> int:
-    from habc_gym.api import plan
-    from habc_gym.config import PlannerConfig, default_preset, preset
+    from habc_gym.api import base_config, plan
+    from habc_gym.config import PlannerConfig
 
     if args.instance is None and args.map is None:
         raise InputError("plan: expected a MAP file or --instance NAME")
@@ -164,17 +164,7 @@ def _plan(args: argparse.Namespace) -> int:
     if args.instance is None and args.scen is None and (args.start is None or args.goal is None):
         raise InputError("plan: expected --start X Y and --goal X Y (or --scen FILE) with a MAP file")
     _check_outputs(args)
-    if args.config:
-        config = PlannerConfig.from_yaml(args.config)
-    elif args.preset is not None:
-        config = preset(args.preset)
-    else:  # a learned policy runs under the preset it was trained with (its card), if it has one
-        trained_for = None
-        if args.policy != "paper":
-            from habc_gym.rl import policy_config
-
-            trained_for = policy_config(args.policy)
-        config = trained_for or preset(default_preset(args.policy))
+    config = PlannerConfig.from_yaml(args.config) if args.config else base_config(args.preset, args.policy)
     overrides = dict(args.overrides)
     if args.min_clearance is not None:
         overrides["min_clearance"] = args.min_clearance
