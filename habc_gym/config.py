@@ -123,9 +123,10 @@ class _Settings:
 
     @classmethod
     def from_yaml(cls, path: str | Path, *, base: PlannerConfig | None = None) -> PlannerConfig:
-        """Load a settings file (``yaml.safe_load``; a mapping of changes to ``base``, default the paper's)."""
+        """Load a settings file (``yaml.safe_load``): a mapping of changes to ``base`` (default the
+        paper's), or to the preset its own ``base:`` key names (``base: fast``), which wins."""
         path = Path(path)
-        return cls.from_dict(read_yaml(path, "planner config") or {}, source=str(path), base=base)
+        return _load(path, base, ())
 
     def replace(self, **changes: Any) -> PlannerConfig:
         """A copy with some settings changed (validated, unknown keys rejected)."""
@@ -200,20 +201,42 @@ PlannerConfig.__module__ = __name__
 
 
 def preset(name: str) -> PlannerConfig:
-    """A named preset: the changes of ``configs/planner/<name>.yml`` to the ``paper`` preset, itself
-    ``configs/planner/paper.yml`` applied to the declared defaults (that file holds no settings, so
-    ``preset("paper") == PlannerConfig()``)."""
+    """A named preset: the changes of ``configs/planner/<name>.yml`` to the preset its ``base:`` key
+    names, by default ``paper`` (itself ``configs/planner/paper.yml`` applied to the declared
+    defaults; that file holds no settings, so ``preset("paper") == PlannerConfig()``). A ``base``
+    chain is followed to its end (``tuned.yml`` says ``base: fast``); a chain that comes back to a
+    preset it passed is refused."""
+    return _preset(name, ())
+
+
+def _preset(name: str, chain: tuple[str, ...]) -> PlannerConfig:
     from habc_gym._paths import configs_dir
 
     if not isinstance(name, str) or not name.replace("_", "").replace("-", "").isalnum():
         raise InputError(f"preset {name!r}: expected a preset name such as 'paper'")
+    if name in chain:
+        raise InputError(f"preset {chain[0]!r}: its base chain {' -> '.join((*chain, name))} comes back to "
+                         f"{name!r}; expected a chain that ends at 'paper'")
     folder = configs_dir() / "planner"
     paper_file = folder / "paper.yml"
     paper = PlannerConfig.from_yaml(paper_file) if paper_file.is_file() else PlannerConfig()
     if name == "paper":
         return paper
     path = folder / f"{name}.yml"
-    if path.is_file():
-        return PlannerConfig.from_yaml(path, base=paper)
-    available = sorted(p.stem for p in folder.glob("*.yml"))
-    raise InputError(f"preset {name!r} not found in {folder}: expected one of {available or ['paper']}")
+    if not path.is_file():
+        available = sorted(p.stem for p in folder.glob("*.yml"))
+        raise InputError(f"preset {name!r} not found in {folder}: expected one of {available or ['paper']}")
+    return _load(path, paper, (*chain, name))
+
+
+def _load(path: Path, base: PlannerConfig | None, chain: tuple[str, ...]) -> PlannerConfig:
+    """A settings file on ``base``, or on the preset of its ``base:`` key (``chain``: the presets
+    whose files led here)."""
+    changes = read_yaml(path, "planner config") or {}
+    if isinstance(changes, dict) and "base" in changes:
+        changes = dict(changes)
+        parent = changes.pop("base")
+        if not isinstance(parent, str):
+            raise InputError(f"{path}: base {parent!r}: expected the name of a preset such as 'fast'")
+        base = _preset(parent, chain)
+    return PlannerConfig.from_dict(changes, source=str(path), base=base)

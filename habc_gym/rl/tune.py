@@ -76,6 +76,10 @@ instance of the paper, so a setting that fails is far worse than any that succee
 
 SHARE = "restart_roadmap_share"
 
+TUNE_GENERATED_SEED = 800_000
+"""First seed of the generated maps a study may add (``--generated``): apart from the evaluation's
+unseen maps (:data:`habc_gym.rl.evaluate.GENERATED_SEED`, 900,000 on)."""
+
 
 @dataclass(frozen=True)
 class Knob:
@@ -114,7 +118,10 @@ SPACE: tuple[Knob, ...] = (
     Knob("rrt_bidirectional"),
     Knob("rrt_medial_share", 0.0, 0.95, step=0.05),  # declared [0, 1)
     Knob("roadmap_noise", 0.0, 2.0, step=0.05),
-    Knob("polish"),
+    # the corridors (habc_gym/init/corridor.py)
+    Knob("corridor_seeds", 0, 12),
+    Knob("corridor_levels", 4, 64, log=True),
+    Knob("restart_corridor_share", step=0.05),
 )
 """The default search space, by name (the bounds and kinds come from the declarations)."""
 
@@ -208,15 +215,32 @@ def parse_budget(text: str) -> Budget:
     return Budget(**{key: value})
 
 
-def _run(job: tuple[str, int, dict[str, Any], dict[str, Any]]) -> dict[str, Any]:
-    """One planner run in a worker: ``(instance, seed, settings, budget)`` -> f, seconds, generations."""
+Problem = str | dict[str, Any]
+"""A problem of a study: a built-in instance name, or a mapping ``{name, map, start, goal}`` (a
+generated map saved as ``.npy``, as :func:`habc_gym.rl.evaluate.generated_instances` writes)."""
+
+
+def problem_name(problem: Problem) -> str:
+    """The instance name, or a mapping's ``name``."""
+    return problem if isinstance(problem, str) else str(problem["name"])
+
+
+def plan_problem(problem: Problem, **kwargs: Any) -> Any:
+    """``habc_gym.plan`` on a problem (``kwargs``: config, seed, budget, policy)."""
     from habc_gym.api import plan
 
-    instance, seed, settings, budget = job
+    if isinstance(problem, str):
+        return plan(instance=problem, **kwargs)
+    return plan(problem["map"], tuple(problem["start"]), tuple(problem["goal"]), **kwargs)
+
+
+def _run(job: tuple[Problem, int, dict[str, Any], dict[str, Any]]) -> dict[str, Any]:
+    """One planner run in a worker: ``(problem, seed, settings, budget)`` -> f, seconds, generations."""
+    problem, seed, settings, budget = job
     config = PlannerConfig.from_dict(settings)
     t0 = time.perf_counter()
     try:
-        result = plan(instance=instance, config=config, seed=seed, **budget)
+        result = plan_problem(problem, config=config, seed=seed, **budget)
     except NoFeasiblePath:
         return {"f": None, "wall": time.perf_counter() - t0, "generations": 0}
     out = {"f": float(result.objective), "wall": time.perf_counter() - t0, "generations": result.generations}
@@ -229,8 +253,10 @@ class Evaluator:
     """Runs a setting on every (instance, seed) pair: in this process (``workers=1``) or over a
     process pool (results in job order either way, so the study does not depend on ``workers``)."""
 
-    def __init__(self, instances: Sequence[str], seeds: Sequence[int], budget: Budget, workers: int = 2) -> None:
-        self.pairs = [(name, int(seed)) for name in instances for seed in seeds]
+    def __init__(self, instances: Sequence[Problem], seeds: Sequence[int], budget: Budget, workers: int = 2) -> None:
+        self.problems = list(instances)
+        self.jobs = [(problem, int(seed)) for problem in self.problems for seed in seeds]
+        self.pairs = [(problem_name(problem), seed) for problem, seed in self.jobs]
         self.budget = budget
         self.workers = workers
         self._pool: ProcessPoolExecutor | None = None
@@ -250,7 +276,7 @@ class Evaluator:
     def run(self, config: PlannerConfig) -> list[dict[str, Any]]:
         """One result per pair (``f`` None for no feasible path), in pair order."""
         settings = config.to_dict()
-        jobs = [(name, seed, settings, self.budget.to_dict()) for name, seed in self.pairs]
+        jobs = [(problem, seed, settings, self.budget.to_dict()) for problem, seed in self.jobs]
         if self._pool is None:
             return [_run(job) for job in jobs]
         return list(self._pool.map(_run, jobs))
@@ -268,14 +294,15 @@ def geo_mean(values: Iterable[float]) -> float:
 
 
 def ratios(results: Sequence[dict[str, Any]], reference: Sequence[float]) -> list[float]:
-    """``f / f_paper`` per pair (:data:`FAILURE_RATIO` where the run found no path)."""
+    """``f / f_reference`` per pair (:data:`FAILURE_RATIO` where the run found no path)."""
     return [FAILURE_RATIO if r["f"] is None else r["f"] / ref for r, ref in zip(results, reference, strict=True)]
 
 
-def paper_reference(evaluator: Evaluator, paper: PlannerConfig, cache: Path | None) -> list[float]:
-    """``f`` of the paper's setting on every pair: from ``cache`` when it holds the same budget,
-    pairs and settings, else computed (and written there)."""
-    key = {"budget": evaluator.budget.to_dict(), "settings": paper.to_dict()}
+def reference_runs(evaluator: Evaluator, reference: PlannerConfig, cache: Path | None,
+                   name: str = "paper") -> list[float]:
+    """``f`` of the reference setting (preset ``name``) on every pair: from ``cache`` when it holds
+    the same budget, pairs and settings, else computed (and written there)."""
+    key = {"budget": evaluator.budget.to_dict(), "settings": reference.to_dict()}
     wanted = [pair_key(*p) for p in evaluator.pairs]
     if cache is not None and cache.is_file():
         try:
@@ -285,10 +312,10 @@ def paper_reference(evaluator: Evaluator, paper: PlannerConfig, cache: Path | No
         if {k: stored.get(k) for k in key} == json.loads(json.dumps(key)) and all(k in stored.get("f", {})
                                                                                   for k in wanted):
             return [float(stored["f"][k]) for k in wanted]
-    results = evaluator.run(paper)
+    results = evaluator.run(reference)
     failed = [k for k, r in zip(wanted, results, strict=True) if r["f"] is None]
     if failed:
-        raise InputError(f"paper finds no feasible path on {', '.join(failed)}: no reference to compare with")
+        raise InputError(f"{name} finds no feasible path on {', '.join(failed)}: no reference to compare with")
     if cache is not None:
         cache.write_text(json.dumps({**key, "f": {k: r["f"] for k, r in zip(wanted, results, strict=True)},
                                      "wall": {k: r["wall"] for k, r in zip(wanted, results, strict=True)}},
@@ -309,32 +336,35 @@ class Study:
 
 
 def _header(args_line: str, budget: Budget, evaluator: Evaluator, space: Sequence[tuple[Knob, Param]],
-            sampler_seed: int, trials: int, best_value: float, best_trial: int) -> str:
+            sampler_seed: int, trials: int, best_value: float, best_trial: int, base: str) -> str:
     names = sorted({n for n, _ in evaluator.pairs}, key=[n for n, _ in evaluator.pairs].index)
     seeds = sorted({s for _, s in evaluator.pairs})
     lines = [
-        "Best static setting found by Optuna's TPE (habc_gym.rl.tune, agents/tune.py); a delta from `paper`.",
+        f"Best static setting found by Optuna's TPE (habc_gym.rl.tune, agents/tune.py); a delta from `{base}`.",
         f"command: python agents/tune.py {args_line}",
         f"budget: {budget.kind}={getattr(budget, budget.kind)}; instances ({len(names)}): {' '.join(names)}",
         f"seeds: {' '.join(map(str, seeds))}; sampler: TPESampler(seed={sampler_seed}, multivariate=True)",
         f"searched: {', '.join(p.name for _, p in space)}",
-        "objective: geo-mean over (instance, seed) of f / f(paper), same budget and seed; lower is better",
+        f"objective: geo-mean over (instance, seed) of f / f({base}), same budget and seed; lower is better",
         f"trials: {trials}; best value {best_value:.4f} (trial {best_trial})",
     ]
     return "".join(f"# {line}\n" for line in lines)
 
 
-def tune(instances: Sequence[str], seeds: Sequence[int], budget: Budget, out: Path | None = None, *,
+def tune(instances: Sequence[Problem], seeds: Sequence[int], budget: Budget, out: Path | None = None, *,
          trials: int | None = 100, timeout: float | None = None, sampler_seed: int = 0, workers: int = 2,
-         knobs: Sequence[str] | None = None, enqueue: Sequence[str] = ("paper", "fast"), args_line: str = "",
-         report: Callable[[str], None] = print) -> Study:
+         knobs: Sequence[str] | None = None, enqueue: Sequence[str] | None = None, base: str = "fast",
+         args_line: str = "", report: Callable[[str], None] = print) -> Study:
     """Run a study (see the module docstring); ``timeout`` in minutes. Writes into ``out`` (default:
-    the next free ``logs/tune/<n>``, made once the arguments are checked)."""
+    the next free ``logs/tune/<n>``, made once the arguments are checked). Every trial's setting is
+    ``base`` with the searched knobs replaced, scored against ``base`` itself; ``enqueue`` (default:
+    ``base`` alone) names the presets tried first."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     space = search_space(knobs)
-    paper = preset("paper")
+    ref = preset(base)
+    enqueue = (base,) if enqueue is None else enqueue
     starts = [space_values(preset(name), space) for name in enqueue]  # bad names fail before any run
     out = next_folder(REPO_ROOT / "logs" / "tune") if out is None else out
     out.mkdir(parents=True, exist_ok=True)
@@ -343,8 +373,8 @@ def tune(instances: Sequence[str], seeds: Sequence[int], budget: Budget, out: Pa
     with Evaluator(instances, seeds, budget, workers) as evaluator:
         keys = [pair_key(*p) for p in evaluator.pairs]
         t0 = time.perf_counter()
-        reference = paper_reference(evaluator, paper, out / "paper.json")
-        report(f"paper reference: {len(keys)} runs in {time.perf_counter() - t0:.1f} s")
+        reference = reference_runs(evaluator, ref, out / "reference.json", base)
+        report(f"{base} reference: {len(keys)} runs in {time.perf_counter() - t0:.1f} s")
         sampler = optuna.samplers.TPESampler(seed=sampler_seed, multivariate=True)
         study = optuna.create_study(direction="minimize", sampler=sampler)
         for values in starts:
@@ -354,11 +384,11 @@ def tune(instances: Sequence[str], seeds: Sequence[int], budget: Budget, out: Pa
         def objective(trial: Any) -> float:
             started = time.perf_counter()
             values = suggest(trial, space)
-            config = paper.replace(**values)
+            config = ref.replace(**values)
             results = evaluator.run(config)
             rs = ratios(results, reference)
             value = geo_mean(rs)
-            record = {"trial": trial.number, "value": value, "settings": config.delta(paper),
+            record = {"trial": trial.number, "value": value, "settings": config.delta(ref),
                       "params": {k: plain(v) for k, v in values.items()},
                       "ratios": dict(zip(keys, rs, strict=True)),
                       "failures": [k for k, r in zip(keys, results, strict=True) if r["f"] is None],
@@ -368,10 +398,10 @@ def tune(instances: Sequence[str], seeds: Sequence[int], budget: Budget, out: Pa
             with log_path.open("a", encoding="utf-8") as fh:
                 fh.write(json.dumps(record) + "\n")
             if value < best["value"]:
-                best.update(value=value, trial=trial.number, settings=config.delta(paper))
+                best.update(value=value, trial=trial.number, settings=config.delta(ref))
                 _write_preset(best_path, best["settings"],
                               _header(args_line, budget, evaluator, space, sampler_seed, trial.number + 1,
-                                      value, trial.number))
+                                      value, trial.number, base), base)
             report(f"trial {trial.number + 1}{f'/{trials}' if trials else ''}: {value:.4f}  best {best['value']:.4f} "
                    f"(trial {best['trial']})  {record['wall']:.1f} s")
             return value
@@ -379,13 +409,14 @@ def tune(instances: Sequence[str], seeds: Sequence[int], budget: Budget, out: Pa
         study.optimize(objective, n_trials=trials, timeout=None if timeout is None else 60.0 * timeout)
         done = len(study.trials)
         _write_preset(best_path, best["settings"], _header(args_line, budget, evaluator, space, sampler_seed, done,
-                                                           best["value"], best["trial"]))
-    PlannerConfig.from_yaml(best_path, base=paper)  # the shipped file loads as a preset delta
+                                                           best["value"], best["trial"], base), base)
+    if PlannerConfig.from_yaml(best_path) != ref.replace(**best["settings"]):  # pragma: no cover - a check
+        raise RuntimeError(f"{best_path} does not load as the best setting")
     return Study(best["value"], best["trial"], best["settings"], done, out)
 
 
-def _write_preset(path: Path, settings: dict[str, Any], header: str) -> None:
-    body = yaml.safe_dump(settings, sort_keys=False, default_flow_style=False) if settings else ""
+def _write_preset(path: Path, settings: dict[str, Any], header: str, base: str = "paper") -> None:
+    body = yaml.safe_dump({"base": base, **settings}, sort_keys=False, default_flow_style=False)
     tmp = path.with_suffix(".tmp")
     tmp.write_text(header + body, encoding="utf-8")
     tmp.replace(path)
@@ -438,8 +469,12 @@ def build_parser() -> ArgParser:
     p.add_argument("--sampler-seed", type=int_at_least(0), default=0, help="seed of the TPE sampler (default 0)")
     p.add_argument("--workers", type=int_at_least(1), default=2, help="processes running the planner (default 2)")
     p.add_argument("--knobs", nargs="+", help="the knobs to search (default: habc_gym.rl.tune.SPACE)")
-    p.add_argument("--enqueue", nargs="*", default=["paper", "fast"],
-                   help="presets tried first (default: paper fast; none: TPE from the start)")
+    p.add_argument("--base", default="fast",
+                   help="the preset every trial changes and is scored against (default fast, the default preset)")
+    p.add_argument("--generated", type=int_at_least(0), default=0,
+                   help=f"add K generated maps (seeds {TUNE_GENERATED_SEED}...; the six kinds in turn) to the instances")
+    p.add_argument("--enqueue", nargs="*", default=None,
+                   help="presets tried first (default: the base; none: TPE from the start)")
     p.add_argument("--out", type=Path, default=None, help="output folder (default logs/tune/<n>)")
     p.add_argument("--compare", nargs="+", metavar="PRESET", help="compare these presets with paper instead")
     return p
@@ -458,6 +493,11 @@ def _main(argv: list[str]) -> int:
         instances = tuple(get_instance(n).name for n in args.instances)
     else:
         instances = get_split(args.split or ("test" if comparing else "train"))
+    if args.generated:
+        from habc_gym.rl.evaluate import generated_instances
+
+        folder = (args.out or REPO_ROOT / "logs" / "tune") / "maps"
+        instances = (*instances, *generated_instances(args.generated, folder, TUNE_GENERATED_SEED))
     n_seeds = args.seeds or (5 if comparing else 2)
     first = args.first_seed if args.first_seed is not None else (0 if comparing else 1000)
     seeds = list(range(first, first + n_seeds))
@@ -482,7 +522,7 @@ def _main(argv: list[str]) -> int:
         return 0
     study = tune(instances, seeds, budget, args.out, trials=args.trials, timeout=args.timeout,
                  sampler_seed=args.sampler_seed, workers=args.workers, knobs=args.knobs, enqueue=args.enqueue,
-                 args_line=" ".join(shlex.quote(a) for a in argv))
+                 base=args.base, args_line=" ".join(shlex.quote(a) for a in argv))
     print(f"best {study.best_value:.4f} (trial {study.best_trial} of {study.trials}): {study.best_settings}")
     print(f"wrote {study.out / 'tuned.yml'} and {study.out / 'trials.jsonl'}")
     return 0
