@@ -174,3 +174,34 @@ def test_budget_fraction_and_spent() -> None:
     assert e.fraction(99, 50, 0.0) == 0.5 and not e.spent(0, 99, 0.0) and e.spent(0, 100, 0.0)
     s = Budget(seconds=2.0)
     assert not s.deterministic and s.fraction(0, 0, 1.0) == 0.5 and s.spent(0, 0, 2.0)
+
+
+def test_a_preset_file_may_name_its_base(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import habc_gym._paths as paths
+
+    folder = tmp_path / "planner"
+    folder.mkdir()
+    (folder / "paper.yml").write_text("")
+    (folder / "one.yml").write_text("pop_size: 30\np_c: 0.5\n")
+    (folder / "two.yml").write_text("base: one\np_c: 0.2\n")
+    (folder / "loop_a.yml").write_text("base: loop_b\n")
+    (folder / "loop_b.yml").write_text("base: loop_a\n")
+    (folder / "bad.yml").write_text("base: [one]\n")
+    monkeypatch.setattr(paths, "configs_dir", lambda: tmp_path)
+    assert preset("two") == PlannerConfig(pop_size=30, p_c=0.2), "the base's settings, then the file's"
+    assert PlannerConfig.from_yaml(folder / "two.yml") == preset("two"), "a --config file may name a base too"
+    with pytest.raises(InputError, match="loop_a -> loop_b -> loop_a"):
+        preset("loop_a")
+    with pytest.raises(InputError, match="bad.yml: base"):
+        preset("bad")
+    (folder / "three.yml").write_text("base: missing\n")
+    with pytest.raises(InputError, match="preset 'missing' not found"):
+        preset("three")
+
+
+def test_tuned_is_a_delta_from_the_default_preset() -> None:
+    from habc_gym.defaults import PLAN_PRESET
+
+    tuned, default = preset("tuned"), preset(PLAN_PRESET)
+    for key in ("init_fallback", "init_coarse", "init_attempts", "polish"):
+        assert getattr(tuned, key) == getattr(default, key), key

@@ -33,6 +33,7 @@ for driving a planner without an environment::
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -51,6 +52,7 @@ __all__ = [
     "PaperPolicy",
     "Policy",
     "RandomPolicy",
+    "SchedulePolicy",
     "StaticPolicy",
     "action_knobs",
     "action_to_settings",
@@ -325,3 +327,50 @@ class RandomPolicy(Policy):
 
     def _action(self, obs: np.ndarray | None) -> np.ndarray:
         return self.rng.uniform(-1.0, 1.0, len(self.params)).astype(np.float32)
+
+
+class SchedulePolicy(Policy):
+    """Settings by phase of the budget: a piecewise-constant schedule of the per-generation knobs.
+
+    Phase ``i`` applies while the observation's ``budget_used`` (its first feature) lies in
+    ``[bounds[i-1], bounds[i])`` (``bounds[-1]`` is 0, the last phase runs to the end), so a
+    schedule of one phase is a :class:`StaticPolicy`.
+
+    Args:
+        phases: one mapping of settings per phase; a knob a phase leaves out takes its value in
+            the phase before, and in the first phase its declared default.
+        bounds: the budget shares where the phases change, increasing, in ``(0, 1)``; one fewer
+            than the phases.
+        source: the action layout (see :class:`Policy`; default ``"full"``).
+
+    Raises:
+        InputError: bounds that are not increasing inside ``(0, 1)`` or do not match the phases,
+            or a setting outside its knob's bounds or not in the layout.
+    """
+
+    def __init__(self, phases: Sequence[Mapping[str, float]], bounds: Sequence[float] = (),
+                 source: ParamSource = "full") -> None:
+        """Validate the phases and precompute their actions."""
+        super().__init__(source)
+        bounds = [float(b) for b in bounds]
+        if len(phases) < 1 or len(bounds) != len(phases) - 1:
+            raise InputError(f"schedule of {len(phases)} phases and bounds {bounds}: expected at least one phase "
+                             "and one bound fewer than phases")
+        if any(not 0.0 < b < 1.0 for b in bounds) or any(b >= c for b, c in zip(bounds, bounds[1:])):
+            raise InputError(f"schedule bounds {bounds}: expected increasing budget shares in (0, 1)")
+        self.bounds = bounds
+        self.phases: list[dict[str, float | int]] = []
+        current: dict[str, float | int] = {}
+        for phase in phases:
+            static = StaticPolicy(source=self.params, **{**current, **phase})
+            current = dict(static.values)
+            self.phases.append(current)
+        self._actions = [settings_to_action(self.params, phase) for phase in self.phases]
+
+    def _action(self, obs: np.ndarray | None) -> np.ndarray:
+        used = 0.0 if obs is None else float(obs[0])
+        return self._actions[bisect.bisect_right(self.bounds, used)].copy()
+
+    def __repr__(self) -> str:
+        """Class name, bounds and phases."""
+        return f"{type(self).__name__}(bounds={self.bounds}, phases={self.phases})"

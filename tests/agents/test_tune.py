@@ -76,7 +76,7 @@ def test_budget_text() -> None:
 def test_study_log_and_preset(study: Path) -> None:
     log = read_log(study)
     assert [r["trial"] for r in log] == [0, 1, 2]
-    assert log[0]["settings"] == {} and log[0]["value"] == 1.0, "the paper's own trial is exactly 1 (paired runs)"
+    assert log[0]["settings"] == {} and log[0]["value"] == 1.0, "the base's own trial is exactly 1 (paired runs)"
     for r in log:
         assert math.isclose(r["value"], tune.geo_mean(r["ratios"].values()), rel_tol=1e-12)
         assert list(r["ratios"]) == ["B_HA/1000"]
@@ -85,27 +85,43 @@ def test_study_log_and_preset(study: Path) -> None:
     header = [line for line in text.splitlines() if line.startswith("#")]
     assert f"# trials: 3; best value {best['value']:.4f} (trial {best['trial']})" in header
     assert any(line.startswith("# budget: generations=2; instances (1): B_HA") for line in header)
-    settings = yaml.safe_load(text) or {}
+    settings = yaml.safe_load(text)
+    assert settings.pop("base") == "fast", "a study changes the default preset unless --base says otherwise"
     assert settings == best["settings"]
-    paper = preset("paper")
-    config = PlannerConfig.from_yaml(study / "tuned.yml", base=paper)
-    assert config.delta(paper) == settings, "a preset lists only what differs from paper"
+    fast = preset("fast")
+    config = PlannerConfig.from_yaml(study / "tuned.yml")
+    assert config.delta(fast) == settings, "a preset lists only what differs from its base"
     assert set(settings) <= {p.name for p in declared()}
-    paper_runs = json.loads((study / "paper.json").read_text())
-    assert paper_runs["budget"] == {"generations": 2} and list(paper_runs["f"]) == ["B_HA/1000"]
+    reference = json.loads((study / "reference.json").read_text())
+    assert reference["budget"] == {"generations": 2} and list(reference["f"]) == ["B_HA/1000"]
+    assert reference["settings"] == json.loads(json.dumps(fast.to_dict()))
 
 
-def test_a_study_is_reproducible_and_reuses_the_paper_runs(study: Path, tmp_path: Path) -> None:
+def test_a_study_is_reproducible_and_reuses_the_reference_runs(study: Path, tmp_path: Path) -> None:
     again = tmp_path / "again"
     again.mkdir()
-    (again / "paper.json").write_text((study / "paper.json").read_text())
-    stored = json.loads((again / "paper.json").read_text())
+    stored = json.loads((study / "reference.json").read_text())
     stored["f"]["B_HA/1000"] *= 2.0  # a reused reference halves every ratio: proof it was read, not rerun
-    (again / "paper.json").write_text(json.dumps(stored))
+    (again / "reference.json").write_text(json.dumps(stored))
     assert tune.main([*TINY, "--workers", "1", "--out", str(again)]) == 0
     first, second = read_log(study), read_log(again)
     assert [r["settings"] for r in first] == [r["settings"] for r in second]
     assert [r["value"] / 2.0 for r in first] == pytest.approx([r["value"] for r in second], rel=1e-12)
+
+
+def test_a_study_on_paper_and_a_generated_map(tmp_path: Path) -> None:
+    out = tmp_path / "paper_base"
+    argv = ["--instances", "B_HA", "--generated", "1", "--seeds", "1", "--budget", "generations=2", "--trials", "2",
+            "--base", "paper", "--workers", "1", "--out", str(out)]
+    assert tune.main(argv) == 0
+    log = read_log(out)
+    maps = sorted((out / "maps").glob("*.npy"))
+    assert len(maps) == 1 and maps[0].stem.startswith("gen-irregular-")
+    assert list(log[0]["ratios"]) == ["B_HA/1000", f"{maps[0].stem}/1000"]
+    assert log[0]["value"] == 1.0 and log[0]["settings"] == {}
+    loaded = PlannerConfig.from_yaml(out / "tuned.yml")
+    best = min(log, key=lambda r: r["value"])
+    assert loaded == preset("paper").replace(**best["settings"])
 
 
 def test_compare_pairs_presets_with_paper() -> None:

@@ -15,6 +15,7 @@ from habc_gym.config import PER_GENERATION, preset
 from habc_gym.envs.control import (
     PaperPolicy,
     RandomPolicy,
+    SchedulePolicy,
     StaticPolicy,
     action_knobs,
     action_layout,
@@ -112,3 +113,34 @@ def test_sb3_evaluate_policy_accepts_policies() -> None:
     venv.seed(0)
     rewards, lengths = evaluate_policy(PaperPolicy(venv), venv, n_eval_episodes=2, return_episode_rewards=True)
     assert lengths == [3, 3] and all(r >= 0 for r in rewards)
+
+
+def test_a_schedule_changes_its_settings_where_the_budget_share_passes_its_bounds() -> None:
+    policy = SchedulePolicy([{"p_c": 0.35, "stag_max": 7}, {"p_m": 0.2}, {"p_c": 0.9}], [0.25, 0.6])
+    obs = np.zeros(29, dtype=np.float32)
+    seen = []
+    for used in (0.0, 0.2499, 0.25, 0.59, 0.6, 1.0):
+        obs[0] = used
+        seen.append(policy.settings(obs))
+    assert [s["p_c"] for s in seen] == [0.35, 0.35, 0.35, 0.35, 0.9, 0.9]
+    assert [s["p_m"] for s in seen] == [0.8, 0.8, 0.2, 0.2, 0.2, 0.2], "a knob a phase leaves out keeps its value"
+    assert {s["stag_max"] for s in seen} == {7}
+    batch, _ = policy.predict(np.stack([obs, np.zeros(29, dtype=np.float32)]))
+    assert batch.shape == (2, 7) and not np.array_equal(batch[0], batch[1])
+    for phases, bounds in (([{}], [0.5]), ([{}, {}], [1.0]), ([{}, {}, {}], [0.6, 0.3]), ([], [])):
+        with pytest.raises(InputError, match="schedule"):
+            SchedulePolicy(phases, bounds)
+    with pytest.raises(InputError, match="p_c"):
+        SchedulePolicy([{"p_c": 2.0}])
+
+
+def test_a_schedule_of_equal_phases_plays_the_preset_exactly() -> None:
+    tuned = preset("tuned")
+    values = {p.name: getattr(tuned, p.name) for p in action_knobs("full")}
+    policy = SchedulePolicy([values, values], [0.5])
+    want = plan(gap_grid(), (5, 20), (35, 20), config=tuned, generations=6, seed=4)
+    got = plan(gap_grid(), (5, 20), (35, 20), config=tuned, generations=6, seed=4, policy=policy)
+    assert got.objective == want.objective and np.array_equal(got.path, want.path)
+    other = SchedulePolicy([values, {**values, "p_m": 0.05, "p_c": 0.05, "stag_max": 1}], [0.01])
+    changed = plan(gap_grid(), (5, 20), (35, 20), config=tuned, generations=6, seed=4, policy=other)
+    assert [s["stag_max"] for s in changed.settings["schedule"]][-1] == 1
