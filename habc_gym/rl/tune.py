@@ -1,9 +1,9 @@
 """The best static setting of the planner's knobs, found by Optuna's TPE: ``python agents/tune.py``.
 
-    python agents/tune.py [--split train | --instances A_MD ...] [--seeds 2] [--first-seed 1000]
-                          [--budget checks=N | generations=N | evaluations=N] [--trials 100]
-                          [--timeout MINUTES] [--sampler-seed 0] [--workers 2] [--knobs NAME ...]
-                          [--enqueue paper fast] [--out DIR]
+    python agents/tune.py [--split train | --instances A_MD ...] [--generated K] [--seeds 2]
+                          [--first-seed 1000] [--budget checks=N | generations=N | evaluations=N]
+                          [--base fast] [--trials 100] [--timeout MINUTES] [--sampler-seed 0]
+                          [--workers 2] [--knobs NAME ...] [--enqueue PRESET ...] [--out DIR]
     python agents/tune.py --compare tuned fast [--split test] [--seeds 5] [--first-seed 0] [--budget ...]
 
 **Search space.** Built from the knobs' declarations (:class:`~habc_gym.params.Param`): each name in
@@ -15,28 +15,33 @@ the values that were evaluated, not 17-digit ones), integers over every value (l
 :attr:`Knob.log`), booleans and choices as categories. The space holds every per-generation knob
 (``PER_GENERATION``) and the static knobs that shape the search: the mutation's step, the onlooker's
 metric, RRT* (iterations, goal bias, rewiring, bidirectional growth, medial-axis samples), the
-roadmap's noise, the population size and the final polish. Knobs that only change the objective or
-feasibility (weights, ``min_clearance``, ``min_segment``), safeguards (``rrt_time_cap``,
-``rrt_max_nodes``, ``max_vertices``) and the initialisation's failure handling (``init_attempts``,
-``init_fallback``: they act only when RRT* fails, which it does not on the paper's instances) are
-left at the paper's values. A :data:`SPACE` name that this build does not declare is skipped.
+roadmap's noise, the population size and the corridors (seeds, ladder levels, restart share).
+Knobs that only change the objective or feasibility (weights, ``min_clearance``, ``min_segment``),
+safeguards (``rrt_time_cap``, ``rrt_max_nodes``, ``max_vertices``), the final polish and the
+initialisation's failure handling (``init_attempts``, ``init_fallback``, ``init_coarse``: what
+makes the default preset solve 1 px passages and large maps) keep the base preset's values. A
+:data:`SPACE` name that this build does not declare is skipped.
 
-**Objective** (minimised): the geometric mean over the (instance, seed) pairs of
-``f(config) / f(paper)``, both runs with the same budget and seed (paired: the seed fixes the
-generator of the whole run). The ``paper`` results are computed once per study (and kept in
-``paper.json`` of the output folder, reused by a later study with the same budget, seeds and
-settings). A run that ends in ``NoFeasiblePath`` counts as the ratio :data:`FAILURE_RATIO`.
-The runs of one trial are spread over a process pool (``--workers``, default 2); the trials
-themselves run one after another, so with a deterministic budget and ``--trials`` (no
-``--timeout``) a study is reproducible for its ``--sampler-seed``. The first trials are the
-presets of ``--enqueue`` (default ``paper fast``; the paper's trial scores exactly 1, a check of
-the pairing), then TPE (``optuna.samplers.TPESampler(seed=..., multivariate=True)``).
+**Base and objective** (minimised). Every trial is the base preset (``--base``, default ``fast``,
+the default preset) with the searched knobs replaced, and scores the geometric mean over the
+(problem, seed) pairs of ``f(trial) / f(base)``, both runs with the same budget and seed (paired:
+the seed fixes the generator of the whole run). The base's results are computed once per study
+(and kept in ``reference.json`` of the output folder, reused by a later study with the same budget,
+pairs and settings). A run that ends in ``NoFeasiblePath`` counts as the ratio
+:data:`FAILURE_RATIO`. The problems are the instances of ``--split``/``--instances`` and, with
+``--generated K``, K generated maps (the six kinds in turn, seeds :data:`TUNE_GENERATED_SEED` on,
+saved in ``DIR/maps``). The runs of one trial are spread over a process pool (``--workers``,
+default 2); the trials themselves run one after another, so with a deterministic budget and
+``--trials`` (no ``--timeout``) a study is reproducible for its ``--sampler-seed``. The first
+trials are the presets of ``--enqueue`` (default: the base, which scores exactly 1, a check of the
+pairing), then TPE (``optuna.samplers.TPESampler(seed=..., multivariate=True)``).
 
 **Output** (``--out``, default ``logs/tune/<n>``): ``trials.jsonl``, one JSON object per trial
 appended as it finishes (number, value, settings, every pair's ratio, failures, seconds);
-``tuned.yml``, the best setting so far as a preset delta from ``paper`` with a header comment
-(study settings, trials, best value), rewritten at each improvement, so an interrupted study
-leaves a valid preset; ``paper.json``. Copy ``tuned.yml`` to ``configs/planner/`` to ship it.
+``tuned.yml``, the best setting so far as a preset (``base: <base>`` and what differs from it) with
+a header comment (study settings, trials, best value), rewritten at each improvement, so an
+interrupted study leaves a valid preset; ``reference.json``. Copy ``tuned.yml`` to
+``configs/planner/`` to ship it.
 
 **Compare** (``--compare PRESET ...``): every preset and ``paper`` on the same (instance, seed)
 pairs and budget; prints per preset the geometric-mean ratio to ``paper``, the pairs it wins and
@@ -71,8 +76,8 @@ __all__ = ["FAILURE_RATIO", "SPACE", "Evaluator", "Knob", "compare", "geo_mean",
            "search_space", "suggest", "tune"]
 
 FAILURE_RATIO = 2.0
-"""The ratio to ``paper`` charged for a run that finds no feasible path (``paper`` finds one on every
-instance of the paper, so a setting that fails is far worse than any that succeeds)."""
+"""The ratio to the base charged for a run that finds no feasible path (the base must find one on
+every pair, so a setting that fails is far worse than any that succeeds)."""
 
 SHARE = "restart_roadmap_share"
 
