@@ -365,6 +365,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._paper_used: list[float] = []
         self._paper_best: list[float] = []
         self._phi = 0.0
+        #: the best path's points array and its tuple for the info, built once per best path
+        self._best_path: tuple[np.ndarray | None, tuple] = (None, ())
 
     def _start(self, target: Target, seed: int | None, prepared: PreparedProblem | None = None) -> HABCGA:
         prepared = prepared if prepared is not None else self._prepare(target)
@@ -578,7 +580,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             "evaluations": planner.evaluations,
             "checks": planner.checks,
             "best_objective": best.objective,
-            "best_path": tuple(map(tuple, best.points.tolist())),
+            "best_path": self._path_tuple(best.points),
             "length": best.length,
             "mindis": best.mindis,
             "smoothness": best.smoothness,
@@ -589,6 +591,14 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             info["paper_objective"] = self._paper_at(budget_used(planner))
             info["paper_final"] = self._paper_best[-1]
         return info
+
+    def _path_tuple(self, points: np.ndarray) -> tuple:
+        """``points`` as a tuple of ``(x, y)`` pairs, reused while the best path is the same array
+        (an individual's points are read-only, so the same array holds the same path; a long
+        path kept for many generations is converted once, not at every step)."""
+        if self._best_path[0] is not points:
+            self._best_path = (points, tuple(map(tuple, points.tolist())))
+        return self._best_path[1]
 
     @property
     def planner(self) -> HABCGA | None:
@@ -614,11 +624,12 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._planner = None
         self._prepared = None
         self._local = {}
+        self._best_path = (None, ())
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickle the arguments and the generator state, not the episode (reset after unpickling)."""
         state = self.__dict__.copy()
-        state.update(_planner=None, _prepared=None, _local={})
+        state.update(_planner=None, _prepared=None, _local={}, _best_path=(None, ()))
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:

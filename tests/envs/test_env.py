@@ -455,6 +455,21 @@ def test_info_keys() -> None:
     assert info["settings"]["p_c"] == 0.5 and info["settings"]["stag_max"] == 26
 
 
+def test_info_best_path_is_the_best_path_at_every_step_and_after_a_reset() -> None:
+    """The info's tuple is built once per best path and reused while the best stays the same:
+    it must follow the best at every change, within an episode and across resets."""
+    env = make(generations=15)
+    distinct = set()
+    for seed in (0, 1):
+        _, info = env.reset(seed=seed)
+        infos = [info]
+        for action in fixed_actions(15, seed=seed):
+            infos.append(env.step(action)[4])
+            assert np.array_equal(np.asarray(infos[-1]["best_path"]), env.unwrapped.planner.best.points)
+        distinct.update(i["best_path"] for i in infos)
+    assert len(distinct) > 2  # the best changed within the episodes, not only between them
+
+
 def test_rgb_array_render() -> None:
     env = make(render_mode="rgb_array")
     env.reset(seed=0)
