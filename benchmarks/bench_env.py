@@ -28,7 +28,7 @@ sys.path.insert(0, str(REPO))
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 
-import habc_gym  # noqa: E402,F401  (registers HABCGA-v0)
+import habc_gym  # noqa: E402  (registers HABCGA-v0)
 from habc_gym.budget import Budget  # noqa: E402
 from habc_gym.config import preset as load_preset  # noqa: E402
 from habc_gym.errors import HabcError  # noqa: E402
@@ -132,7 +132,8 @@ def main() -> int:
     global clock
     clock = time.process_time if args.clock == "cpu" else time.perf_counter
     load_preset(args.preset)  # a bad name fails here, before any output
-    env_rate(args.instances[0], 3, 1, False, args.preset)  # compile and warm up
+    habc_gym.warm_up()  # load every compiled kernel, so that no timed step pays for loading one
+    env_rate(args.instances[0], 3, 1, False, args.preset)
     print(f"preset {args.preset}, {args.generations}-generation episodes, {args.episodes} per instance, "
           f"{args.clock} clock\n")
     if args.random_only:
