@@ -92,13 +92,12 @@ def test_tuned_and_the_learned_policy_keep_the_default_failure_handling() -> Non
 @pytest.mark.parametrize("way", [["--preset", "tuned"], ["--policy", "learned"]])
 def test_the_command_exits_0_with_a_feasible_path(tmp_path: Path, way: list[str]) -> None:
     """``habc-gym plan`` on random512-35-1 (no path there used to exit 3, EXIT_NO_PATH)."""
-    _, start, goal = case("random35-1")
+    grid, start, goal = case("random35-1")
     out = tmp_path / "r.json"
     argv = ["plan", str(Path(__file__).resolve().parents[1] / "maps" / "random512-35-1.map"),
             "--start", *map(str, start), "--goal", *map(str, goal), *way,
             "--generations", str(GENERATIONS), "--seed", str(SEED), "--out", str(out), "--quiet"]
     assert main(argv) == EXIT_OK
     data = json.loads(out.read_text())
-    grid, start, goal = case("random35-1")
     problem = Problem(grid, start, goal)
     assert data["feasible"] and problem.path_feasible(np.asarray(data["path"])) and data["mindis"] > 0
