@@ -356,7 +356,7 @@ class SchedulePolicy(Policy):
         if len(phases) < 1 or len(bounds) != len(phases) - 1:
             raise InputError(f"schedule of {len(phases)} phases and bounds {bounds}: expected at least one phase "
                              "and one bound fewer than phases")
-        if any(not 0.0 < b < 1.0 for b in bounds) or any(b >= c for b, c in zip(bounds, bounds[1:])):
+        if any(not 0.0 < b < 1.0 for b in bounds) or any(b >= c for b, c in zip(bounds, bounds[1:], strict=False)):
             raise InputError(f"schedule bounds {bounds}: expected increasing budget shares in (0, 1)")
         self.bounds = bounds
         self.phases: list[dict[str, float | int]] = []

@@ -354,7 +354,8 @@ def markdown(rows: Sequence[dict[str, Any]]) -> str:
         for scope in dict.fromkeys(r["set"] for r in rows if r["budget"] == label):
             part = [r for r in rows if r["budget"] == label and r["set"] == scope]
             lines += [f"**{scope}, {label}** ({part[0]['runs']} runs a row)", "",
-                      f"| row | f / f({REFERENCE}) (geo-mean) | 95 % interval | better / worse | Wilcoxon p | no path |",
+                      f"| row | f / f({REFERENCE}) (geo-mean) | 95 % interval | better / worse | Wilcoxon p "
+                      "| no path |",
                       "|---|---:|---|---:|---:|---:|"]
             for r in part:
                 interval = "-" if r["ratio_low"] is None else f"[{r['ratio_low']:.3f}, {r['ratio_high']:.3f}]"

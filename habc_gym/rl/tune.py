@@ -477,7 +477,8 @@ def build_parser() -> ArgParser:
     p.add_argument("--base", default="fast",
                    help="the preset every trial changes and is scored against (default fast, the default preset)")
     p.add_argument("--generated", type=int_at_least(0), default=0,
-                   help=f"add K generated maps (seeds {TUNE_GENERATED_SEED}...; the six kinds in turn) to the instances")
+                   help=f"add K generated maps (seeds {TUNE_GENERATED_SEED}...; the six kinds in turn) "
+                        "to the instances")
     p.add_argument("--enqueue", nargs="*", default=None,
                    help="presets tried first (default: the base; none: TPE from the start)")
     p.add_argument("--out", type=Path, default=None, help="output folder (default logs/tune/<n>)")
