@@ -185,11 +185,12 @@ def test_paper_preset_is_the_defaults_and_its_file_holds_no_settings() -> None:
     assert not read_yaml(PRESETS / "paper.yml", "preset")
 
 
-def test_presets_are_deltas_from_paper() -> None:
+def test_presets_are_deltas_from_their_base() -> None:
     for path in PRESETS.glob("*.yml"):
-        values = read_yaml(path, "preset") or {}
+        values = dict(read_yaml(path, "preset") or {})
+        base = values.pop("base", "paper")
         cfg = preset(path.stem)
-        assert cfg.delta(preset("paper")) == values, path.name  # every listed key differs from paper
+        assert cfg.delta(preset(base)) == values, path.name  # every listed key differs from the base
     fast = read_yaml(PRESETS / "fast.yml", "preset")
     assert fast and preset("fast") == preset("paper").replace(**fast)
 
