@@ -45,7 +45,6 @@ import math
 import sys
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -55,7 +54,7 @@ from habc_gym.config import PlannerConfig, preset
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.params import plain
 from habc_gym.rl.args import ArgParser, int_at_least, run_main
-from habc_gym.rl.tune import Problem, geo_mean, plan_problem, problem_name, ratios, reference_runs
+from habc_gym.rl.tune import Problem, Workers, geo_mean, plan_problem, problem_name, ratios, reference_runs
 
 __all__ = ["BUDGET", "KIND_MAPS", "KIND_SEED", "PHASES", "REFERENCE", "ROWS", "instance_kind", "main",
            "schedule_phases", "table"]
@@ -115,30 +114,6 @@ def _job(job: dict[str, Any]) -> dict[str, Any]:
     except NoFeasiblePath:
         return {"f": None, "wall": time.perf_counter() - t0}
     return {"f": float(result.objective), "wall": time.perf_counter() - t0, "generations": result.generations}
-
-
-class Runner:
-    """Runs jobs over a process pool (or in this process with one worker), results in job order."""
-
-    def __init__(self, workers: int) -> None:
-        self.workers = workers
-        self._pool: ProcessPoolExecutor | None = None
-
-    def __enter__(self) -> Runner:
-        if self.workers > 1:
-            import multiprocessing
-
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"))
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(cancel_futures=True)
-            self._pool = None
-
-    def map(self, jobs: Sequence[dict[str, Any]]) -> Any:
-        """Each job's result, in order, as they finish."""
-        return map(_job, jobs) if self._pool is None else self._pool.map(_job, jobs)
 
 
 # -- the tuned rows -------------------------------------------------------------------------------
@@ -223,7 +198,7 @@ def schedule(out: Path, trials: int, workers: int, report: Callable[[str], None]
     log = folder / "trials.jsonl"
     log.write_text("", encoding="utf-8")
     best: dict[str, Any] = {"value": math.inf}
-    with Runner(workers) as runner:
+    with Workers(workers) as runner:
 
         def objective(trial: Any) -> float:
             values: dict[str, Any] = {}
@@ -233,7 +208,7 @@ def schedule(out: Path, trials: int, workers: int, report: Callable[[str], None]
             for i in range(1, PHASES):
                 values[f"b{i}"] = round(trial.suggest_float(f"b{i}", 0.1, 0.9, step=0.05), 10)
             policy = schedule_phases(values)
-            results = list(runner.map([{**job, "policy": policy} for job in jobs]))
+            results = list(runner.map(_job, [{**job, "policy": policy} for job in jobs]))
             value = geo_mean(ratios(results, reference))
             with log.open("a", encoding="utf-8") as fh:
                 fh.write(json.dumps({"trial": trial.number, "value": value, "policy": policy}) + "\n")
@@ -303,8 +278,8 @@ def evaluate(out: Path, problems: Sequence[Problem], rows: Sequence[str], budget
                                      "key": (label, row, problem_name(problem), seed)})
     report(f"runs: {len(records)} kept, {len(todo)} to run")
     t0 = time.perf_counter()
-    with Runner(workers) as runner, path.open("a", encoding="utf-8") as fh:
-        for i, (job, result) in enumerate(zip(todo, runner.map(todo), strict=True)):
+    with Workers(workers) as runner, path.open("a", encoding="utf-8") as fh:
+        for i, (job, result) in enumerate(zip(todo, runner.map(_job, todo), strict=True)):
             label, row, name, seed = job["key"]
             record = {"budget": label, "row": row, "problem": name, "seed": seed, **result}
             fh.write(json.dumps(record) + "\n")

@@ -254,19 +254,15 @@ def _run(job: tuple[Problem, int, dict[str, Any], dict[str, Any]]) -> dict[str, 
     return out
 
 
-class Evaluator:
-    """Runs a setting on every (instance, seed) pair: in this process (``workers=1``) or over a
-    process pool (results in job order either way, so the study does not depend on ``workers``)."""
+class Workers:
+    """A spawn process pool of ``workers`` processes, or this process alone (``workers=1``);
+    :meth:`map` gives results in job order either way, so nothing depends on ``workers``."""
 
-    def __init__(self, instances: Sequence[Problem], seeds: Sequence[int], budget: Budget, workers: int = 2) -> None:
-        self.problems = list(instances)
-        self.jobs = [(problem, int(seed)) for problem in self.problems for seed in seeds]
-        self.pairs = [(problem_name(problem), seed) for problem, seed in self.jobs]
-        self.budget = budget
+    def __init__(self, workers: int = 2) -> None:
         self.workers = workers
         self._pool: ProcessPoolExecutor | None = None
 
-    def __enter__(self) -> Evaluator:
+    def __enter__(self) -> Workers:
         if self.workers > 1:
             import multiprocessing
 
@@ -278,13 +274,26 @@ class Evaluator:
             self._pool.shutdown(cancel_futures=True)
             self._pool = None
 
+    def map(self, fn: Callable[[Any], Any], jobs: Sequence[Any]) -> Iterable[Any]:
+        """``fn`` of each job, in job order, as they finish (lazily)."""
+        return map(fn, jobs) if self._pool is None else self._pool.map(fn, jobs)
+
+
+class Evaluator(Workers):
+    """Runs a setting on every (instance, seed) pair: in this process (``workers=1``) or over a
+    process pool (results in job order either way, so the study does not depend on ``workers``)."""
+
+    def __init__(self, instances: Sequence[Problem], seeds: Sequence[int], budget: Budget, workers: int = 2) -> None:
+        super().__init__(workers)
+        self.problems = list(instances)
+        self.jobs = [(problem, int(seed)) for problem in self.problems for seed in seeds]
+        self.pairs = [(problem_name(problem), seed) for problem, seed in self.jobs]
+        self.budget = budget
+
     def run(self, config: PlannerConfig) -> list[dict[str, Any]]:
         """One result per pair (``f`` None for no feasible path), in pair order."""
         settings = config.to_dict()
-        jobs = [(problem, seed, settings, self.budget.to_dict()) for problem, seed in self.jobs]
-        if self._pool is None:
-            return [_run(job) for job in jobs]
-        return list(self._pool.map(_run, jobs))
+        return list(self.map(_run, [(problem, seed, settings, self.budget.to_dict()) for problem, seed in self.jobs]))
 
 
 def pair_key(name: str, seed: int) -> str:
