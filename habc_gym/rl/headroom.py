@@ -51,10 +51,10 @@ from typing import Any
 from habc_gym._paths import REPO_ROOT
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig, preset
-from habc_gym.errors import InputError, NoFeasiblePath
+from habc_gym.errors import InputError
 from habc_gym.params import plain
 from habc_gym.rl.args import ArgParser, int_at_least, run_main
-from habc_gym.rl.tune import Problem, Workers, geo_mean, plan_problem, problem_name, ratios, reference_runs
+from habc_gym.rl.tune import Problem, Workers, geo_mean, problem_name, ratios, reference_runs, run_once
 
 __all__ = ["BUDGET", "KIND_MAPS", "KIND_SEED", "PHASES", "REFERENCE", "ROWS", "instance_kind", "main",
            "schedule_phases", "table"]
@@ -108,12 +108,7 @@ def _job(job: dict[str, Any]) -> dict[str, Any]:
         kwargs["policy"] = SchedulePolicy(policy["phases"], policy["bounds"], source="full")
     elif policy is not None:
         kwargs["policy"] = policy
-    t0 = time.perf_counter()
-    try:
-        result = plan_problem(job["problem"], **kwargs)
-    except NoFeasiblePath:
-        return {"f": None, "wall": time.perf_counter() - t0}
-    return {"f": float(result.objective), "wall": time.perf_counter() - t0, "generations": result.generations}
+    return run_once(job["problem"], **kwargs)
 
 
 # -- the tuned rows -------------------------------------------------------------------------------
@@ -143,10 +138,10 @@ def per_kind(out: Path, trials: int, workers: int, report: Callable[[str], None]
 
     out = out / "kind"
     train = get_split("train")
+    maps = generated_instances(len(KINDS) * KIND_MAPS, out / "maps", KIND_SEED)  # the kinds in turn
     found = {}
     for i, kind in enumerate(KINDS):
-        maps = generated_instances(len(KINDS) * KIND_MAPS, out / "maps", KIND_SEED)[i::len(KINDS)]
-        problems = [*[name for name in train if instance_kind(name) == kind], *maps]
+        problems = [*[name for name in train if instance_kind(name) == kind], *maps[i::len(KINDS)]]
         found[kind] = _tuned_setting(out / kind, problems, [TUNING_SEED], trials, workers, report)
     return found
 

@@ -239,19 +239,24 @@ def plan_problem(problem: Problem, **kwargs: Any) -> Any:
     return plan(problem["map"], tuple(problem["start"]), tuple(problem["goal"]), **kwargs)
 
 
-def _run(job: tuple[Problem, int, dict[str, Any], dict[str, Any]]) -> dict[str, Any]:
-    """One planner run in a worker: ``(problem, seed, settings, budget)`` -> f, seconds, generations."""
-    problem, seed, settings, budget = job
-    config = PlannerConfig.from_dict(settings)
+def run_once(problem: Problem, **kwargs: Any) -> dict[str, Any]:
+    """One timed :func:`plan_problem` call: ``f`` (None for no feasible path), ``wall`` seconds,
+    ``generations`` and, when the result counts them, ``checks``."""
     t0 = time.perf_counter()
     try:
-        result = plan_problem(problem, config=config, seed=seed, **budget)
+        result = plan_problem(problem, **kwargs)
     except NoFeasiblePath:
         return {"f": None, "wall": time.perf_counter() - t0, "generations": 0}
     out = {"f": float(result.objective), "wall": time.perf_counter() - t0, "generations": result.generations}
     if getattr(result, "checks", None) is not None:
         out["checks"] = int(result.checks)
     return out
+
+
+def _run(job: tuple[Problem, int, dict[str, Any], dict[str, Any]]) -> dict[str, Any]:
+    """One planner run in a worker: ``(problem, seed, settings, budget)`` -> :func:`run_once`."""
+    problem, seed, settings, budget = job
+    return run_once(problem, config=PlannerConfig.from_dict(settings), seed=seed, **budget)
 
 
 class Workers:
