@@ -1,4 +1,5 @@
-"""Results pinned bit for bit: a change that shifts `paper` or `fast` results fails here.
+"""Results pinned bit for bit: a change that shifts `paper` or `fast` results, or a run of any
+algorithm of the paper's protocol at an evaluation budget, fails here.
 
 Regenerate on purpose with ``python scripts/pin_results.py --write`` and say why in the commit.
 """
@@ -24,5 +25,10 @@ def test_result_is_pinned(case):
     assert pin.run_case(*case) == PINNED[pin.case_key(*case)]
 
 
+@pytest.mark.parametrize("case", pin.PROTOCOL_CASES, ids=lambda c: pin.protocol_key(*c))
+def test_protocol_run_is_pinned(case):
+    assert pin.run_protocol_case(*case) == PINNED[pin.protocol_key(*case)]
+
+
 def test_every_case_is_pinned():
-    assert sorted(PINNED) == sorted(pin.case_key(*c) for c in pin.CASES)
+    assert sorted(PINNED) == sorted(pin.all_cases())

@@ -28,7 +28,10 @@ onlooker phase's line-of-sight shortcut (which keeps the path's ``mindis``) so t
 ``K`` inner points. ``K`` is ``max(k_min, the largest number of inner points among the shortened
 initial paths)``, fixed for the run. Subdividing a feasible polyline keeps it feasible, so every
 peer's initial population is feasible, and the run's comparison with HABC-GA is about the search
-that follows, not about who finds a first path.
+that follows, not about who finds a first path. The initial RRT* escalates its per-run
+iterations after each failed run as HABC-GA's initialisation does, and later RRT* runs of the
+peer (IMOABC's scouts, :meth:`WaypointEncoding.fresh`) keep the level it reached, as HABC-GA's
+scout restarts do.
 """
 
 from __future__ import annotations
@@ -195,12 +198,13 @@ def paper_rrt() -> RRTStar:
                    rrt_medial_share=c.rrt_medial_share)
 
 
-def rrt_paths(problem: Problem, n: int, rng: np.random.Generator) -> list[np.ndarray]:
+def rrt_paths(problem: Problem, n: int, rng: np.random.Generator) -> tuple[list[np.ndarray], RRTStar]:
     """``n`` raw RRT* paths (the paper preset's RRT*, escalating as HABC-GA's initialisation does;
-    NoFeasiblePath when it fails)."""
+    NoFeasiblePath when it fails) and the RRT* configuration reached, which later RRT* runs keep
+    (HABC-GA's scouts do the same)."""
     c = PlannerConfig()
     return grow_population(problem, paper_rrt(), n, rng, max_attempts=c.init_attempts,
-                           max_iterations=c.rrt_max_iterations)[0]
+                           max_iterations=c.rrt_max_iterations)
 
 
 def shortened(problem: Problem, path: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -231,10 +235,11 @@ class WaypointEncoding:
             offers feasible paths to it).
     """
 
-    def __init__(self, problem: Problem, k: int, search: Search) -> None:
+    def __init__(self, problem: Problem, k: int, search: Search, rrt: RRTStar | None = None) -> None:
         self.problem = problem
         self.k = int(k)
         self.search = search
+        self.rrt = paper_rrt() if rrt is None else rrt
         self.low = np.array([0.0, 0.0])
         self.high = np.array([problem.grid.width - 1.0, problem.grid.height - 1.0])
         self.span = self.high - self.low
@@ -292,9 +297,10 @@ class WaypointEncoding:
         return subdivide(path, self.k)[1:-1].copy()
 
     def fresh(self, rng: np.random.Generator) -> np.ndarray | None:
-        """One new solution: an RRT* path, shortened and subdivided to ``K`` (None if it does not
-        fit in ``K`` waypoints or RRT* failed). Not counted: its :meth:`score` is."""
-        path = paper_rrt()(self.problem, rng)
+        """One new solution: a run of :attr:`rrt` (the level the initial population's RRT* reached),
+        shortened and subdivided to ``K`` (None if it does not fit in ``K`` waypoints or RRT*
+        failed). Not counted: its :meth:`score` is."""
+        path = self.rrt(self.problem, rng)
         if path is None:
             return None
         return self.from_path(shortened(self.problem, path, rng))
@@ -305,9 +311,10 @@ def initial_solutions(problem: Problem, search: Search, n: int, k_min: int,
                       ) -> tuple[WaypointEncoding, np.ndarray, np.ndarray, list[Individual | None]]:
     """The encoding and ``n`` initial solutions ``(n, K, 2)`` with their scores and scored paths
     (see the module docstring; ``n`` evaluations). Raises NoFeasiblePath when RRT* finds no path."""
-    paths = [shortened(problem, p, rng) for p in rrt_paths(problem, n, rng)]
+    raw, rrt = rrt_paths(problem, n, rng)
+    paths = [shortened(problem, p, rng) for p in raw]
     k = max(int(k_min), max(len(p) - 2 for p in paths))
-    enc = WaypointEncoding(problem, k, search)
+    enc = WaypointEncoding(problem, k, search, rrt)
     xs = np.array([enc.from_path(p) for p in paths])
     scored = [enc.score(x) for x in xs]
     return enc, xs, np.array([s for s, _ in scored]), [ind for _, ind in scored]

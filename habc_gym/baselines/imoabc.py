@@ -15,7 +15,8 @@ weighted ``f`` (Problem's objective), as the experiments compare every algorithm
 * Onlooker bees: as many as sources, each picks a source by roulette on
   ``1 / (1 + number of sources dominating it)`` and searches its neighbourhood as above.
 * Scout bees: a source not improved for ``limit`` trials is replaced by a fresh solution (a new
-  RRT* path, shortened and subdivided to the encoding, as the initial ones are).
+  RRT* path, shortened and subdivided to the encoding, as the initial ones are; its RRT* runs at
+  the iteration level the initial population's escalation reached, as HABC-GA's restarts do).
 * Archive: every feasible candidate enters unless an archive member dominates it, and evicts the
   members it dominates; above ``archive`` members, the most crowded (smallest crowding distance,
   NSGA-II's) goes, never the member of lowest ``f``.

@@ -35,6 +35,7 @@ budget; ``min_clearance``. Map paths and the note may change (a moved checkout r
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,7 +47,7 @@ from habc_gym.budget import Budget
 from habc_gym.errors import HabcError, InputError
 from habc_gym.grid.gridmap import GridMap
 
-__all__ = ["ExperimentConfig", "InstanceSpec", "load_config", "config_from_dict", "grid_digest"]
+__all__ = ["ExperimentConfig", "InstanceSpec", "load_config", "config_from_dict", "config_digest", "grid_digest"]
 
 KEYS = ("instances", "algorithms", "seeds", "budget", "min_clearance", "note")
 REQUIRED = ("instances", "algorithms", "seeds", "budget")
@@ -121,6 +122,11 @@ def fingerprint(resolved: dict[str, Any]) -> dict[str, Any]:
         "budget": resolved.get("budget"),
         "min_clearance": resolved.get("min_clearance"),
     }
+
+
+def config_digest(resolved: dict[str, Any]) -> str:
+    """SHA-256 of a resolved config's :func:`fingerprint` (what each run record names it by)."""
+    return hashlib.sha256(json.dumps(fingerprint(resolved), sort_keys=True).encode()).hexdigest()
 
 
 def config_from_resolved(resolved: dict[str, Any]) -> ExperimentConfig:
@@ -289,6 +295,14 @@ def load_grid(spec: InstanceSpec) -> GridMap:
     from habc_gym.grid.io import load_map
     from habc_gym.instances import _grid_cached
 
-    if spec.builtin and spec.unknown == "occupied":
-        return _grid_cached(spec.map)
+    if spec.builtin:
+        # a built-in map is found in this installation's maps/ by its name, wherever the run
+        # directory was written (a committed one is read from another clone); the digest checks it
+        from habc_gym import _paths
+
+        local = _paths.maps_dir() / Path(spec.map).name
+        path = str(local) if local.exists() else spec.map
+        if spec.unknown == "occupied":
+            return _grid_cached(path)
+        return load_map(path, unknown=spec.unknown)
     return load_map(spec.map, unknown=spec.unknown)

@@ -11,10 +11,11 @@ reference of the paired comparisons). It writes:
     the tables and notes below, with the figures linked;
 ``summary.csv``
     one row per instance and algorithm: runs, runs with a path, min / mean / std of ``f``, RPI,
-    the lower bound and the gaps to it, mean seconds and evaluations;
+    the lower bound and the gaps to it, mean seconds, CPU seconds and evaluations;
 ``runs.csv``
     one row per run: instance, algorithm, seed, feasible, objective, its RPI, length, mindis,
-    smoothness, vertices, generations, evaluations, checks, seconds, reason (no paths, no history:
+    smoothness, vertices, generations, evaluations, checks, seconds, cpu_seconds (the run's CPU
+    time, set-up included, where the record has it), reason (no paths, no history:
     small enough to keep where ``runs.jsonl`` is not);
 ``anova.csv``, ``tukey.csv``
     one-way ANOVA (:func:`scipy.stats.f_oneway`) and Tukey HSD (:func:`scipy.stats.tukey_hsd`,
@@ -398,11 +399,14 @@ def _statistics(records: list[dict[str, Any]], table: dict[tuple[str, str], Cell
 
 def _summary_rows(table, rpis, bounds, records, instances, algorithms) -> list[dict[str, Any]]:
     secs: dict[tuple[str, str], list[float]] = {}
+    cpus: dict[tuple[str, str], list[float]] = {}
     evals: dict[tuple[str, str], list[float]] = {}
     for r in records:
         key = (r["instance"], r["algorithm"])
         if r.get("seconds") is not None:
             secs.setdefault(key, []).append(float(r["seconds"]))
+        if r.get("cpu_seconds") is not None:
+            cpus.setdefault(key, []).append(float(r["cpu_seconds"]))
         if r.get("evaluations") is not None:
             evals.setdefault(key, []).append(float(r["evaluations"]))
     rows = []
@@ -414,6 +418,7 @@ def _summary_rows(table, rpis, bounds, records, instances, algorithms) -> list[d
                          "bound": bounds[inst], "gap_min_pct": _gap(c.min, bounds[inst]),
                          "gap_mean_pct": _gap(c.mean, bounds[inst]),
                          "mean_seconds": float(np.mean(secs[inst, alg])) if secs.get((inst, alg)) else None,
+                         "mean_cpu_seconds": float(np.mean(cpus[inst, alg])) if cpus.get((inst, alg)) else None,
                          "mean_evaluations": float(np.mean(evals[inst, alg])) if evals.get((inst, alg)) else None})
     return rows
 
@@ -428,7 +433,7 @@ def _run_rows(records, best) -> list[dict[str, Any]]:
                      "length": r.get("length"), "mindis": r.get("mindis"), "smoothness": r.get("smoothness"),
                      "vertices": r.get("vertices"), "generations": r.get("generations"),
                      "evaluations": r.get("evaluations"), "checks": r.get("checks"), "seconds": r.get("seconds"),
-                     "reason": r.get("reason") or ""})
+                     "cpu_seconds": r.get("cpu_seconds"), "reason": r.get("reason") or ""})
     return rows
 
 
@@ -546,8 +551,25 @@ def _markdown(folder, config, records, table, rpis, best, bounds, stats_rows, tu
         gaps.append(f"{_fmt(gmin, 1)} / {_fmt(gmean, 1)}")
     rows.append(["Means", ""] + gaps)
     lines += _md_table(header, rows) + [""]
+    lines += _cost_lines(records, algorithms)
     lines += figure_lines
     return lines
+
+
+def _cost_lines(records, algorithms) -> list[str]:
+    """What the runs cost: CPU seconds per run (median, mean, max) and in all, per algorithm."""
+    cpu = {a: [float(r["cpu_seconds"]) for r in records if r["algorithm"] == a and r.get("cpu_seconds") is not None]
+           for a in algorithms}
+    if not any(cpu.values()):
+        return []
+    rows = [[a, str(len(v)), _fmt(float(np.median(v)), 1), _fmt(float(np.mean(v)), 1), _fmt(max(v), 1),
+             _fmt(sum(v) / 3600.0, 2)] for a, v in cpu.items() if v]
+    total = sum(sum(v) for v in cpu.values())
+    return ["## Cost", "",
+            "CPU seconds per run (`cpu_seconds`: the run's process time, its set-up included; unlike the wall "
+            f"`seconds` it does not grow with the machine's other load). In all {total / 3600.0:.2f} CPU core-hours "
+            "over the runs that record it.", ""] + _md_table(
+        ["Algorithm", "runs", "median", "mean", "max", "core-hours"], rows) + [""]
 
 
 _BOUND_HEADING = "## Gap to the lower bound"

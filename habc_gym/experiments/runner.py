@@ -16,12 +16,16 @@ workers or which runs came before it. A run that finds no path (``NoFeasiblePath
 under a seconds budget) stops the experiment with one line; the runs stored so far stay.
 
 Record fields: ``instance algorithm seed feasible reason objective length mindis safety
-smoothness vertices path generations evaluations checks seconds init_seconds wall_seconds history
-counters settings polish budget config versions backend workers host finished``. ``seconds`` is the
-algorithm's own clock (the budget's), ``wall_seconds`` the whole run with the problem set-up.
-``history`` is column-wise (``generation``, ``evaluations``, ``checks``, ``seconds``, ``objective`` lists)
-and keeps the first entry, every entry where the best ``f`` changed and the last one: the
-best-so-far curve without its flat repeats.
+smoothness vertices path generations evaluations checks seconds init_seconds wall_seconds cpu_seconds
+history counters settings polish budget config_sha256 versions backend workers host finished``.
+``seconds`` is the algorithm's own clock (the budget's), ``wall_seconds`` the whole run with the
+problem set-up, ``cpu_seconds`` the CPU time (:func:`time.process_time`) of that same span: what
+the run cost whatever else the machine ran. ``config_sha256`` names the experiment (the digest of
+its fingerprint; the config itself is ``config.json``, once per directory). ``history`` is
+column-wise (``generation``, ``evaluations``, ``checks``, ``seconds``, ``objective`` lists) and keeps
+the first entry, the last one and every entry where the best ``f`` fell by at least
+:data:`HISTORY_STEP` (relative) since the last one kept: the best-so-far curve to a thousandth of a
+percent, without the many smaller steps of a long search (a record stays a few kB).
 """
 
 from __future__ import annotations
@@ -43,7 +47,7 @@ import numpy as np
 
 from habc_gym.budget import Budget
 from habc_gym.errors import HabcError, InputError, NoFeasiblePath
-from habc_gym.experiments.config import ExperimentConfig, InstanceSpec, grid_digest, load_grid
+from habc_gym.experiments.config import ExperimentConfig, InstanceSpec, config_digest, grid_digest, load_grid
 from habc_gym.experiments.store import RunStore
 from habc_gym.grid.gridmap import GridMap
 
@@ -51,6 +55,8 @@ __all__ = ["ExperimentSummary", "default_workers", "execute", "run_experiment", 
 
 BACKENDS = ("local", "ray")
 ORDERS = ("config", "seed")
+#: The relative fall of the best ``f`` that a kept history entry marks (:func:`compact_history`).
+HISTORY_STEP = 1e-5
 PACKAGES = ("habc-gym", "numpy", "scipy", "numba", "opencv-python-headless", "gymnasium", "stable-baselines3",
             "torch", "ray", "ompl")
 
@@ -123,7 +129,7 @@ def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]
 
     if "seconds" in task["budget"]:
         _warm_up_once()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     spec = InstanceSpec.from_dict(task["instance"])
     if grid is None:
         grid = _grid(spec.map, spec.unknown, spec.builtin, spec.grid_sha256)
@@ -135,7 +141,8 @@ def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]
         return {**head, "feasible": False, "reason": str(exc), "objective": None, "length": None, "mindis": None,
                 "safety": None, "smoothness": None, "vertices": 0, "path": None, "generations": None,
                 "evaluations": None, "checks": None, "seconds": time.perf_counter() - t0, "init_seconds": None,
-                "wall_seconds": time.perf_counter() - t0, "history": compact_history([]), "counters": {},
+                "wall_seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - c0,
+                "history": compact_history([]), "counters": {},
                 "settings": {}, "polish": None, "budget": dict(task["budget"]), "versions": versions()}
     d = result.to_dict()
     record = {**head, "feasible": bool(result.feasible),
@@ -144,6 +151,7 @@ def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]
                 "evaluations", "checks", "seconds", "init_seconds"):
         record[key] = d[key]
     record["wall_seconds"] = time.perf_counter() - t0
+    record["cpu_seconds"] = time.process_time() - c0
     record["history"] = compact_history(d["history"])
     for key in ("counters", "settings", "polish"):
         record[key] = d[key]
@@ -152,17 +160,22 @@ def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]
     return jsonable(record)
 
 
-def compact_history(history: list[dict[str, float]]) -> dict[str, list[float]]:
-    """Column-wise history with the first, the last and every entry where ``objective`` changed."""
+def compact_history(history: list[dict[str, float]], step: float = HISTORY_STEP) -> dict[str, list[float]]:
+    """Column-wise history: the first entry, the last, and each entry where ``objective`` fell by at
+    least ``step`` (relative) below the last entry kept (``step=0``: every change)."""
     keys = ("generation", "evaluations", "checks", "seconds", "objective")
     columns: dict[str, list[float]] = {k: [] for k in keys}
-    last = None
+    kept = None
     for i, entry in enumerate(history):
         value = entry.get("objective")
-        if i == 0 or value != last or i == len(history) - 1:
+        if value is None or kept is None:
+            moved = value is not kept
+        else:
+            moved = value > kept or kept - value > step * abs(kept) or (step == 0 and value != kept)
+        if i == 0 or moved or i == len(history) - 1:
             for k in keys:
                 columns[k].append(entry.get(k))  # type: ignore[arg-type]
-        last = value
+            kept = value
     return columns
 
 
@@ -234,7 +247,7 @@ def run_experiment(config: ExperimentConfig, out: str | Path, *, workers: int | 
         if config.budget.seconds is not None and (n_workers > 1 or backend == "ray"):
             print(f"note: a wall-clock budget with {n_workers} parallel workers ({backend}): timings are noisy; "
                   "--workers 1 is the paper's setting", file=log)
-        extra = {"config": resolved, "backend": backend, "workers": n_workers, "host": platform.node()}
+        extra = {"config_sha256": config_digest(resolved), "backend": backend, "workers": n_workers, "host": platform.node()}
         bar = _bar(len(config.runs), before, progress, log)
         try:
             for record in stream:

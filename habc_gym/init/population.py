@@ -151,7 +151,15 @@ def _fill(problem: Problem, paths: list[np.ndarray], size: int, rng: np.random.G
 
 
 def best_of(problem: Problem, rrt: PathSource, k: int, rng: np.random.Generator) -> np.ndarray | None:
-    """The best of ``k`` RRT* runs by objective (the scout phase's "best of 5 new RRT* paths").
+    """The best of ``k`` RRT* runs by objective (:func:`best_of_counted` without the count)."""
+    return best_of_counted(problem, rrt, k, rng)[0]
+
+
+def best_of_counted(problem: Problem, rrt: PathSource, k: int,
+                    rng: np.random.Generator) -> tuple[np.ndarray | None, int]:
+    """The best of ``k`` RRT* runs by objective (the scout phase's "best of 5 new RRT* paths"),
+    and how many of the ``k`` runs found a path (the evaluations they stand for: one per feasible
+    path scored, none for a run that failed).
 
     A candidate is measured only as far as needed: once its ``mindis`` is known to be too small
     for its length and turn to beat the best so far, it is dropped (the winner is the same as with
@@ -165,15 +173,17 @@ def best_of(problem: Problem, rrt: PathSource, k: int, rng: np.random.Generator)
 
     Returns:
         The feasible path with the lowest objective (the first one on ties), or None when all
-        ``k`` runs fail.
+        ``k`` runs fail; and the number of runs that found a path.
     """
     weights = problem.weights
     best: np.ndarray | None = None
     best_f = math.inf
+    found = 0
     for _ in range(k):
         path = rrt(problem, rng)
         if path is None:
             continue
+        found += 1
         stop = 0.0
         if best is not None and weights.safety > 0:
             length, smoothness = length_and_smoothness(path)
@@ -190,4 +200,4 @@ def best_of(problem: Problem, rrt: PathSource, k: int, rng: np.random.Generator)
         if best is None or metrics.objective < best_f:
             best = path
             best_f = metrics.objective
-    return best
+    return best, found

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from habc_gym.individual import Individual
-from habc_gym.init import best_of
+from habc_gym.init import best_of_counted
 from habc_gym.operators.base import Mutation, PathSource
 from habc_gym.operators.mutation import ObstacleAwareMutation
 from habc_gym.params import Param
@@ -30,7 +30,8 @@ class DualRestartScout(Phase):
     ignores the share (every restart uses ``source``).
 
     ``restart_candidates`` (a per-generation knob, 1-5) is the number of paths drawn per restart; each
-    is charged as one evaluation.
+    one found is charged as one evaluation (a candidate whose RRT* run fails scores nothing and is
+    not counted, as every other operator's infeasible outcome).
 
     Args:
         source: the paper's restart source (RRT* runs).
@@ -81,8 +82,7 @@ class DualRestartScout(Phase):
                 new, evals = self.mutation(ctx.problem, ind, ctx.rng)
             else:
                 source = self.pick_source(ctx)
-                path = best_of(ctx.problem, source, candidates, ctx.rng)
-                evals = candidates
+                path, evals = best_of_counted(ctx.problem, source, candidates, ctx.rng)
                 new = ind if path is None else Individual.build(ctx.problem, path)
             ctx.evaluations += evals
             ctx.record("restart", new is not ind)

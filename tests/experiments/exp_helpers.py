@@ -9,7 +9,7 @@ import numpy as np
 import yaml
 
 #: Fields of a record that depend on the machine's clock, not on the seed and the budget.
-TIMING = ("seconds", "init_seconds", "wall_seconds", "finished", "workers", "backend", "host")
+TIMING = ("seconds", "init_seconds", "wall_seconds", "cpu_seconds", "finished", "workers", "backend", "host")
 
 
 def wall_map() -> np.ndarray:

@@ -11,6 +11,8 @@ from exp_helpers import by_key, deterministic, make_maps, write_config
 from habc_gym.cli import main
 from habc_gym.errors import InputError
 from habc_gym.experiments import load_config, read_runs, run_experiment
+from habc_gym.experiments.config import config_digest
+from habc_gym.experiments.runner import compact_history
 from habc_gym.experiments.store import RunStore
 
 
@@ -20,7 +22,7 @@ def maps(tmp_path: Path) -> Path:
 
 
 FIELDS = ("algorithm", "instance", "seed", "objective", "feasible", "length", "mindis", "smoothness", "path",
-          "history", "seconds", "evaluations", "config", "versions")
+          "history", "seconds", "wall_seconds", "cpu_seconds", "evaluations", "config_sha256", "versions")
 
 
 def lines(path: Path) -> list[dict]:
@@ -36,7 +38,8 @@ def test_every_run_stored_once_with_its_fields(tmp_path: Path, maps: Path) -> No
     for r in records:
         assert all(k in r for k in FIELDS)
         assert r["feasible"] and r["reason"] is None
-        assert r["config"] == config.resolved()
+        assert "config" not in r and r["config_sha256"] == config_digest(config.resolved())
+        assert 0 < r["cpu_seconds"] and r["seconds"] <= r["wall_seconds"]
         assert r["versions"]["habc-gym"] and r["versions"]["numpy"]
         h = r["history"]
         search_best = r["polish"]["objective_before"] if r["polish"] else r["objective"]
@@ -142,7 +145,7 @@ def test_ray_backend_on_a_local_ray_instance(tmp_path: Path, maps: Path, local_r
 def test_an_evaluation_budget_gives_the_same_runs_csv_locally_and_on_ray(tmp_path: Path, maps: Path,
                                                                           local_ray) -> None:
     """The protocol's path: HABC-GA, a peer and RRT* under an evaluation budget, run on one local
-    worker and on Ray, reported: the same runs.csv but for the clock's column."""
+    worker and on Ray, reported: the same runs.csv but for the clocks' columns."""
     import csv
 
     from habc_gym.experiments.report import write_report
@@ -156,7 +159,7 @@ def test_an_evaluation_budget_gives_the_same_runs_csv_locally_and_on_ray(tmp_pat
         write_report(tmp_path / backend, tmp_path / f"{backend}-report", figures=False)
         with open(tmp_path / f"{backend}-report" / "runs.csv", newline="") as fh:
             rows = list(csv.DictReader(fh))
-        tables.append([{k: v for k, v in row.items() if k != "seconds"} for row in rows])
+        tables.append([{k: v for k, v in row.items() if k not in ("seconds", "cpu_seconds")} for row in rows])
     assert len(tables[0]) == len(config.runs) == 12 and all(row["feasible"] == "True" for row in tables[0])
     assert tables[0] == tables[1]
 
@@ -188,3 +191,18 @@ def test_seed_order_runs_seed_by_seed_with_the_same_results(tmp_path: Path, maps
         k: deterministic(v) for k, v in by_key(by_seed).items()}
     with pytest.raises(InputError, match="order"):
         run_experiment(config, tmp_path / "bad", workers=1, progress=False, order="random")
+
+
+def test_compact_history_keeps_the_curve_to_its_step() -> None:
+    values = [10.0, 9.0, 9.0, 8.99999, 8.9999, 8.5, 8.5, 8.49999999]
+    history = [{"generation": g, "evaluations": 10 * g, "checks": 0, "seconds": 0.0, "objective": v}
+               for g, v in enumerate(values)]
+    thin = compact_history(history, step=1e-5)
+    # first, the falls of at least 1e-5 relative, the last: 8.99999 (-1.1e-6) is dropped, 8.9999 kept
+    assert thin["objective"] == [10.0, 9.0, 8.9999, 8.5, 8.49999999]
+    assert thin["generation"] == [0, 1, 4, 5, 7]
+    assert compact_history(history, step=0)["objective"] == [10.0, 9.0, 8.99999, 8.9999, 8.5, 8.49999999]
+    # between kept entries the best f never sits more than the step below the curve drawn
+    for g, v in enumerate(values):
+        drawn = thin["objective"][max(i for i, k in enumerate(thin["generation"]) if k <= g)]
+        assert v <= drawn and drawn - v <= 1e-5 * drawn

@@ -246,8 +246,8 @@ def test_scout_restarts_exactly_the_stagnant_paths(random_problem, pop, checker,
     for i in mutated:
         assert out[i].points.shape == pop[i].points.shape
         assert np.any(out[i].points != pop[i].points, axis=1).sum() <= 1
-    # each mutation is charged what it spent, each redraw its 3 runs
-    assert ctx.evaluations == mutation.evals + 3 * len(redrawn)
+    # each mutation is charged what it spent, each redraw the runs of its 3 that found a path
+    assert ctx.evaluations == mutation.evals + sum(d is not None for d in source.draws)
 
 
 def test_scout_keeps_a_path_whose_redraws_all_fail_but_restarts_its_counter(random_problem, pop) -> None:
@@ -257,7 +257,7 @@ def test_scout_keeps_a_path_whose_redraws_all_fail_but_restarts_its_counter(rand
     ctx = context(random_problem)
     source = RecordingSource(None)
     out = DualRestartScout(source, stag_max=15, restart_candidates=4)(pop, ctx)
-    assert len(source.draws) == 4 and ctx.evaluations == 4  # the failed runs are charged too
+    assert len(source.draws) == 4 and ctx.evaluations == 0  # a failed run scores no path: not charged
     assert ctx.stats["restart.attempts"] == 1 and ctx.stats.get("restart.successes", 0) == 0
     assert out[worst] is not pop[worst] and out[worst].stagnation == 0 and pop[worst].stagnation == 20
     np.testing.assert_array_equal(out[worst].points, pop[worst].points)
