@@ -321,7 +321,10 @@ def segment_check(geo, ax, ay, bx, by, need=0.0):
 def segment_feasible(geo, ax, ay, bx, by):
     """Exact verdict only (no clearance value): True when every point of a-b clears ``r`` and the
     segment is not shorter than ``min_len``. Cheaper than :func:`segment_check` where the clearance
-    is large, since nothing beyond ``r`` is measured; RRT* uses it."""
+    is large, since nothing beyond ``r`` is measured; RRT* uses it. The walk of
+    :func:`_closer_than` skips free space by itself: an upper-bound pass over the segment first
+    (as :func:`segment_check` makes) costs more on RRT*'s short edges than the blocked ones it
+    rejects early save."""
     occ, dist, near_y, near_x, r, min_len, h, tally = geo
     dx = bx - ax
     dy = by - ay
@@ -329,14 +332,8 @@ def segment_feasible(geo, ax, ay, bx, by):
     if 0.0 < length < min_len:
         tally[T_CALLS] += 1
         return False
-    n1 = 0
-    if length > 8.0 * h:
-        upper, n1 = _upper_clearance(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, r)
-        if upper < r:
-            _charge_segment(tally, n1, 0)
-            return False
-    got, n2, cells = _closer_than(occ, dist, ax, ay, bx, by, r, h, r)
-    _charge_segment(tally, n1 + n2, cells)
+    got, steps, cells = _closer_than(occ, dist, ax, ay, bx, by, r, h, r)
+    _charge_segment(tally, steps, cells)
     return got >= r
 
 
