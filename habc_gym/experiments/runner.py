@@ -24,8 +24,9 @@ the run cost whatever else the machine ran. ``config_sha256`` names the experime
 its fingerprint; the config itself is ``config.json``, once per directory). ``history`` is
 column-wise (``generation``, ``evaluations``, ``checks``, ``seconds``, ``objective`` lists) and keeps
 the first entry, the last one and every entry where the best ``f`` fell by at least
-:data:`HISTORY_STEP` (relative) since the last one kept: the best-so-far curve to a thousandth of a
-percent, without the many smaller steps of a long search (a record stays a few kB).
+:data:`HISTORY_STEP` (relative) since the last one kept, its ``seconds`` to 0.1 ms: the best-so-far
+curve to a hundredth of a percent, without the many smaller steps of a long search (a record
+stays a few kB, so that a whole protocol's run directories can be kept in git).
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ __all__ = ["ExperimentSummary", "default_workers", "execute", "run_experiment", 
 BACKENDS = ("local", "ray")
 ORDERS = ("config", "seed")
 #: The relative fall of the best ``f`` that a kept history entry marks (:func:`compact_history`).
-HISTORY_STEP = 1e-5
+HISTORY_STEP = 1e-4
 PACKAGES = ("habc-gym", "numpy", "scipy", "numba", "opencv-python-headless", "gymnasium", "stable-baselines3",
             "torch", "ray", "ompl")
 
@@ -174,7 +175,8 @@ def compact_history(history: list[dict[str, float]], step: float = HISTORY_STEP)
             moved = value > kept or kept - value > step * abs(kept) or (step == 0 and value != kept)
         if i == 0 or moved or i == len(history) - 1:
             for k in keys:
-                columns[k].append(entry.get(k))  # type: ignore[arg-type]
+                v = entry.get(k)
+                columns[k].append(round(v, 4) if k == "seconds" and v is not None else v)  # type: ignore[arg-type]
             kept = value
     return columns
 

@@ -195,9 +195,10 @@ def test_seed_order_runs_seed_by_seed_with_the_same_results(tmp_path: Path, maps
 
 def test_compact_history_keeps_the_curve_to_its_step() -> None:
     values = [10.0, 9.0, 9.0, 8.99999, 8.9999, 8.5, 8.5, 8.49999999]
-    history = [{"generation": g, "evaluations": 10 * g, "checks": 0, "seconds": 0.0, "objective": v}
+    history = [{"generation": g, "evaluations": 10 * g, "checks": 0, "seconds": 0.0123456 * g, "objective": v}
                for g, v in enumerate(values)]
     thin = compact_history(history, step=1e-5)
+    assert thin["seconds"] == [round(0.0123456 * g, 4) for g in (0, 1, 4, 5, 7)]  # the clock to 0.1 ms
     # first, the falls of at least 1e-5 relative, the last: 8.99999 (-1.1e-6) is dropped, 8.9999 kept
     assert thin["objective"] == [10.0, 9.0, 8.9999, 8.5, 8.49999999]
     assert thin["generation"] == [0, 1, 4, 5, 7]
