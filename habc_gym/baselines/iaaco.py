@@ -36,6 +36,7 @@ from numba import njit
 
 from habc_gym.baselines.encoding import HALF_DIAG, Peer, Search, score_path
 from habc_gym.budget import Budget
+from habc_gym.geometry.kernels import pixel_path_mindis, segment_clears
 from habc_gym.params import Param
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
@@ -125,37 +126,50 @@ def _joined(allowed, sr, sc, gr, gc, dr, dc):
     return False
 
 
-def simplify(problem: Problem, pts: np.ndarray) -> np.ndarray | None:
-    """Greedy line-of-sight simplification of a polyline that keeps its ``mindis`` (see the module
-    docstring); None when the polyline itself is infeasible."""
-    clear = problem.path_clearances(pts)
-    if (clear < 0).any():
-        return None
-    need = float(clear.min())
-
-    def ok(a: np.ndarray, b: np.ndarray) -> bool:
-        return problem.segment_check(a, b, need) >= need
-
-    out = [pts[0]]
-    i, n = 0, len(pts)
+@njit(cache=True)
+def _simplify(geo, pts):
+    """The indices of ``pts`` that :func:`simplify` keeps (see there); empty when ``pts`` is
+    infeasible."""
+    need = pixel_path_mindis(geo, pts)
+    n = pts.shape[0]
+    keep = np.empty(n, dtype=np.int64)
+    if need < 0.0:
+        return keep[:0]
+    keep[0] = 0
+    m = 1
+    i = 0
     while i < n - 1:
-        lo, step, hi = i + 1, 1, None
+        lo, step, hi = i + 1, 1, -1
+        ax, ay = pts[i, 0], pts[i, 1]
         while lo < n - 1:  # doubling: lo is reachable from i; look for an unreachable hi
             j = min(lo + step, n - 1)
-            if not ok(pts[i], pts[j]):
+            if not segment_clears(geo, ax, ay, pts[j, 0], pts[j, 1], need):
                 hi = j
                 break
             lo, step = j, 2 * step
-        if hi is not None:
+        if hi >= 0:
             while hi - lo > 1:  # bisection between a reachable lo and an unreachable hi
                 mid = (lo + hi) // 2
-                if ok(pts[i], pts[mid]):
+                if segment_clears(geo, ax, ay, pts[mid, 0], pts[mid, 1], need):
                     lo = mid
                 else:
                     hi = mid
-        out.append(pts[lo])
+        keep[m] = lo
+        m += 1
         i = lo
-    return np.array(out)
+    return keep[:m]
+
+
+def simplify(problem: Problem, pts: np.ndarray) -> np.ndarray | None:
+    """Greedy line-of-sight simplification of an ant's polyline that keeps its ``mindis`` (see the
+    module docstring); None when the polyline itself is infeasible.
+
+    From each anchor, the farthest following point reached by a segment that clears the
+    polyline's exact ``mindis`` (doubling, then bisection), found by verdict-only checks
+    (:func:`~habc_gym.geometry.kernels.segment_clears`) in one compiled loop."""
+    pts = np.ascontiguousarray(pts, dtype=np.float64)
+    keep = _simplify(problem.geometry.args, pts)
+    return pts[keep] if len(keep) else None
 
 
 class IAACO(Peer):

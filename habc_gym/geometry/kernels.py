@@ -24,8 +24,9 @@ clearance the search caches, and every ``mindis`` it scores, is exact; feasibili
 Slow numpy versions of each live in :mod:`habc_gym.geometry.reference` and the tests compare them.
 
 Every segment check of a run, whoever asks it, ends in :func:`segment_check`,
-:func:`segment_feasible`, :func:`segment_mindis_exact`, :func:`path_min_clearance` or
-:func:`nearest_feature`, so the cost count lives in ``geo`` too: its last item is an int64 *tally*
+:func:`segment_feasible`, :func:`segment_clears`, :func:`segment_mindis_exact`,
+:func:`path_min_clearance`, :func:`pixel_path_mindis` or :func:`nearest_feature`, so the cost
+count lives in ``geo`` too: its last item is an int64 *tally*
 (:data:`T_CALLS` ... :data:`T_ALLOC`) to which these kernels add the segments they check, the
 samples they walk and the cells they scan, RRT* the tree nodes it visits, and a few Python callers
 their own costs. The tally is only ever added to, and its counts depend on the inputs alone, so
@@ -338,6 +339,27 @@ def segment_feasible(geo, ax, ay, bx, by):
 
 
 @njit(cache=True)
+def segment_clears(geo, ax, ay, bx, by, need):
+    """Verdict only: True when segment a-b is feasible and clears ``need`` (``need >= r``), the
+    verdict of ``segment_check(geo, a, b, need) >= need`` with nothing beyond ``need`` measured.
+
+    Both compare the same exact distance, ``sqrt`` of the least :func:`_seg_dist2` over the
+    obstacle centres, with ``need``; the walk's starting radius sits a hair above ``need`` so that
+    a distance below ``need`` is never lost to the rounding of ``need * need``."""
+    occ, dist, near_y, near_x, r, min_len, h, tally = geo
+    dx = bx - ax
+    dy = by - ay
+    length = math.sqrt(dx * dx + dy * dy)
+    if 0.0 < length < min_len:
+        tally[T_CALLS] += 1
+        return False
+    need = max(r, need)
+    got, steps, cells = _closer_than(occ, dist, ax, ay, bx, by, need * (1.0 + 1e-9) + 1e-12, h, need)
+    _charge_segment(tally, steps, cells)
+    return got >= need
+
+
+@njit(cache=True)
 def segment_mindis_exact(geo, ax, ay, bx, by):
     """Exact minimum distance from segment a-b to the obstacle centres (a point's clearance when
     a = b); ``geo``'s clearance and segment limits play no part."""
@@ -356,6 +378,60 @@ def path_check(geo, path):
     for i in range(n - 1):
         out[i] = segment_check(geo, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1])
     return out
+
+
+@njit(cache=True)
+def pixel_path_mindis(geo, pts):
+    """Exact ``mindis`` of a pixel path (inner vertices on pixel centres, steps of about a pixel:
+    IAACO's ants), -1.0 when it is infeasible: the number ``path_min_clearance(geo, pts, 0)``
+    gives, with only the steps that may hold the minimum measured.
+
+    ``ub``, the least clearance of an inner vertex (exact, from the distance field), bounds the
+    minimum from above; clearance is 1-Lipschitz, so a step between vertices clearing ``c_a`` and
+    ``c_b`` clears at least ``min(c_a, c_b) - length / 2``. Steps whose bound exceeds ``ub`` (by a
+    margin far above rounding) cannot hold the minimum nor be infeasible when the rest are not;
+    the others (and the steps out of the start and into the goal) are measured exactly, each walk
+    starting a hair above the best so far, so the result is the same least squared distance's root
+    over the same obstacle centres."""
+    occ, dist, near_y, near_x, r, min_len, h, tally = geo
+    n = pts.shape[0]
+    for k in range(n - 1):
+        dx = pts[k + 1, 0] - pts[k, 0]
+        dy = pts[k + 1, 1] - pts[k, 1]
+        length = math.sqrt(dx * dx + dy * dy)
+        if 0.0 < length < min_len:
+            tally[T_CALLS] += 1
+            return -1.0
+    if n < 3:
+        return path_min_clearance(geo, pts, 0.0)
+    clear = np.empty(n)
+    ub = np.inf
+    for k in range(1, n - 1):
+        clear[k] = dist[int(pts[k, 1]) + 1, int(pts[k, 0]) + 1]
+        if clear[k] < ub:
+            ub = clear[k]
+    best = ub * (1.0 + 1e-9) + 1e-12
+    steps = 0
+    cells = 0
+    calls = 0
+    for k in range(n - 1):
+        if 0 < k < n - 2:
+            dx = pts[k + 1, 0] - pts[k, 0]
+            dy = pts[k + 1, 1] - pts[k, 1]
+            if min(clear[k], clear[k + 1]) - 0.5 * math.sqrt(dx * dx + dy * dy) - 1e-6 > ub:
+                continue
+        calls += 1
+        got, st, ce = _closer_than(occ, dist, pts[k, 0], pts[k, 1], pts[k + 1, 0], pts[k + 1, 1],
+                                   best * (1.0 + 1e-9) + 1e-12, h, r)
+        steps += st
+        cells += ce
+        if got < r:
+            _charge_path(tally, calls, steps, cells)
+            return -1.0
+        if got < best:
+            best = got
+    _charge_path(tally, calls, steps, cells)
+    return best
 
 
 @njit(cache=True)

@@ -159,6 +159,69 @@ def test_path_min_clearance_is_the_minimum_of_path_check(name, r, maps_under_tes
     assert feasible >= 5
 
 
+def pixel_walk(rng: np.random.Generator, occ: np.ndarray, n: int) -> np.ndarray:
+    """A random 8-neighbour walk over free pixel centres, with sub-pixel start and goal points
+    near its first and last pixels (as IAACO's ants give them)."""
+    h, w = occ.shape
+    free = np.argwhere(~occ)
+    r, c = free[rng.integers(len(free))]
+    cells = [(int(c), int(r))]
+    for _ in range(n):
+        for _ in range(20):
+            dr, dc = rng.integers(-1, 2, size=2)
+            nr, nc = cells[-1][1] + dr, cells[-1][0] + dc
+            if (dr or dc) and 0 <= nr < h and 0 <= nc < w and not occ[nr, nc]:
+                cells.append((int(nc), int(nr)))
+                break
+    pts = np.array(cells, dtype=np.float64)
+    pts[0] += rng.uniform(-0.5, 0.5, 2)
+    pts[-1] += rng.uniform(-0.5, 0.5, 2)
+    return pts
+
+
+@pytest.mark.parametrize(("name", "r", "min_len"), [("random60", 0.5, 0.0), ("random60", 1.0, 0.0),
+                                                    ("maze21", 0.5, 0.0), ("dense30", 0.5, 0.0),
+                                                    ("dense30", 1.0, 0.0), ("empty40", 2.0, 0.0),
+                                                    ("random60", 0.5, 1.2)])
+def test_pixel_path_mindis_is_path_min_clearance_bit_for_bit(name, r, min_len, maps_under_test) -> None:
+    """IAACO's shortcut: on pixel walks it gives exactly path_min_clearance's number (the same
+    root of the same squared distance), -1 exactly where that says infeasible."""
+    occ = maps_under_test[name]
+    args = field_args(occ)
+    rng = np.random.default_rng(zlib.crc32(name.encode()) + int(4 * r))
+    feasible = 0
+    for i in range(200):
+        pts = pixel_walk(rng, occ, int(rng.integers(1, (4, 30, 120)[i % 3])))
+        want = float(kernels.path_min_clearance(geo(args, r, min_len), pts, 0.0))
+        got = float(kernels.pixel_path_mindis(geo(args, r, min_len), pts))
+        assert got == want, (i, pts.tolist())
+        feasible += want >= 0
+    assert feasible >= 20 and (min_len == 0 or feasible < 150)  # short steps refused where min_len asks
+
+
+@pytest.mark.parametrize("name", ["random60", "maze21", "dense30", "gap40"])
+def test_segment_clears_is_segment_checks_verdict(name, maps_under_test) -> None:
+    """The verdict-only check agrees with ``segment_check(a, b, need) >= need`` everywhere, at
+    ``need`` equal to the segment's own exact clearance (a tie) and just around it too."""
+    occ = maps_under_test[name]
+    args = field_args(occ)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))
+    ties = 0
+    for r in (0.5, 1.0):
+        g = geo(args, r)
+        for a, b in random_segments(rng, occ.shape, 300):
+            exact = k_exact(args, a, b)
+            needs = [r, r + 0.3, exact, np.nextafter(exact, 0.0), np.nextafter(exact, np.inf), exact + 1.0]
+            for need in needs:
+                if need < r:
+                    continue
+                want = k_check(args, a, b, r, need=need) >= need
+                got = kernels.segment_clears(g, float(a[0]), float(a[1]), float(b[0]), float(b[1]), float(need))
+                assert got == want, (a.tolist(), b.tolist(), need)
+                ties += bool(need == exact and want)
+    assert ties > 20  # the tie case was met, and held
+
+
 quarter = st.integers(-2, 4 * 59 + 2).map(lambda v: v / 4.0)
 anywhere = st.floats(-0.5, 59.5, allow_nan=False)
 coord = st.one_of(quarter, anywhere)
