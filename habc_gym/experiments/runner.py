@@ -122,6 +122,16 @@ def _warm_up_once() -> None:
         _WARM = True
 
 
+def _share_once() -> None:
+    """Share initial populations between this process's runs (the runs of one instance and seed
+    that start from the same RRT* call build it once; every run's result stays the same:
+    :mod:`habc_gym.init.population`)."""
+    from habc_gym.init import population
+
+    if population._shared is None:
+        population.share_initial_populations(True)
+
+
 def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]:
     """Run one task (``instance`` spec dict, ``algorithm``, ``seed``, ``budget``, ``min_clearance``)
     and return its record (without the fields the main process adds)."""
@@ -130,6 +140,7 @@ def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]
 
     if "seconds" in task["budget"]:
         _warm_up_once()
+    _share_once()
     t0, c0 = time.perf_counter(), time.process_time()
     spec = InstanceSpec.from_dict(task["instance"])
     if grid is None:

@@ -1,9 +1,23 @@
-"""Build the initial population from repeated RRT* runs, and the scout phase's best-of-k restart."""
+"""Build the initial population from repeated RRT* runs, and the scout phase's best-of-k restart.
+
+**Shared initial populations** (:func:`share_initial_populations`, off by default). HABC-GA under
+the paper preset, its four ablations and the waypoint peers all start from the same call: the
+same RRT* on the same problem, the same population size and escalation, a generator in the same
+state (the run's seed). With sharing on, :func:`grow_population` keeps its last few results of
+such calls (no deadlines, no seeds, no fallback, no time cap: the calls whose result is a
+function of their arguments alone) and answers a repeated call from memory: the same paths (new
+copies), the same RRT* level reached, the generator put in the state the call left it in, and
+the call's geometric cost added to the problem's tally, so that the run, its evaluations and its
+checks are those of a run that built the population itself. ``habc-gym experiment`` turns it
+on, for the protocol's runs of one instance and seed come one after the other.
+"""
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
+from collections import OrderedDict
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -24,7 +38,65 @@ QuickPaths = Callable[[Problem, "float | None"], "list[np.ndarray]"]
 QUICK_CELLS = 1_000_000
 
 
+#: How many results :func:`grow_population` keeps while sharing is on.
+SHARED_KEPT = 4
+_shared: OrderedDict[tuple, tuple] | None = None
+#: ``hits`` and ``misses`` of the shared populations since sharing was turned on.
+shared_stats = {"hits": 0, "misses": 0}
+
+
+def share_initial_populations(on: bool = True) -> None:
+    """Turn the sharing of initial populations on or off (see the module docstring); turning it
+    on (again) empties what was kept."""
+    global _shared
+    _shared = OrderedDict() if on else None
+    shared_stats.update(hits=0, misses=0)
+
+
+def _shared_key(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator,
+                max_attempts: int | None, max_iterations: int | None) -> tuple:
+    grid = problem.grid
+    occupancy = hashlib.sha1(np.ascontiguousarray(grid.occupied).tobytes()).hexdigest()
+    state = rng.bit_generator.state
+    return (occupancy, grid.height, grid.width, tuple(problem.start), tuple(problem.goal), problem.min_clearance,
+            problem.min_segment, problem.geometry.args[6], repr(rrt), size, max_attempts, max_iterations,
+            repr(sorted(state.items())))
+
+
 def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator, *,
+                    max_attempts: int | None = None, max_iterations: int | None = None,
+                    fallback: PathSource | None = None, soft_deadline: float | None = None,
+                    deadline: float | None = None, quick: QuickPaths | None = None,
+                    seeded: Sequence[np.ndarray] = ()) -> tuple[list[np.ndarray], RRTStar]:
+    """Run RRT* until ``size`` feasible paths exist (:func:`_grow_population`'s docstring); a
+    repeated call is answered from the shared populations when sharing is on (module docstring)."""
+    pure = (_shared is not None and fallback is None and soft_deadline is None and deadline is None
+            and not seeded and isinstance(rrt, RRTStar) and rrt.rrt_time_cap is None)
+    if not pure:
+        return _grow_population(problem, rrt, size, rng, max_attempts=max_attempts, max_iterations=max_iterations,
+                                fallback=fallback, soft_deadline=soft_deadline, deadline=deadline, quick=quick,
+                                seeded=seeded)
+    assert _shared is not None
+    key = _shared_key(problem, rrt, size, rng, max_attempts, max_iterations)
+    kept = _shared.get(key)
+    if kept is not None:
+        _shared.move_to_end(key)
+        shared_stats["hits"] += 1
+        paths, reached, state, cost = kept
+        rng.bit_generator.state = state
+        problem.geometry.tally += cost
+        return [p.copy() for p in paths], reached
+    shared_stats["misses"] += 1
+    before = problem.geometry.snapshot()
+    paths, reached = _grow_population(problem, rrt, size, rng, max_attempts=max_attempts,
+                                      max_iterations=max_iterations)
+    _shared[key] = ([p.copy() for p in paths], reached, rng.bit_generator.state, problem.geometry.tally - before)
+    while len(_shared) > SHARED_KEPT:
+        _shared.popitem(last=False)
+    return paths, reached
+
+
+def _grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Generator, *,
                     max_attempts: int | None = None, max_iterations: int | None = None,
                     fallback: PathSource | None = None, soft_deadline: float | None = None,
                     deadline: float | None = None, quick: QuickPaths | None = None,
