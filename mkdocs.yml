@@ -25,6 +25,7 @@ nav:
       - Agents: agents.md
       - Experiments: experiments.md
       - Maps and instances: maps.md
+      - Extending the planner: extending.md
   - The paper:
       - How we read the paper: paper.md
       - The paper's claims: paper_claims.md
