@@ -29,11 +29,11 @@ def test_the_python_examples_run_and_use_what_they_plug_in(registry, capsys) -> 
     code = blocks("python")
     assert len(code) == 2
     scope: dict = {}
-    exec(compile(code[0], f"{PAGE}:crossover", "exec"), scope)  # noqa: S102 - the page's own example
+    exec(compile(code[0], f"{PAGE}:crossover", "exec"), scope)
     planner = scope["planner"]
     assert planner.counters["crossover.attempts"] > 0 and planner.generation == 20
     assert type(planner.employed.crossover).__name__ == "MidpointSwap"
-    exec(compile(code[1], f"{PAGE}:register", "exec"), scope)  # noqa: S102
+    exec(compile(code[1], f"{PAGE}:register", "exec"), scope)
     result = scope["result"]
     assert result.algorithm == "HABC-GA-greedy" and result.evaluations >= 2000
     assert result.settings["p_c"] == 0.9 and result.settings["p_m"] == 0.3
