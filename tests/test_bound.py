@@ -91,7 +91,8 @@ def test_a_door_caps_the_clearance(maps) -> None:
     prob = maps.make_problem_fn(occ, maps.GAP_START, maps.GAP_GOAL)
     b = lower_bound(prob)
     # the best path through the gap clears 3 px (wall pixels at rows 25 and 31)
-    assert 3.0 <= b.clearance <= 3.0 + math.sqrt(0.5) + 1e-9
+    assert b.clearance == 3.0
+    assert b.grid_clearance == pytest.approx(3.0 + math.sqrt(0.5))
     assert b.length > math.dist(maps.GAP_START, maps.GAP_GOAL)  # it must bend to the gap
 
 
@@ -193,7 +194,8 @@ def test_corridor_bound_equals_the_simple_one_where_the_ladder_cannot_help(maps)
     occ[maps.GAP_ONE_Y, maps.GAP_WALL_X] = True
     row = sum(maps.GAP_FIVE_ROWS) / 2
     b = lower_bound(maps.make_problem_fn(occ, (5.0, row), (35.0, row)))
-    assert b.clearance == pytest.approx(3.0 + math.sqrt(0.5))
+    assert b.clearance == 3.0  # the jambs at rows 25 and 31: exactly 3 px
+    assert b.grid_clearance == pytest.approx(3.0 + math.sqrt(0.5))  # the cell centres' cap
     assert b.objective == b.simple
 
 
@@ -206,7 +208,8 @@ def test_corridor_bound_on_a_narrow_gap_against_a_wide_detour(maps) -> None:
     b = lower_bound(prob)
     # the simple bound takes the gap's length and the opening's clearance
     assert b.length == pytest.approx(80.0)
-    assert b.clearance == pytest.approx(15.0 + HALF_DIAG)
+    assert b.clearance == 15.5  # the opening's jambs at rows 49 and 80
+    assert b.grid_clearance == pytest.approx(15.0 + HALF_DIAG)
     # independently: L(m) is constant for m in (v_j + 0.707, v_(j+1) + 0.707] between the distinct
     # centre clearances v_j, so inf over m of w1 L(m) + w2 / m is taken at the right ends
     centre = prob.field.map_clearance

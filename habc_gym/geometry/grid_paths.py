@@ -41,21 +41,25 @@ def _allowed(values, level, r, c, dr, dc, h, w):
 
 
 @njit(cache=True)
-def _geodesic16(values, level, moves, sr, sc, gr, gc, heur, best, parent):
+def _geodesic16(values, level, moves, sr, sc, gr, gc, heur, best, parent, limit):
     """A* over cell centres with the moves of :data:`MOVES16`, each as long as its straight line,
     over the cells whose ``values >= level`` (see :func:`_allowed`). The heuristic is ``heur`` (a
     consistent one: distances to the goal over a mask that contains this one) or, when ``heur`` is
     empty, the straight line to the goal (consistent, since no move is shorter than its straight
     line); so the keys taken from the heap never decrease, and the goal's is its distance.
 
-    Returns ``(length, neck)``: the shortest length and the smallest value over the cells the path
-    found uses (its cells and the cells its knight moves cross); ``(inf, -inf)`` without a path.
+    Returns ``(length, neck, expanded, complete)``: the shortest length and the smallest value over
+    the cells the path found uses (its cells and the cells its knight moves cross), ``(inf,
+    -inf)`` without a path; how many cells the search expanded; and True. After ``limit``
+    expansions the search stops: ``length`` is then the key it had reached, a lower bound of the
+    shortest length (every path to the goal crosses the search's frontier, and a consistent
+    heuristic never overestimates), ``neck`` is ``-inf`` and ``complete`` False.
 
     ``best`` and ``parent`` are work arrays of ``values``' shape, all ``inf`` and ``-1``; they are
     left so (only the cells touched are reset, so a search that stays near its path is cheap)."""
     w = values.shape[1]
     touched = [sr * w + sc]
-    result = _search16(values, level, moves, sr, sc, gr, gc, heur, best, parent, touched)
+    result = _search16(values, level, moves, sr, sc, gr, gc, heur, best, parent, touched, limit)
     bf = best.ravel()
     pf = parent.ravel()
     for v in touched:
@@ -65,7 +69,7 @@ def _geodesic16(values, level, moves, sr, sc, gr, gc, heur, best, parent):
 
 
 @njit(cache=True)
-def _search16(values, level, moves, sr, sc, gr, gc, heur, best, parent, touched):
+def _search16(values, level, moves, sr, sc, gr, gc, heur, best, parent, touched, limit):
     """The search of :func:`_geodesic16`; appends every cell whose distance it sets to ``touched``."""
     h, w = values.shape
     guided = heur.shape[0] > 0
@@ -73,14 +77,18 @@ def _search16(values, level, moves, sr, sc, gr, gc, heur, best, parent, touched)
     lengths = np.sqrt((moves[:, 0] ** 2 + moves[:, 1] ** 2).astype(np.float64))
     h0 = heur[sr, sc] if guided else math.hypot(gr - sr, gc - sc)
     heap = [(h0, 0.0, sr * w + sc)]
+    expanded = 0
     while heap:
-        _, d, v = heapq.heappop(heap)
+        key, d, v = heapq.heappop(heap)
         r = v // w
         c = v - r * w
         if d > best[r, c]:
             continue
         if r == gr and c == gc:
             break
+        if expanded >= limit:
+            return key, -np.inf, expanded, False
+        expanded += 1
         for k in range(moves.shape[0]):
             dr = moves[k, 0]
             dc = moves[k, 1]
@@ -98,7 +106,7 @@ def _search16(values, level, moves, sr, sc, gr, gc, heur, best, parent, touched)
                 touched.append(nr * w + nc)
                 heapq.heappush(heap, (nd + rest, nd, nr * w + nc))
     if best[gr, gc] == np.inf:
-        return np.inf, -np.inf
+        return np.inf, -np.inf, expanded, True
     neck = values[gr, gc]
     r, c = gr, gc
     while parent[r, c] >= 0:
@@ -113,7 +121,7 @@ def _search16(values, level, moves, sr, sc, gr, gc, heur, best, parent, touched)
         if abs(dc) == 2:
             neck = min(neck, values[pr, pc + dc // 2], values[r, pc + dc // 2])
         r, c = pr, pc
-    return best[gr, gc], neck
+    return best[gr, gc], neck, expanded, True
 
 
 @njit(cache=True)
@@ -166,14 +174,25 @@ def geodesic16_level(values: np.ndarray, level: float, start: tuple[int, int], g
     only makes the search faster. ``work``: :func:`work_arrays` for ``values`` to reuse between
     searches (they are left as they were given).
     """
+    length, neck, _, _ = search16(values, level, start, goal, heuristic, work)
+    return length, neck
+
+
+def search16(values: np.ndarray, level: float, start: tuple[int, int], goal: tuple[int, int],
+             heuristic: np.ndarray | None = None, work: tuple[np.ndarray, np.ndarray] | None = None,
+             limit: int | None = None) -> tuple[float, float, int, bool]:
+    """:func:`geodesic16_level` with a cap: ``(length, neck, expanded, complete)``. After ``limit``
+    expanded cells (None: no cap) the search stops with ``complete`` False, ``length`` a lower
+    bound of the shortest length (the key its frontier had reached) and ``neck`` ``-inf``."""
     values = np.ascontiguousarray(values)
     if not (values[start] >= level and values[goal] >= level):
-        return math.inf, -math.inf
+        return math.inf, -math.inf, 0, True
     heur = _NO_HEURISTIC if heuristic is None else np.ascontiguousarray(heuristic, dtype=np.float64)
     best, parent = work_arrays(values.shape) if work is None else work
-    length, neck = _geodesic16(values, float(level), MOVES16, start[0], start[1], goal[0], goal[1], heur,
-                               best, parent)
-    return float(length), float(neck)
+    cap = np.iinfo(np.int64).max if limit is None else max(int(limit), 0)
+    length, neck, expanded, complete = _geodesic16(values, float(level), MOVES16, start[0], start[1], goal[0],
+                                                   goal[1], heur, best, parent, cap)
+    return float(length), float(neck), int(expanded), bool(complete)
 
 
 def work_arrays(shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
