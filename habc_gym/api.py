@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from collections.abc import Callable, Sequence
@@ -36,7 +37,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
          config: PlannerConfig | None = None, generations: int | None = None, evaluations: int | None = None,
          seconds: float | None = None, checks: int | None = None, seed: int | None = 0,
          weights: Weights | None = None, unknown: str = "occupied", policy: Any = "paper",
-         callback: Callable[[Any], None] | None = None, **settings: Any) -> PlanResult:
+         callback: Callable[[Any], None] | None = None, certify: bool = False, **settings: Any) -> PlanResult:
     """Plan a path with HABC-GA.
 
     Args:
@@ -72,6 +73,9 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         callback: called with the planner after its initial population and after every generation
             (:class:`~habc_gym.planner.HABCGA`'s ``callback``: progress displays); not called under a
             ``policy`` other than ``"paper"``.
+        certify: after the run, outside its budget, compute the problem's lower bound of ``f``
+            (:func:`habc_gym.bound.lower_bound`) and attach it with the gap to it: the result's
+            ``certificate``, ``lower_bound`` and ``gap`` (:func:`certify_result`).
         **settings: any :class:`PlannerConfig` field, overriding the preset (e.g. ``pop_size=30``),
             among them ``max_vertices`` (return at most that many vertices) and
             ``simplify_tolerance``.
@@ -90,6 +94,8 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         raise InputError(f"config={config!r}: expected a PlannerConfig (or preset='name')")
     if unknown not in ("occupied", "free"):
         raise InputError(f"unknown={unknown!r}: expected 'occupied' or 'free'")
+    if not isinstance(certify, bool):
+        raise InputError(f"certify={certify!r}: expected True or False")
     if callback is not None and not callable(callback):
         raise InputError(f"callback={callback!r}: expected a callable or None")
     name = None
@@ -118,12 +124,32 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         from habc_gym.envs.rollout import plan_with_policy
 
         model, label = resolve_policy(policy)
-        return plan_with_policy(model, grid, start, goal, cfg, budget, seed, label=label, name=name,
-                                started=started)
+        result = plan_with_policy(model, grid, start, goal, cfg, budget, seed, label=label, name=name,
+                                  started=started)
+        if certify:
+            certify_result(result, Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
+                                           min_segment=cfg.min_segment))
+        return result
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
                       min_segment=cfg.min_segment)
     result = HABCGA(problem, cfg, budget, seed=seed, callback=callback, started=started).run()
     result.instance = name
+    if certify:
+        certify_result(result, problem)
+    return result
+
+
+def certify_result(result: PlanResult, problem: Problem) -> PlanResult:
+    """Attach to ``result`` (a path on ``problem``) its certificate: the problem's lower bound of
+    ``f`` (:func:`habc_gym.bound.lower_bound`, the corridor bound), the gap ``f / bound - 1`` and
+    the seconds the bound took (the result's ``seconds`` leave them out). Returns ``result``."""
+    from habc_gym.bound import lower_bound
+
+    started = time.perf_counter()
+    bound = lower_bound(problem)
+    seconds = time.perf_counter() - started
+    gap = result.objective / bound.objective - 1.0 if bound.objective > 0 else math.inf
+    result.certificate = {"lower_bound": bound.objective, "gap": gap, "seconds": seconds, "bound": bound.to_dict()}
     return result
 
 

@@ -122,6 +122,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="write the result JSON here")
     p.add_argument("--figure", type=Path,
                    help=f"write a picture of the path here ({', '.join(FIGURE_SUFFIXES)})")
+    p.add_argument("--certify", action="store_true",
+                   help="after the run (outside its budget) compute the lower bound of f (habc-gym bound's) and "
+                        "add lower_bound and gap = f / lower_bound - 1 to the result and the output line")
     p.add_argument("--quiet", action="store_true", help="print nothing on success (no progress line either)")
     p.add_argument("--policy", default="paper", metavar="paper|learned|PATH.zip",
                    help="policy of the per-generation knobs: paper (the preset's fixed settings, default), "
@@ -187,7 +190,7 @@ def _plan(args: argparse.Namespace) -> int:
         result = plan(grid, args.start, args.goal, instance=args.instance, config=config,
                       generations=args.generations, evaluations=args.evaluations, seconds=args.seconds,
                       checks=args.checks, seed=args.seed, unknown=args.unknown, policy=args.policy,
-                      callback=progress)
+                      callback=progress, certify=args.certify)
     except NoFeasiblePath as exc:
         if args.out is not None:
             _write_json(args.out, {"feasible": False, "reason": str(exc), "map": args.map, "instance": args.instance,
@@ -220,7 +223,10 @@ def _plan(args: argparse.Namespace) -> int:
                  f"{result.polish['vertices_before']} vertices)")
               + ("" if result.simplify is None else
                  f" (simplified from f={result.simplify['objective_before']:.4f}, "
-                 f"{result.simplify['vertices_before']} vertices)"))
+                 f"{result.simplify['vertices_before']} vertices)")
+              + ("" if result.certificate is None else
+                 f" lower_bound={result.certificate['lower_bound']:.4f} gap={100 * result.certificate['gap']:.2f}% "
+                 f"(bound in {result.certificate['seconds']:.2f} s)"))
     return EXIT_OK
 
 
@@ -370,7 +376,8 @@ def _bound(args: argparse.Namespace) -> int:
             print(json.dumps({"name": str(label), **b.to_dict()}))
         else:
             print(f"{label}: bound={b.objective:.4f} (L={b.corridor_length:.2f} C={b.corridor_clearance:.3f}) "
-                  f"simple={b.simple:.4f} L*={b.length:.2f} C*={b.clearance:.3f} searches={b.searches}")
+                  f"simple={b.simple:.4f} L*={b.length:.2f} C*={b.clearance:.3f} (cells {b.grid_clearance:.3f}) "
+                  f"searches={b.searches}" + ("" if b.complete else " (work cap reached)"))
     return EXIT_OK
 
 

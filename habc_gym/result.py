@@ -29,6 +29,11 @@ class PlanResult:
     ``tolerance`` and ``max_vertices``, and the ``seconds`` it took (included in ``seconds``).
     ``budget_note`` says when a checks budget was overrun by the initial population alone
     (otherwise a run uses at most its checks plus one generation's cost); None otherwise.
+    ``certificate`` is None unless the run was certified (``plan(..., certify=True)``, ``habc-gym
+    plan --certify``): then it holds ``lower_bound`` (the corridor bound of
+    :func:`habc_gym.bound.lower_bound`: no feasible path has a lower ``f``), ``gap`` (``objective /
+    lower_bound - 1``: at most how much better any path could be), the ``seconds`` it took (after
+    the run, outside its budget and not in ``seconds``) and the bound's parts (``bound``).
     """
 
     start: tuple[float, float]
@@ -55,6 +60,17 @@ class PlanResult:
     simplify: dict[str, Any] | None = None
     checks: int = 0
     budget_note: str | None = None
+    certificate: dict[str, Any] | None = None
+
+    @property
+    def lower_bound(self) -> float | None:
+        """The certified lower bound of ``f`` (None when the run was not certified)."""
+        return None if self.certificate is None else self.certificate["lower_bound"]
+
+    @property
+    def gap(self) -> float | None:
+        """``objective / lower_bound - 1`` (None when the run was not certified)."""
+        return None if self.certificate is None else self.certificate["gap"]
 
     @property
     def safety(self) -> float:
@@ -95,4 +111,7 @@ class PlanResult:
             "polish": self.polish,
             "simplify": self.simplify,
             "budget_note": self.budget_note,
+            "lower_bound": self.lower_bound,
+            "gap": self.gap,
+            "certificate": self.certificate,
         }

@@ -288,3 +288,53 @@ def test_corridor_bound_is_the_least_term_over_its_whole_ladder(kind, maps) -> N
         assert (1 - TOLERANCE) * min(terms) - 1e-12 <= b.objective <= min(terms) + 1e-12
         assert lower_bound(prob, ratio=ratio, tolerance=0.0).objective == pytest.approx(min(terms), rel=1e-12)
         assert b.searches < len(terms) or len(terms) <= 3
+
+
+# -- the certificate ------------------------------------------------------------------------------
+def test_plan_certify_adds_the_lower_bound_and_the_gap(maps) -> None:
+    from habc_gym import plan
+    from habc_gym.errors import InputError
+
+    occ = maps.gap_map()
+    plain = plan(occ, maps.GAP_START, maps.GAP_GOAL, generations=5, seed=1)
+    assert plain.certificate is None and plain.lower_bound is None and plain.to_dict()["gap"] is None
+    result = plan(occ, maps.GAP_START, maps.GAP_GOAL, generations=5, seed=1, certify=True)
+    expected = lower_bound(maps.make_problem_fn(occ, maps.GAP_START, maps.GAP_GOAL)).objective
+    assert result.lower_bound == expected <= result.objective
+    assert result.gap == pytest.approx(result.objective / expected - 1.0, rel=1e-12) and result.gap >= 0
+    assert result.certificate["seconds"] > 0 and result.certificate["bound"]["objective"] == expected
+    # the same run otherwise: certifying comes after it and outside its budget
+    assert result.objective == plain.objective and np.array_equal(result.path, plain.path)
+    data = result.to_dict()
+    assert data["lower_bound"] == expected and data["gap"] == result.gap
+    with pytest.raises(InputError, match="certify"):
+        plan(occ, maps.GAP_START, maps.GAP_GOAL, generations=5, certify="yes")
+
+
+def test_cli_plan_certify_prints_and_writes_the_gap(tmp_path, capsys) -> None:
+    import json
+
+    out = tmp_path / "result.json"
+    assert main(["plan", "--instance", "D_SD", "--generations", "3", "--certify", "--out", str(out)]) == 0
+    line = capsys.readouterr().out
+    data = json.loads(out.read_text())
+    assert data["lower_bound"] <= data["objective"]
+    assert data["gap"] == pytest.approx(data["objective"] / data["lower_bound"] - 1.0, rel=1e-12)
+    assert f"lower_bound={data['lower_bound']:.4f}" in line and f"gap={100 * data['gap']:.2f}%" in line
+    assert main(["plan", "--instance", "D_SD", "--generations", "3", "--out", str(out)]) == 0
+    assert json.loads(out.read_text())["lower_bound"] is None
+
+
+def test_cli_bound_prints_the_exact_neck_beside_the_cells(tmp_path, capsys) -> None:
+    import json
+
+    occ = np.zeros((41, 61), dtype=bool)
+    occ[:, 30] = True
+    occ[20, 30] = False  # a 1 px door
+    file = tmp_path / "door.npy"
+    np.save(file, occ)
+    assert main(["bound", str(file), "--start", "10", "20", "--goal", "50", "20", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["clearance"] == 1.0 and out["grid_clearance"] == pytest.approx(1.0 + math.sqrt(0.5))
+    assert main(["bound", str(file), "--start", "10", "20", "--goal", "50", "20"]) == 0
+    assert "C*=1.000 (cells 1.707)" in capsys.readouterr().out
