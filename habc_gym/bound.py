@@ -9,16 +9,26 @@ widest such chain plus 0.707) is kept beside it as ``grid_clearance``: the diagr
 it, and up to 0.707 below (a 1 px door: 1.0 where the cells allow 1.71). :func:`neck` skips the
 diagram where the endpoints decide.
 
+**The cells' values.** A path whose every point clears ``c`` lies in cells that hold a point
+clearing ``c``: those whose *value*, an upper bound of the largest clearance over the cell's
+closed square, is at least ``c``. The value is taken from the diagram
+(:func:`~habc_gym.geometry.voronoi.cell_max_clearance`: the largest clearance over a square is
+at a corner, at a diagram vertex inside it or where a ridge crosses its border) and is never above
+the centre's clearance plus 0.707 (clearance is 1-Lipschitz, and no point of a cell is more than
+0.707 from its centre), which it replaces: a door is closed above the largest clearance its
+cells hold, not 0.707 above its centre's (a 1 px door's pixel: 1.12 where the centre said 1.71),
+so fewer short routes through doors the plane does not pass at a level count at that level.
+Without a ladder (``C*`` at ``min_clearance``) the centres' clearance plus 0.707 serves.
+
 **The simple bound** ``w1 L* + w2 / C*``. ``L*`` bounds the length of any feasible path from
 below, up to grid resolution: ``L(r)`` with ``r`` the problem's ``min_clearance``, where ``L(c)`` is
-the shortest 16-neighbourhood path over the cells that may hold a point clearing ``c`` (centre
-clearance ``>= c - 0.707``), divided by the largest stretch of that neighbourhood (1.027), less the
-two endpoints' offsets from their cell centres, and never below the straight line.
+the shortest 16-neighbourhood path over the cells whose value is at least ``c``, divided by the
+largest stretch of that neighbourhood (1.027), less the two endpoints' offsets from their cell
+centres, and never below the straight line.
 
-**The corridor bound** (``objective``, never below the simple one). Clearance is 1-Lipschitz, so
-a point clearing ``c`` lies in a cell whose centre clears ``c - 0.707``: a path whose ``mindis``
-is ``m`` lies in the cells that may hold a point clearing ``m``, and as the simple bound's
-argument shows for ``r``, its length is at least ``L(m)``. ``L`` does not decrease with ``c``
+**The corridor bound** (``objective``, never below the simple one). A path whose ``mindis`` is
+``m`` lies in the cells whose value is at least ``m``, and as the simple bound's argument shows
+for ``r``, its length is at least ``L(m)``. ``L`` does not decrease with ``c``
 (a higher level keeps fewer cells). Take levels ``r = C_1 < C_2 < ... < C_k < C*`` and
 ``C_(k+1) = C*``. A feasible path has ``r <= m <= C*``, so some ``i`` has
 ``C_i <= m <= C_(i+1)``; then its length is at least ``L(m) >= L(C_i)`` and ``1 / m >= 1 / C_(i+1)``, so
@@ -38,8 +48,8 @@ the bound is the minimum above over it, to :data:`TOLERANCE`. Few of its levels 
 every cell's distance to the goal at the level ``r``, which no higher level's distance undercuts;
 on maps over :data:`GUIDE_CELLS` cells by the straight line):
 
-* the shortest path found at ``C_j`` stays in the mask up to the smallest centre clearance among
-  the cells it uses (its neck) ``+ 0.707``, so ``L`` is known, the same, at every level up to there;
+* the shortest path found at ``C_j`` stays in the mask up to the smallest value among the cells
+  it uses (its neck), so ``L`` is known, the same, at every level up to there;
 * between two levels ``C_a < C_b`` where ``L`` is known, every term ``i`` in ``[a, b)`` is at least
   ``w1 L(C_a) + w2 / C_b``, exactly the least of them where ``L(C_a) = L(C_b)``; a range whose
   least possible term is no lower than the best term found is left out, any other is split at
@@ -76,7 +86,7 @@ from scipy import ndimage
 
 from habc_gym.geometry import kernels
 from habc_gym.geometry.grid_paths import STRETCH16, distances16, search16, widest_level, work_arrays
-from habc_gym.geometry.voronoi import diagram, exact_neck
+from habc_gym.geometry.voronoi import cell_max_clearance, diagram, exact_neck
 from habc_gym.problem import Problem
 
 #: The ladder's step between clearance levels (a ratio): within a term, the ``w2`` part is off by at
@@ -86,9 +96,11 @@ LADDER_RATIO = 1.02
 #: the best one found; the bound is then the least of the best term and those ranges' least
 #: possible terms, at most this share below the ladder's minimum.
 TOLERANCE = 1e-3
-#: The searches of one bound expand at most this many cells per map cell in all (a deterministic
-#: cap on its time; a search it cuts short still gives a lower bound of its length).
+#: The searches of one bound expand at most this many cells per map cell in all, and at most
+#: :data:`WORK_MAX` cells (a deterministic cap on its time: about ten seconds; a search it cuts
+#: short still gives a lower bound of its length).
 WORK_PER_CELL = 4.0
+WORK_MAX = 12_000_000
 #: Maps of more cells than this guide the searches by the straight line, not by a full Dijkstra
 #: search from the goal (which costs as much as a search that expands the whole map).
 GUIDE_CELLS = 4_000_000
@@ -116,10 +128,12 @@ def neck(problem: Problem) -> Neck:
     chain, is such a path. So is ``e <= min_clearance`` for every feasible path. The diagram is
     computed once per map (its clearance field) and kept for the other problems on it."""
     e = min(problem.clearance(problem.start), problem.clearance(problem.goal))
+    if e > problem.min_clearance and _cells_clear(problem, e):
+        return Neck(e, e, "endpoints")  # a chain of cells clearing e + 0.707: the cells' cap is e too
     centre = problem.field.map_clearance
     chain = widest_level(centre, problem.cell(problem.start), problem.cell(problem.goal))
     grid = min(e, chain + kernels.HALF_DIAG)
-    if e <= problem.min_clearance or _cells_clear(problem, e):
+    if e <= problem.min_clearance:
         return Neck(e, grid, "endpoints")
     vor = diagram(problem.field, problem.grid.occupied)
     plane = exact_neck(vor, problem.start, problem.goal, problem.clearance(problem.start),
@@ -149,6 +163,17 @@ def _cells_clear(problem: Problem, level: float) -> bool:
         return out
 
     return bool(reached(problem.start) & reached(problem.goal))
+
+
+def cell_values(problem: Problem, top: float) -> np.ndarray:
+    """An upper bound of the largest clearance over each cell (``(H, W)``), exact enough for the
+    levels from ``min_clearance`` to ``top``: a cell may hold a point clearing ``c`` only where its
+    value is at least ``c`` (:func:`~habc_gym.geometry.voronoi.cell_max_clearance`, from the map's
+    diagram)."""
+    field = problem.field
+    vor = diagram(field, problem.grid.occupied)
+    return cell_max_clearance(vor, field.near_y, field.near_x, field.map_clearance,
+                              max(problem.min_clearance, kernels.HALF_DIAG), top)
 
 
 @dataclass(frozen=True)
@@ -186,7 +211,8 @@ def lower_bound(problem: Problem, ratio: float = LADDER_RATIO, tolerance: float 
                 work: float = WORK_PER_CELL) -> LowerBound:
     """Both bounds of the module docstring (``inf`` when the goal is provably unreachable);
     ``ratio`` (> 1) is the ladder's step, ``tolerance`` (in [0, 1)) the relative shortfall allowed,
-    ``work`` (> 0) the cells the searches may expand per map cell (``inf``: no cap)."""
+    ``work`` (> 0) the cells the searches may expand per map cell, at most :data:`WORK_MAX` in all
+    (``inf``: no cap)."""
     if not ratio > 1.0:
         raise ValueError(f"ratio={ratio!r}: expected > 1")
     if not 0.0 <= tolerance < 1.0:
@@ -194,18 +220,20 @@ def lower_bound(problem: Problem, ratio: float = LADDER_RATIO, tolerance: float 
     if not work > 0.0:
         raise ValueError(f"work={work!r}: expected a number > 0 (cells expanded per map cell)")
     s_cell, g_cell = problem.cell(problem.start), problem.cell(problem.goal)
-    centre = problem.field.map_clearance
     half = kernels.HALF_DIAG
     caps = neck(problem)
     clearance = caps.exact
+    low = problem.min_clearance
+    # the cells' largest clearance from the diagram where a ladder of levels will be searched;
+    # else the centres' plus 0.707 (the simple bound's length at r alone)
+    centre = cell_values(problem, clearance) if clearance > low * ratio else problem.field.map_clearance + half
     straight = math.dist(problem.start, problem.goal)
     offsets = math.dist(problem.start, s_cell[::-1]) + math.dist(problem.goal, g_cell[::-1])
-    low = problem.min_clearance
     # every cell's distance to the goal at the lowest level guides the search at every level
     # (on large maps the straight line does: the guide costs a whole-map search)
-    guide = distances16(centre, low - half, g_cell) if centre.size <= GUIDE_CELLS else None
+    guide = distances16(centre, low, g_cell) if centre.size <= GUIDE_CELLS else None
     work_arrays_ = work_arrays(centre.shape)
-    budget = [math.inf if math.isinf(work) else int(work * centre.size)]
+    budget = [math.inf if math.isinf(work) else min(int(work * centre.size), WORK_MAX)]
     expanded = [0]
 
     def length_of(grid: float) -> float:
@@ -216,7 +244,7 @@ def lower_bound(problem: Problem, ratio: float = LADDER_RATIO, tolerance: float 
         the path found (``inf``, ``-inf`` without one; ``-inf`` for a search cut short)."""
         left = budget[0] - expanded[0]
         limit = None if math.isinf(left) else max(int(left), 0)
-        grid, neck_, used, done = search16(centre, level - half, s_cell, g_cell, guide, work_arrays_, limit)
+        grid, neck_, used, done = search16(centre, level, s_cell, g_cell, guide, work_arrays_, limit)
         expanded[0] += used
         return length_of(grid), neck_, done
 
@@ -246,7 +274,7 @@ def lower_bound(problem: Problem, ratio: float = LADDER_RATIO, tolerance: float 
     def learn(j: int, at: float, neck_: float) -> int:
         """Record L at ladder index j, and at the highest index the path found still fits (its neck)."""
         known[j] = at
-        k = bisect.bisect_right(ladder, neck_ + half) - 1
+        k = bisect.bisect_right(ladder, neck_) - 1
         if k > j and math.isfinite(at):
             known[k] = at
             return k

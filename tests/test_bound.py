@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from habc_gym.bound import lower_bound
+from habc_gym.bound import cell_values, lower_bound
 from habc_gym.cli import main
 from habc_gym.geometry.grid_paths import STRETCH16, distances16, geodesic16, geodesic16_level, widest_level
 from habc_gym.individual import Individual
@@ -210,16 +210,17 @@ def test_corridor_bound_on_a_narrow_gap_against_a_wide_detour(maps) -> None:
     assert b.length == pytest.approx(80.0)
     assert b.clearance == 15.5  # the opening's jambs at rows 49 and 80
     assert b.grid_clearance == pytest.approx(15.0 + HALF_DIAG)
-    # independently: L(m) is constant for m in (v_j + 0.707, v_(j+1) + 0.707] between the distinct
-    # centre clearances v_j, so inf over m of w1 L(m) + w2 / m is taken at the right ends
-    centre = prob.field.map_clearance
-    values = np.unique(centre[centre >= prob.min_clearance - HALF_DIAG])
-    values = values[values - 1e-9 <= b.clearance - HALF_DIAG]
-    grids = _independent_lengths(centre, values, prob.cell(prob.start), prob.cell(prob.goal))
+    # independently: over the cells' values (their largest clearance), L(m) is constant for m in
+    # (v_j, v_(j+1)] between distinct values v_j, so inf over m of w1 L(m) + w2 / m is taken at
+    # the right ends (and at C* itself)
+    cells = cell_values(prob, b.clearance)
+    assert (cells <= prob.field.map_clearance + HALF_DIAG).all() and (cells >= prob.field.map_clearance).all()
+    values = np.unique(cells[cells >= prob.min_clearance])
+    values = np.append(values[values < b.clearance], b.clearance)
+    grids = _independent_lengths(cells, values, prob.cell(prob.start), prob.cell(prob.goal))
     w1, w2 = prob.weights.length, prob.weights.safety
     exact, coarse = math.inf, math.inf
-    for v, grid in zip(values, grids, strict=True):
-        m = min(v + HALF_DIAG, b.clearance)
+    for m, grid in zip(values, grids, strict=True):
         length = max(80.0, grid / STRETCH16)  # the endpoints sit on cell centres
         exact = min(exact, w1 * length + w2 / m)
         coarse = min(coarse, w1 * length + w2 / (LADDER_RATIO * m))
@@ -261,7 +262,6 @@ def test_cli_bound_prints_both_bounds(capsys) -> None:
 def test_corridor_bound_is_the_least_term_over_its_whole_ladder(kind, maps) -> None:
     """Every level searched (no range left out, no neck used) gives the same minimum, to the tolerance."""
     from habc_gym.bound import TOLERANCE
-    from habc_gym.geometry.kernels import HALF_DIAG
 
     if kind == "random60":
         prob = maps.make_problem_fn(maps.random_map(), maps.RANDOM_START, maps.RANDOM_GOAL)
@@ -281,8 +281,9 @@ def test_corridor_bound_is_the_least_term_over_its_whole_ladder(kind, maps) -> N
         straight = math.dist(prob.start, prob.goal)
         offsets = math.dist(prob.start, s_cell[::-1]) + math.dist(prob.goal, g_cell[::-1])
         terms = []
+        cells = cell_values(prob, b.clearance)
         for c, up in zip(ladder, ladder[1:], strict=False):
-            grid_length, _ = geodesic16_level(prob.field.map_clearance, c - HALF_DIAG, s_cell, g_cell)
+            grid_length, _ = geodesic16_level(cells, c, s_cell, g_cell)
             length = max(straight, grid_length / STRETCH16 - offsets)
             terms.append(prob.weights.length * length + prob.weights.safety / up)
         assert (1 - TOLERANCE) * min(terms) - 1e-12 <= b.objective <= min(terms) + 1e-12

@@ -465,3 +465,138 @@ def exact_neck(vor: Voronoi, start: np.ndarray, goal: np.ndarray, start_clearanc
     route = vor.neck(start, goal)
     return min(start_clearance, goal_clearance, max(route, HALF_DIAG))
 
+
+
+@njit(cache=True)
+def _update_cells(out, x, y, value):
+    """Raise ``out`` to ``value`` at every cell whose closed square holds the point ``(x, y)`` (one,
+    two on an edge, four at a corner; none off the map)."""
+    h, w = out.shape
+    cx = math.floor(x + 0.5)
+    cy = math.floor(y + 0.5)
+    on_x = (x + 0.5) == cx  # on the line between columns cx - 1 and cx
+    on_y = (y + 0.5) == cy
+    for c in (cx - 1, cx):
+        if c == cx - 1 and not on_x:
+            continue
+        if c < 0 or c >= w:
+            continue
+        for r in (cy - 1, cy):
+            if r == cy - 1 and not on_y:
+                continue
+            if r < 0 or r >= h:
+                continue
+            if value > out[r, c]:
+                out[r, c] = value
+
+
+@njit(cache=True)
+def _ridge_cell_max(vertices, ridges, rsites, points, clearance, out, low, high):
+    """Raise each cell of ``out`` (``(H, W)``) to the largest clearance along the ridges within
+    its closed square: every ridge is cut where it crosses the lines between cells, and along
+    each piece the clearance (the distance to the ridge's site, convex along a segment) is largest
+    at one of its ends. Skipped: ridges whose both ends clear less than ``low`` (nothing on them
+    clears ``low``) and ridges clearing ``high + 0.707`` or more (``clearance``: every cell they
+    touch has a centre clearing ``high``)."""
+    for k in range(ridges.shape[0]):
+        if clearance[k] >= high + 0.7071067811865476:
+            continue
+        ax, ay = vertices[ridges[k, 0], 0], vertices[ridges[k, 0], 1]
+        bx, by = vertices[ridges[k, 1], 0], vertices[ridges[k, 1], 1]
+        px, py = points[rsites[k, 0], 0], points[rsites[k, 0], 1]
+        da = math.hypot(ax - px, ay - py)
+        db = math.hypot(bx - px, by - py)
+        if da < low and db < low:
+            continue
+        dx, dy = bx - ax, by - ay
+        # crossings with x = i + 0.5 and y = j + 0.5, in increasing t, merged
+        if dx > 0:
+            ix, sx = math.floor(ax + 0.5) + 0.5, 1.0
+        else:
+            ix, sx = math.ceil(ax + 0.5) - 0.5, -1.0
+        if dy > 0:
+            iy, sy = math.floor(ay + 0.5) + 0.5, 1.0
+        else:
+            iy, sy = math.ceil(ay + 0.5) - 0.5, -1.0
+        t0, d0 = 0.0, da
+        while True:
+            tx = (ix - ax) / dx if dx != 0.0 else np.inf
+            ty = (iy - ay) / dy if dy != 0.0 else np.inf
+            if tx <= 0.0:
+                ix += sx
+                continue
+            if ty <= 0.0:
+                iy += sy
+                continue
+            t1 = min(tx, ty, 1.0)
+            if t1 == tx:
+                ix += sx
+            if t1 == ty:
+                iy += sy
+            qx, qy = ax + t1 * dx, ay + t1 * dy
+            if t1 == 1.0:
+                qx, qy = bx, by
+            d1 = math.hypot(qx - px, qy - py)
+            tm = 0.5 * (t0 + t1)
+            value = max(d0, d1)
+            _update_cells(out, ax + tm * dx, ay + tm * dy, value)
+            _update_cells(out, qx, qy, d1)
+            if t0 == 0.0:
+                _update_cells(out, ax, ay, da)
+            if t1 >= 1.0:
+                break
+            t0, d0 = t1, d1
+
+
+@njit(cache=True)
+def _corner_bounds(near_y, near_x, out, wanted):
+    """Raise each map cell of ``out`` to an upper bound of the clearance at each of its corners:
+    the distance from the corner to the nearest obstacle of one of the four cells around it (any
+    obstacle's distance bounds the clearance from above; the least of the four is taken). Only
+    the corners of ``wanted`` cells."""
+    h, w = out.shape
+    for i in range(h + 1):
+        for j in range(w + 1):
+            if not ((i < h and j < w and wanted[i, j]) or (i > 0 and j < w and wanted[i - 1, j])
+                    or (i < h and j > 0 and wanted[i, j - 1]) or (i > 0 and j > 0 and wanted[i - 1, j - 1])):
+                continue
+            qy, qx = i - 0.5, j - 0.5  # map coordinates of the corner
+            best = np.inf
+            for r in (i, i + 1):  # padded rows of the cells around it
+                for c in (j, j + 1):
+                    fy = near_y[r, c] - 1.0
+                    fx = near_x[r, c] - 1.0
+                    d = math.hypot(qx - fx, qy - fy)
+                    if d < best:
+                        best = d
+            for r in (i - 1, i):
+                for c in (j - 1, j):
+                    if 0 <= r < h and 0 <= c < w and best > out[r, c]:
+                        out[r, c] = best
+
+
+def cell_max_clearance(vor: Voronoi, near_y: np.ndarray, near_x: np.ndarray, centre: np.ndarray,
+                       low: float, high: float = np.inf) -> np.ndarray:
+    """An upper bound of the largest clearance over each map cell's closed square, ``(H, W)``, as
+    tight as the diagram allows for the levels from ``low`` (above 0.707) to ``high``: a cell is
+    given the centre's clearance plus 0.707 where that is below ``low`` or its centre clears
+    ``high`` (it is then out of every mask from ``low``, or in every mask up to ``high``).
+
+    The clearance over a square is largest at a corner, at a diagram vertex inside it, or where a
+    ridge crosses its border (inside a Voronoi cell it is the distance to one site, which has no
+    maximum inside; along a ridge or an edge of the square it is convex on each piece between
+    crossings). The ridges are walked across the cells (:func:`_ridge_cell_max`, exact: on the
+    map, where a point clears more than 0.707, the boundary sites give the true clearance); each
+    corner gets the distance to the nearest obstacle of one of its four cells (an upper bound;
+    ``near_y``, ``near_x``: the padded feature transform). The result is never above the cell
+    centre's clearance (``centre``) plus 0.707 and never below it."""
+    h, w = centre.shape
+    out = np.full((h, w), -np.inf)
+    _ridge_cell_max(vor.vertices, vor.ridges, vor.ridge_sites, vor.points, vor.clearance, out, float(low),
+                    float(high))
+    wanted = (centre + HALF_DIAG >= low) & (centre < high)
+    _corner_bounds(near_y, near_x, out, wanted)
+    np.maximum(out, centre, out=out)
+    np.minimum(out, centre + HALF_DIAG, out=out)
+    out[~wanted] = centre[~wanted] + HALF_DIAG
+    return out

@@ -196,3 +196,42 @@ def test_the_diagram_is_computed_once_per_map() -> None:
     first = voronoi.diagram(prob.field, prob.grid.occupied)
     assert voronoi.diagram(prob.field, prob.grid.occupied) is first
     assert math.isfinite(first.clearance.max())
+
+
+def _all_obstacles(occ: np.ndarray) -> cKDTree:
+    """Every obstacle centre, the ring's included."""
+    return cKDTree(np.argwhere(np.pad(occ, 1, constant_values=True))[:, ::-1] - 1.0)
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), density=st.floats(0.02, 0.3), high=st.floats(2.0, 12.0))
+def test_cell_max_clearance_is_never_below_a_point_of_the_cell(seed: int, density: float, high: float) -> None:
+    occ = np.random.default_rng(seed).random((22, 26)) < density
+    occ[:3, :3] = False
+    prob = Problem(GridMap(occ), (1.0, 1.0), (24.0, 20.0)) if not occ[20, 24] else None
+    if prob is None:
+        return
+    field = prob.field
+    cells = voronoi.cell_max_clearance(voronoi.diagram(field, occ), field.near_y, field.near_x,
+                                       field.map_clearance, 1.0, high)
+    assert (cells <= field.map_clearance + HALF_DIAG + 1e-12).all() and (cells >= field.map_clearance).all()
+    u = np.linspace(-0.5, 0.5, 15)
+    dy, dx = np.meshgrid(u, u, indexing="ij")
+    rows, cols = np.mgrid[0:occ.shape[0], 0:occ.shape[1]]
+    pts = np.column_stack([(cols[..., None, None] + dx).ravel(), (rows[..., None, None] + dy).ravel()])
+    sampled = _all_obstacles(occ).query(pts)[0].reshape(occ.shape[0], occ.shape[1], -1).max(axis=2)
+    matters = (sampled >= 1.0) & (field.map_clearance < high)  # the levels the values are exact for
+    assert (sampled[matters] <= cells[matters] + 1e-12).all()
+    # and tight: the samples come within the grid's spacing of the value (the worst of the cells)
+    assert (cells[matters] - sampled[matters]).max() <= HALF_DIAG * (u[1] - u[0]) + 1e-9
+
+
+def test_cell_max_clearance_of_a_door_pixel_is_its_edges_middle() -> None:
+    prob = problem(two_rooms((20, 20)))
+    field = prob.field
+    cells = voronoi.cell_max_clearance(voronoi.diagram(field, prob.grid.occupied), field.near_y, field.near_x,
+                                       field.map_clearance, 1.0)
+    # the 1 px door's pixel: its centre clears 1, the middles of its left and right edges sqrt(1.25)
+    # (the jambs are the nearest obstacles), its corners 0.71; the centres' cap says 1.71
+    assert cells[20, 30] == pytest.approx(math.sqrt(1.25), abs=1e-12)
+    assert field.map_clearance[20, 30] + HALF_DIAG == pytest.approx(1.0 + HALF_DIAG)
