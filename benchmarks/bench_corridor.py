@@ -6,6 +6,7 @@ both lower bounds and OMPL's BIT* and PRM*, in one run.
     python benchmarks/bench_corridor.py --seeds 1 2 3 --json corridor.json
     python benchmarks/bench_corridor.py --large                  # also the 4000 x 4000 case (3-5 min more)
     python benchmarks/bench_corridor.py --cases forest-w1 --seconds 1 --no-ompl      # a quick look
+    python benchmarks/bench_corridor.py --seconds 5 --no-ompl --instances --large   # every case at 5 s
 
 Cases (``benchmarks/cases.py``). **Wide** (:data:`~benchmarks.cases.WIDE`): two per map on the
 forest (``darkforest.map``), city (``Berlin_0_512.map``), indoor (``turtlebot3_world.yaml``) and
@@ -15,11 +16,11 @@ safety term ``w2 / mindis`` depends on which corridor the path takes. **Narrow**
 (``maze512-1-0.map``, 1 px corridors), ``random35-1`` (``random512-35-1.map``, 1 px gaps),
 ``maze4`` (a generated maze with 4 px corridors, seed 4) and ``8room-1``/``8room-2``
 (``8room_000.map``: endpoints picked as the wide ones, but no point clears more than 4.1 px and
-the doors are 1 px wide, so ``mindis`` is 1 at most; the bounds allow 1.7 there, the half
-diagonal of their cell-centre argument). **Large** (``--large``): the 4000 x 4000
+the doors are 1 px wide, so ``mindis`` is 1 at most, the bounds' exact neck). **Instances**
+(``--instances``): the 24 built-in instances (their endpoints clear 2 px). **Large** (``--large``): the 4000 x 4000
 sparse random map of ``bench_large.py`` (seed 0), in its own process: the time to the first path
-(with its CPU seconds) and ``f`` at 5 s, then both bounds of its problem (the corridor bound
-there takes a dozen searches of 16 M cells, minutes; ``bound s``).
+(with its CPU seconds) and ``f`` at 5 s, then both bounds of its problem (``bound s``: the
+diagram and a dozen searches of 16 M cells, capped at 12 M expanded cells).
 
 One seed of the default run is 15 cases x 3 planners x (0.25 + 1 + 5) s = 4.7 min of budgets,
 plus the bounds and the problems (about 5 min in all).
@@ -31,13 +32,18 @@ preset) through ``habc_gym.plan(..., seconds=S, seed=seed)``, then the registry'
 problem included); a run holds its budget when ``seconds <= 1.05 S + 0.05`` (``(!)`` where not).
 
 Columns: ``bound``, the corridor bound of ``habc-gym bound``; ``simple``, its simple bound
-``w1 L* + w2 / C*`` (both: :mod:`habc_gym.bound`); ``f @S`` (seconds); ``f1/f5``, ``f`` at 1 s over
+``w1 L* + w2 / C*`` (both: :mod:`habc_gym.bound`, with the exact neck ``C*`` of the plane);
+``f @S`` (seconds); ``f1/f5``, ``f`` at 1 s over
 ``f`` at 5 s (how much the path at 1 s still loses); ``f5/bound`` and ``f5/simple``; ``OMPL @S``,
 the lower ``f`` of BIT* and PRM* (which one, ``-`` when neither solved). Summary rows, per budget:
 runs solved and budgets held, seconds used (max, median), the geometric means of ``f / bound``,
 ``f / simple`` and ``f / best OMPL`` (over the runs both solve; below 1: the preset's path is
-better), OMPL's solved runs and ``best OMPL / bound``. Timings depend on the machine and its
-load: read them as such.
+better), OMPL's solved runs and ``best OMPL / bound``. Then where each run's gap to the bound lies
+at the largest budget (``shares``: the path's smoothness term, its safety and length terms above
+the bound's term, and the most the length bound's stretch can hide). At the end, over every case
+run (each section and the large one), the geometric mean of ``f / bound`` at the largest budget and
+the worst case.
+Timings depend on the machine and its load: read them as such.
 """
 
 from __future__ import annotations
@@ -57,6 +63,7 @@ import habc_gym  # noqa: E402
 from benchmarks.bench_maps import OMPL, geo_mean, held, run_habc, run_ompl, warm_up_ompl  # noqa: E402
 from benchmarks.cases import WIDE, case  # noqa: E402
 from habc_gym.bound import lower_bound  # noqa: E402
+from habc_gym.instances import INSTANCE_NAMES  # noqa: E402
 from habc_gym.problem import Problem  # noqa: E402
 
 BUDGETS = (0.25, 1.0, 5.0)
@@ -166,6 +173,43 @@ def print_summary(title: str, summary: list[dict], ompl: bool) -> None:
                   f"{m['f1_over_f5_above_1_03']} of {m['pairs']} above 1.03")
 
 
+def shares(row: dict, budget: float) -> dict | None:
+    """Where the gap ``f - bound`` of a run lies: the path's smoothness term, its safety term above
+    the bound's (``w2 / mindis - w2 / C``, ``C`` the clearance of the bound's term), its length term
+    above the bound's (``w1 (L - L_b)``), and of the gap at most how much the length bound's
+    division by the grid's stretch (``w1 L_b (STRETCH16 - 1)``) hides."""
+    from habc_gym.geometry.grid_paths import STRETCH16
+    from habc_gym.objective import Weights
+
+    run = row["budgets"][budget]["habc"]
+    if run["f"] is None or "length" not in run:
+        return None
+    w = Weights()
+    b = row["bound_detail"]
+    gap = run["f"] - row["bound"]
+    parts = {"smoothness": w.smoothness * run["smoothness"],
+             "safety": w.safety / run["mindis"] - w.safety / b["corridor_clearance"],
+             "length": w.length * (run["length"] - b["corridor_length"]),
+             "stretch": w.length * b["corridor_length"] * (STRETCH16 - 1.0)}
+    return {"case": row["case"], "gap": gap, "gap_pct": 100 * gap / row["bound"], **parts,
+            "mindis": run["mindis"], "C": b["corridor_clearance"], "L": run["length"], "L_b": b["corridor_length"]}
+
+
+def print_shares(rows: list[dict], budget: float) -> None:
+    found = [x for x in (shares(r, budget) for r in rows) if x is not None]
+    if not found:
+        return
+    print(f"\nWhere the gap is, at {budget:g} s: f - bound = smoothness + safety + length (w1 (L - L_b)); "
+          "stretch: at most this much of the length part is the length bound's division by the grid's "
+          "stretch 1.027\n")
+    print("| case | gap (% of bound) | smoothness | safety (mindis / C) | length (L / L_b) | stretch |")
+    print("|---|---|---|---|---|---|")
+    for x in found:
+        print(f"| {x['case']} | {x['gap']:.4f} ({x['gap_pct']:.2f} %) | {x['smoothness']:.4f} | {x['safety']:.4f} "
+              f"({x['mindis']:.3f} / {x['C']:.3f}) | {x['length']:.4f} ({x['L']:.1f} / {x['L_b']:.1f}) | "
+              f"{x['stretch']:.4f} |")
+
+
 def large(seconds: float, preset: str, seed: int) -> dict:
     """``bench_large.py``'s 4000 x 4000 run in its own process, and both bounds of its problem."""
     from benchmarks.bench_large import endpoints, make_map
@@ -212,6 +256,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--preset", default="fast", help="the preset (default fast, the default preset)")
     parser.add_argument("--cases", nargs="+", help="wide cases (default: all of cases.WIDE)")
     parser.add_argument("--no-narrow", action="store_true", help="leave out the narrow section")
+    parser.add_argument("--instances", action="store_true", help="also the 24 built-in instances")
     parser.add_argument("--large", action="store_true", help="also the 4000 x 4000 case (a few minutes)")
     parser.add_argument("--no-ompl", action="store_true", help="the preset only")
     parser.add_argument("--json", type=Path, help="write every run and the summaries here")
@@ -219,15 +264,17 @@ def main(argv: list[str] | None = None) -> int:
     budgets = sorted(args.seconds)
     wide = list(args.cases or WIDE)
     narrow = [] if args.no_narrow else list(NARROW)
+    instances = list(INSTANCE_NAMES) if args.instances else []
     peers = 1 + (0 if args.no_ompl else len(OMPL))
-    estimate = (len(wide) + len(narrow)) * len(args.seeds) * peers * sum(budgets)
+    estimate = (len(wide) + len(narrow) + len(instances)) * len(args.seeds) * peers * sum(budgets)
     print(f"preset {args.preset}, seeds {' '.join(map(str, args.seeds))}, budgets "
-          f"{' '.join(f'{s:g}' for s in budgets)} s; {len(wide)} wide and {len(narrow)} narrow cases: "
+          f"{' '.join(f'{s:g}' for s in budgets)} s; {len(wide)} wide, {len(narrow)} narrow and "
+          f"{len(instances)} instance cases: "
           f"{estimate / 60:.1f} min of budgets (planner and OMPL), plus the bounds", flush=True)
     habc_gym.warm_up()
     ompl = not args.no_ompl and warm_up_ompl()
     report: dict = {"preset": args.preset, "seeds": args.seeds, "budgets": budgets}
-    for section, names in (("wide", wide), ("narrow", narrow)):
+    for section, names in (("wide", wide), ("narrow", narrow), ("instances", instances)):
         if not names:
             continue
         print(f"\n{section.capitalize()} cases: f (seconds)\n")
@@ -235,13 +282,24 @@ def main(argv: list[str] | None = None) -> int:
         rows = [row for name in names for row in measure(name, args.seeds, budgets, args.preset, ompl)]
         report[section] = rows
         report[f"{section}_summary"] = summarise(rows, budgets, ompl)
-    for section in ("wide", "narrow"):
+    for section in ("wide", "narrow", "instances"):
         if section in report:
             print_summary(f"{section.capitalize()}: {len(report[section])} runs per budget",
                           report[f"{section}_summary"], ompl)
     if args.large:
         report["large"] = large(5.0, args.preset, 0)
         print_large(report["large"])
+    top = max(budgets)
+    print_shares([r for section in ("wide", "narrow", "instances") for r in report.get(section, [])], top)
+    ratios = [(f"{r['case']} (seed {r['seed']})", r["budgets"][top]["habc"]["f"] / r["bound"])
+              for section in ("wide", "narrow", "instances") for r in report.get(section, [])
+              if r["budgets"][top]["habc"]["f"] is not None]
+    if "large" in report and "f" in report["large"]:
+        ratios.append((f"large {LARGE_SIDE}", report["large"]["f"] / report["large"]["bound"]))
+    if ratios:
+        worst = max(ratios, key=lambda x: x[1])
+        print(f"\nAll cases, f @{top:g} s / bound: geo-mean {geo_mean([x for _, x in ratios]):.4f} over "
+              f"{len(ratios)} runs; worst {worst[1]:.4f} ({worst[0]}); {sum(x > 1.05 for _, x in ratios)} above 1.05")
     if args.json:
         args.json.write_text(json.dumps(report, indent=1) + "\n")
     return 0

@@ -98,7 +98,7 @@ def run_habc(grid, start, goal, preset: str, seconds: float, seed: int) -> dict:
     except NoFeasiblePath:
         return {"f": None, "seconds": time.perf_counter() - t}
     return {"f": r.objective, "seconds": r.seconds, "init": r.init_seconds, "gens": r.generations,
-            "vertices": r.vertices}
+            "vertices": r.vertices, "length": r.length, "mindis": r.mindis, "smoothness": r.smoothness}
 
 
 def run_ompl(grid, start, goal, name: str, seconds: float, seed: int) -> dict:

@@ -535,9 +535,9 @@ def _markdown(folder, config, records, table, rpis, best, bounds, stats_rows, tu
 
     # bound
     lines += [_BOUND_HEADING, "",
-              "LB is `habc-gym bound` (the corridor bound: min over clearance levels C_i of w1 L(C_i) + w2 / C_(i+1); "
-              "no path reaches it). Gap = 100 (f - LB) / LB, for the min "
-              "and the mean f.", ""]
+              "LB is `habc-gym bound` (the corridor bound: min over clearance levels C_i, up to the exact neck "
+              "C* of the plane, of w1 L(C_i) + w2 / C_(i+1); no path reaches it). Gap = 100 (f - LB) / LB, for "
+              "the min and the mean f.", ""]
     header = ["Instance", "LB"] + [f"{a} min / mean gap %" for a in algorithms]
     rows = []
     for inst in instances:
