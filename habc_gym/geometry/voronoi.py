@@ -297,7 +297,11 @@ def _delaunay(points: np.ndarray, lookup: np.ndarray) -> tuple[str, np.ndarray, 
     """``(backend, triangles, pairs, faces)`` (:func:`_structure`) of the first triangulation that
     is Delaunay: OpenCV's, else Qhull's; RuntimeError when neither is."""
     for backend, triangulate in (("opencv", _triangulate_opencv), ("qhull", _triangulate_qhull)):
-        tri, pairs, faces, across, status = _structure(points, triangulate(points, lookup))
+        try:
+            found = triangulate(points, lookup)
+        except (RuntimeError, cv2.error):  # a vertex that is no input point: try the next one
+            continue
+        tri, pairs, faces, across, status = _structure(points, found)
         if status == 0 and _in_circle_violations(points, tri, faces, across) == 0:
             return backend, tri, pairs, faces
     raise RuntimeError("no triangulation of the obstacle centres passed the Delaunay check")
@@ -414,8 +418,11 @@ class Voronoi:
 
     def neck(self, start: np.ndarray, goal: np.ndarray) -> float:
         """The widest route over the ridges between where ``start`` and ``goal`` land (not capped by
-        their own clearances; ``-inf`` when no route joins them)."""
+        their own clearances; ``-inf`` when no route joins them; ``inf``, no cap, where a point
+        lands off the map's ridges, which only a point clearing at most 0.707 can)."""
         ls, lg = self.land(start), self.land(goal)
+        if ls.ridge < 0 or lg.ridge < 0:
+            return math.inf
         nv = len(self.vertices)
         s_node, g_node = nv, nv + 1
         us, vs, ws = [], [], []

@@ -235,3 +235,14 @@ def test_cell_max_clearance_of_a_door_pixel_is_its_edges_middle() -> None:
     # (the jambs are the nearest obstacles), its corners 0.71; the centres' cap says 1.71
     assert cells[20, 30] == pytest.approx(math.sqrt(1.25), abs=1e-12)
     assert field.map_clearance[20, 30] + HALF_DIAG == pytest.approx(1.0 + HALF_DIAG)
+
+
+def test_a_failing_triangulation_falls_back_to_qhull(monkeypatch: pytest.MonkeyPatch) -> None:
+    def broken(points: np.ndarray, lookup: np.ndarray) -> np.ndarray:
+        raise RuntimeError("a vertex that is not an input point")
+
+    monkeypatch.setattr(voronoi, "_triangulate_opencv", broken)
+    occ = two_rooms((20, 20))
+    vor = Voronoi(occ)
+    assert vor.backend == "qhull"
+    assert exact_neck(vor, np.array([10.0, 20.0]), np.array([50.0, 20.0]), 10.0, 10.0) == 1.0
