@@ -122,6 +122,16 @@ def _warm_up_once() -> None:
         _WARM = True
 
 
+def _share_once() -> None:
+    """Share initial populations between this process's runs (the runs of one instance and seed
+    that start from the same RRT* call build it once; every run's result stays the same:
+    :mod:`habc_gym.init.population`)."""
+    from habc_gym.init import population
+
+    if population._shared is None:
+        population.share_initial_populations(True)
+
+
 def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]:
     """Run one task (``instance`` spec dict, ``algorithm``, ``seed``, ``budget``, ``min_clearance``)
     and return its record (without the fields the main process adds)."""
@@ -130,6 +140,7 @@ def execute(task: dict[str, Any], grid: GridMap | None = None) -> dict[str, Any]
 
     if "seconds" in task["budget"]:
         _warm_up_once()
+    _share_once()
     t0, c0 = time.perf_counter(), time.process_time()
     spec = InstanceSpec.from_dict(task["instance"])
     if grid is None:
@@ -249,7 +260,8 @@ def run_experiment(config: ExperimentConfig, out: str | Path, *, workers: int | 
         if config.budget.seconds is not None and (n_workers > 1 or backend == "ray"):
             print(f"note: a wall-clock budget with {n_workers} parallel workers ({backend}): timings are noisy; "
                   "--workers 1 is the paper's setting", file=log)
-        extra = {"config_sha256": config_digest(resolved), "backend": backend, "workers": n_workers, "host": platform.node()}
+        extra = {"config_sha256": config_digest(resolved), "backend": backend, "workers": n_workers,
+                 "host": platform.node()}
         bar = _bar(len(config.runs), before, progress, log)
         try:
             for record in stream:
