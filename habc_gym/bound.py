@@ -185,8 +185,9 @@ class LowerBound:
     / corridor_clearance`` (the length bound at that term's level and the top of its interval);
     ``searches``, how many clearance levels were searched (A*) for it; ``grid_clearance``, the
     cap the cell centres alone give (at least ``clearance``); ``expanded``, the cells the searches
-    expanded; ``complete``, False where the cap on them (:data:`WORK_PER_CELL`) stopped the
-    search before the tolerance was met (the bound is then lower, still a bound).
+    expanded; ``complete``, False where the cap on them (:data:`WORK_PER_CELL`, :data:`WORK_MAX`)
+    cut a search short or stopped the refinement before the tolerance was met (the bound is then
+    lower, still a bound).
     """
 
     length: float
@@ -235,6 +236,7 @@ def lower_bound(problem: Problem, ratio: float = LADDER_RATIO, tolerance: float 
     work_arrays_ = work_arrays(centre.shape)
     budget = [math.inf if math.isinf(work) else min(int(work * centre.size), WORK_MAX)]
     expanded = [0]
+    cut_short = [False]  # a search stopped by the cap (its length only a lower bound of L)
 
     def length_of(grid: float) -> float:
         return max(straight, grid / STRETCH16 - offsets) if math.isfinite(grid) else math.inf
@@ -246,6 +248,7 @@ def lower_bound(problem: Problem, ratio: float = LADDER_RATIO, tolerance: float 
         limit = None if math.isinf(left) else max(int(left), 0)
         grid, neck_, used, done = search16(centre, level, s_cell, g_cell, guide, work_arrays_, limit)
         expanded[0] += used
+        cut_short[0] |= not done
         return length_of(grid), neck_, done
 
     def spent() -> bool:
@@ -254,7 +257,7 @@ def lower_bound(problem: Problem, ratio: float = LADDER_RATIO, tolerance: float 
     def result(objective: float, corridor_length: float, corridor_clearance: float, searches: int,
                complete: bool) -> LowerBound:
         return LowerBound(length, clearance, simple, objective, corridor_length, corridor_clearance, searches,
-                          caps.grid, expanded[0], complete)
+                          caps.grid, expanded[0], complete and not cut_short[0])
 
     length, first_neck, first_done = length_at(low)
     simple = math.inf
@@ -291,6 +294,7 @@ def lower_bound(problem: Problem, ratio: float = LADDER_RATIO, tolerance: float 
     if last not in known:
         if spent():  # no search left: the top level's length is at least the lowest level's
             known[last] = length
+            cut_short[0] = True
         else:
             length_and_learn(last)
     best = (w1 * known[last] + w2 / clearance, known[last], clearance)

@@ -339,3 +339,25 @@ def test_cli_bound_prints_the_exact_neck_beside_the_cells(tmp_path, capsys) -> N
     assert out["clearance"] == 1.0 and out["grid_clearance"] == pytest.approx(1.0 + math.sqrt(0.5))
     assert main(["bound", str(file), "--start", "10", "20", "--goal", "50", "20"]) == 0
     assert "C*=1.000 (cells 1.707)" in capsys.readouterr().out
+
+
+def test_a_capped_search_gives_a_lower_but_valid_bound(maps) -> None:
+    from habc_gym.geometry.grid_paths import search16
+
+    prob = maps.make_problem_fn(_narrow_gap_or_wide_detour(), (20.0, 20.0), (100.0, 20.0))
+    full = lower_bound(prob)
+    assert full.complete
+    capped = lower_bound(prob, work=0.01)  # about 100 expanded cells in all
+    assert not capped.complete and capped.expanded <= 0.01 * 90 * 120 + 1
+    assert capped.objective <= full.objective
+    for z in maps.population_fn(prob, 4, seed=2):
+        assert z.objective >= capped.objective
+    # a search cut short reports a key of its frontier: never above the shortest length
+    cells = cell_values(prob, full.clearance)
+    s_cell, g_cell = prob.cell(prob.start), prob.cell(prob.goal)
+    exact, _, used, done = search16(cells, 2.5, s_cell, g_cell)
+    assert done and used > 50
+    for limit in (1, 10, 50, used - 1):
+        cut, neck, spent, finished = search16(cells, 2.5, s_cell, g_cell, limit=limit)
+        assert not finished and spent == limit and neck == -math.inf
+        assert cut <= exact

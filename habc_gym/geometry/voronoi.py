@@ -359,7 +359,7 @@ class Voronoi:
         self.shape = (h, w)
         self.sites = boundary_sites(occupied)
         self.points = np.vstack([self.sites, _guards(h, w)])
-        grid = np.full((h + 2, w + 2), -1, dtype=np.int64)
+        grid = np.full((h + 2, w + 2), -1, dtype=np.int32)
         grid[self.sites[:, 1].astype(np.int64) + 1, self.sites[:, 0].astype(np.int64) + 1] = np.arange(len(self.sites))
         self._grid = grid
         self.backend, tri, pairs, faces = _delaunay(self.points, grid)
