@@ -246,3 +246,15 @@ def test_a_failing_triangulation_falls_back_to_qhull(monkeypatch: pytest.MonkeyP
     vor = Voronoi(occ)
     assert vor.backend == "qhull"
     assert exact_neck(vor, np.array([10.0, 20.0]), np.array([50.0, 20.0]), 10.0, 10.0) == 1.0
+
+
+def test_the_diagram_and_the_bound_are_the_same_every_time() -> None:
+    from habc_gym.bound import lower_bound
+
+    occ = np.random.default_rng(11).random((40, 50)) < 0.12
+    occ[:4, :4] = occ[-4:, -4:] = False
+    first, second = Voronoi(occ), Voronoi(occ)
+    for name in ("sites", "vertices", "ridges", "ridge_sites", "clearance"):
+        np.testing.assert_array_equal(getattr(first, name), getattr(second, name))
+    bounds = [lower_bound(Problem(GridMap(occ), (1.0, 1.0), (48.0, 38.0))).to_dict() for _ in range(2)]
+    assert bounds[0] == bounds[1]
