@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
@@ -28,6 +29,9 @@ from habc_gym.defaults import run_settings
 from habc_gym.errors import InputError
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
+
+if TYPE_CHECKING:
+    from habc_gym.phases.base import Phase
 
 #: ``(problem, budget, seed, argument) -> PlanResult``; ``argument`` is the text after the ``:``
 #: of a parametrised name ("" for a plain one).
@@ -162,10 +166,35 @@ register("HABC-GA+random", _random_runner, "HABC-GA under uniform random actions
 
 
 # -- ablations (habc_gym/phases/ablations.py) -----------------------------------------------------
+def ablation_phases(name: str, config: PlannerConfig) -> dict[str, Phase]:
+    """The ``employed=`` / ``onlooker=`` / ``scout=`` argument of :class:`~habc_gym.planner.HABCGA`
+    that makes ablation ``name`` (a key of :data:`habc_gym.phases.ablations.ABLATIONS`) under
+    ``config``: the wiring of the phases, which read no configuration themselves.
+
+    Raises:
+        KeyError: not an ablation's name.
+    """
+    from habc_gym.init import RRTStar
+    from habc_gym.phases.ablations import (
+        ABCNeighbourEmployed,
+        RandomMutationOnlooker,
+        RandomRestartScout,
+        StandardGAEmployed,
+    )
+
+    if name == "HABC-GA_NG":
+        return {"employed": ABCNeighbourEmployed()}
+    if name == "HABC-GA_WO":
+        return {"employed": StandardGAEmployed()}
+    if name == "HABC-GA_NB":
+        return {"onlooker": RandomMutationOnlooker()}
+    if name == "HABC-GA_ND":
+        return {"scout": RandomRestartScout(RRTStar(rrt_step=config.rrt_step))}
+    raise KeyError(name)
+
+
 def _ablation(name: str) -> Runner:
     def run(problem: Problem, budget: Budget, seed: int | None, arg: str) -> PlanResult:
-        from habc_gym.phases.ablations import ablation_phases
-
         config = _settings(arg)
         return run_habcga(problem, budget, seed, config, **ablation_phases(name, config))
 

@@ -6,7 +6,7 @@ Every entry point that starts a run asks :func:`run_settings` what the caller le
 same for all of them:
 
 1. settings: an explicit ``config``; else a named ``preset``; else, under a learned policy with
-   a card (:mod:`habc_gym.envs.policy`), the preset and overrides it was trained with; else the
+   a card (:mod:`habc_gym.cards`), the preset and overrides it was trained with; else the
    entry's default preset (:data:`DEFAULTS`). ``overrides`` then change single settings.
 2. budget: an explicit budget; else, under a learned policy with a card, the budget it was
    trained with; else the entry's default budget (:data:`DEFAULTS`; the registry's runs always
@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from habc_gym.budget import EPISODE_GENERATIONS, RUN_GENERATIONS, Budget
+from habc_gym.cards import policy_card
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
 from habc_gym.errors import InputError
@@ -116,8 +117,6 @@ def run_settings(entry: str, *, preset: str | None = None, config: PlannerConfig
     default = ENTRIES[entry]
     card = None
     if is_learned(policy):
-        from habc_gym.envs.policy import policy_card
-
         card = policy_card(policy)
     if config is not None:
         cfg, name, origin = config, None, "config"

@@ -8,6 +8,12 @@
   policies through ``envs/policy.py``.
 * ``geometry/`` and ``grid/`` import nothing from the layers above them (the problem, the
   individual, the operators, RRT* and the population, the phases, the planner ...).
+* The resolver of defaults (``defaults.py``) and the policy cards it reads (``cards.py``) sit
+  below the faces: neither they nor anything they import, however indirectly, is env, RL,
+  experiment, CLI or API code (nor the registry of algorithms, which runs agents).
+* The components that ``config.py`` assembles into ``PlannerConfig`` (the operators, RRT* and the
+  other initialisers, the phases and the ablations' phases) never import the assembled
+  configuration, nor anything above it: each declares its own knobs.
 """
 
 from __future__ import annotations
@@ -25,8 +31,14 @@ PACKAGE = REPO / "habc_gym"
 FACES = ("habc_gym.envs", "habc_gym.rl", "habc_gym.experiments", "habc_gym.cli", "habc_gym.api", "habc_gym.__main__",
          "agents")
 #: Modules at the faces' level besides them, allowed to import them: the registry of algorithms
-#: (its learned-policy entry runs an agent) and the defaults (a policy's card).
-FACE_LEVEL = (*FACES, "habc_gym.algorithms", "habc_gym.defaults")
+#: (its learned-policy entry runs an agent).
+FACE_LEVEL = (*FACES, "habc_gym.algorithms")
+#: The resolver of every face's defaults and the card reading it needs: below the faces.
+RESOLVER = ("habc_gym.defaults", "habc_gym.cards")
+#: The components ``config.py`` assembles (every package and module of its ``OWNERS``), and
+#: what sits above them: the assembled configuration, its resolver, the planner.
+COMPONENTS = ("habc_gym.operators", "habc_gym.init", "habc_gym.phases")
+ASSEMBLY = ("habc_gym.config", "habc_gym.defaults", "habc_gym.cards", "habc_gym.planner", *FACE_LEVEL)
 #: The modules that may import the training package: itself and the CLI (whose train, evaluate
 #: and tune commands run it; its other commands load policies through ``habc_gym.envs.policy``).
 RL_USERS = ("habc_gym.rl", "habc_gym.cli")
@@ -77,6 +89,29 @@ def imports(path: Path) -> set[str]:
 
 def package_modules() -> list[Path]:
     return sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def module_path(name: str) -> Path | None:
+    """The file of a package module, or None for anything else (numpy, a name inside a module)."""
+    where = REPO / Path(*name.split("."))
+    if (where / "__init__.py").is_file():
+        return where / "__init__.py"
+    return where.with_suffix(".py") if where.with_suffix(".py").is_file() else None
+
+
+def imported_closure(name: str) -> set[str]:
+    """Every package module that ``name`` imports, directly or through others (lazy imports too)."""
+    seen: set[str] = set()
+    todo = [name]
+    while todo:
+        path = module_path(todo.pop())
+        if path is None:
+            continue
+        for dep in imports(path):
+            if dep.startswith("habc_gym") and dep not in seen and module_path(dep) is not None:
+                seen.add(dep)
+                todo.append(dep)
+    return seen
 
 
 def test_the_import_reader_sees_every_kind_of_import() -> None:
@@ -154,3 +189,34 @@ def test_plan_and_the_env_do_not_name_the_training_package() -> None:
 def test_geometry_and_grid_import_nothing_from_above(path: Path) -> None:
     bad = sorted(m for m in imports(path) if within(m, ABOVE_GEOMETRY))
     assert not bad, f"{module_name(path)} imports {bad} from a layer above geometry/ and grid/"
+
+
+def test_the_closure_follows_imports_through_other_modules() -> None:
+    got = imported_closure("habc_gym.api")
+    assert {"habc_gym.defaults", "habc_gym.config", "habc_gym.problem", "habc_gym.geometry.kernels"} <= got
+    assert "habc_gym.envs.policy" in got  # api.plan loads a learned policy (lazily)
+
+
+@pytest.mark.parametrize("name", RESOLVER)
+def test_the_resolver_loads_no_env_or_rl_code(name: str) -> None:
+    assert module_path(name) is not None
+    bad = sorted(m for m in imported_closure(name) if within(m, FACE_LEVEL) and m != "habc_gym")
+    assert not bad, f"{name} loads {bad}, which sit at the faces' level"
+
+
+@pytest.mark.parametrize("path", [p for p in package_modules() if within(module_name(p), COMPONENTS)
+                                  and module_name(p) != "habc_gym"], ids=module_name)
+def test_a_component_never_imports_the_assembled_configuration(path: Path) -> None:
+    bad = sorted(m for m in imports(path) if within(m, ASSEMBLY) and m != "habc_gym")
+    assert not bad, f"{module_name(path)} (a component config.py assembles) imports {bad}"
+
+
+def test_the_components_cover_what_config_assembles() -> None:
+    """Every package module ``config.py`` imports is a component of :data:`COMPONENTS` or sits below them."""
+    below = ("habc_gym._yaml", "habc_gym.errors", "habc_gym.objective", "habc_gym.params", "habc_gym.problem",
+             "habc_gym.individual", "habc_gym.geometry", "habc_gym.grid", "habc_gym._checks", "habc_gym._paths",
+             "habc_gym.budget")
+    direct = {m for m in imports(PACKAGE / "config.py") if m.startswith("habc_gym.")}
+    assert direct and all(within(m, COMPONENTS + below) for m in direct), sorted(direct)
+    components = {module_name(p) for p in package_modules() if within(module_name(p), COMPONENTS)}
+    assert "habc_gym.phases.ablations" in components

@@ -5,8 +5,9 @@
 - :func:`load_model`: one ``.zip`` (PPO, A2C or SAC, detected by :func:`detect_algo`), its spaces
   checked against an env;
 - :func:`read_card`, :func:`policy_card`: what a policy was trained for (``NAME.json`` beside
-  ``NAME.zip``: the preset and its overrides, the budget, the action set ...). The settings and
-  budget a run under it gets follow from the card in :mod:`habc_gym.defaults`.
+  ``NAME.zip``: the preset and its overrides, the budget, the action set ...), read by
+  :mod:`habc_gym.cards` and re-exported here. The settings and budget a run under it gets follow
+  from the card in :mod:`habc_gym.defaults`.
 
 Training, tuning and evaluation (which write cards and models) live in the training package;
 this module needs none of it. Importing it does not import torch or SB3; loading a model does.
@@ -20,15 +21,12 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
-from habc_gym import _paths
+from habc_gym.cards import SHIPPED_MODEL, card_path, policy_card, read_card
 from habc_gym.envs.spaces import check_spaces
 from habc_gym.errors import InputError
 
 __all__ = ["ALGOS", "SHIPPED_MODEL", "algo_class", "card_path", "detect_algo", "load_model", "policy_card",
            "read_card", "resolve_policy"]
-
-SHIPPED_MODEL = _paths.REPO_ROOT / "agents" / "policies" / "ppo_habcga.zip"
-"""The trained policy shipped with the repository (``policy="learned"``)."""
 
 ALGOS = ("ppo", "sac", "a2c")
 """Algorithms a policy may be saved by, by their rl-zoo names."""
@@ -138,59 +136,3 @@ def resolve_policy(policy: Any) -> tuple[Any, str]:
     if callable(getattr(policy, "predict", None)):
         return policy, type(policy).__name__
     raise InputError(f"policy {policy!r}: expected 'paper', 'learned', a .zip path or an object with predict()")
-
-
-def card_path(model: str | os.PathLike) -> Path:
-    """The card of a model file: the same name with ``.json``."""
-    return Path(model).with_suffix(".json")
-
-
-def read_card(model: str | os.PathLike) -> dict[str, Any] | None:
-    """The card beside ``model``, or None when there is none.
-
-    Raises:
-        InputError: a card that is not a JSON object with a valid ``budget`` and ``preset``.
-    """
-    from habc_gym.budget import KINDS, Budget
-    from habc_gym.config import preset as load_preset
-
-    path = card_path(model)
-    if not path.is_file():
-        return None
-    try:
-        card = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: unreadable policy card ({type(exc).__name__}); expected the JSON "
-                         "written by agents/train.py") from None
-    if not isinstance(card, dict):
-        raise InputError(f"{path}: policy card {card!r}, expected a JSON object")
-    budget = card.get("budget")
-    if not isinstance(budget, dict) or len(budget) != 1 or not set(budget) <= set(KINDS):
-        raise InputError(f"{path}: budget {budget!r}, expected one of {', '.join(KINDS)}, "
-                         "e.g. {\"checks\": 12500000}")
-    try:
-        Budget(**budget)
-    except InputError as exc:
-        raise InputError(f"{path}: budget {exc}") from None
-    if not isinstance(card.get("preset"), str):
-        raise InputError(f"{path}: preset {card.get('preset')!r}, expected a preset name")
-    load_preset(card["preset"])
-    if not isinstance(card.get("config", {}), dict):
-        raise InputError(f"{path}: config {card.get('config')!r}, expected a mapping of planner settings")
-    return card
-
-
-def policy_card(policy: Any) -> dict[str, Any] | None:
-    """The card of ``"learned"`` (the shipped model) or of a ``.zip`` path; None for ``"paper"``,
-    a policy object, a missing file or a model saved without one.
-
-    Raises:
-        InputError: an unreadable or invalid card.
-    """
-    if isinstance(policy, str) and policy == "paper":
-        return None
-    if isinstance(policy, str) and policy == "learned":
-        return read_card(SHIPPED_MODEL)
-    if isinstance(policy, (str, os.PathLike)) and Path(policy).is_file():
-        return read_card(policy)
-    return None

@@ -1,10 +1,13 @@
 """The four ablations of the paper's Sections 5.4-5.6: one phase of HABC-GA swapped for another.
 
 Each is a :class:`~habc_gym.phases.base.Phase` given to :class:`~habc_gym.planner.HABCGA`
-through its ``employed=``, ``onlooker=`` or ``scout=`` argument (:func:`ablation_phases`); the
-rest of the planner is unchanged. Every operator here keeps paths feasible: a candidate whose new
-segments are not exactly feasible (``Problem.segment_check``) is dropped, never returned. As in
-HABC-GA, one evaluation is one new feasible path scored.
+through its ``employed=``, ``onlooker=`` or ``scout=`` argument
+(:func:`habc_gym.algorithms.ablation_phases` wires them for the experiments); the rest of the
+planner is unchanged. The phases read no planner configuration: their own knobs are declared
+``params``, and what they share with the planner (RRT*'s step) is handed to their constructors.
+Every operator here keeps paths feasible: a candidate whose new segments are not exactly feasible
+(``Problem.segment_check``) is dropped, never returned. As in HABC-GA, one evaluation is one new
+feasible path scored.
 
 * ``HABC-GA_NG`` (:class:`ABCNeighbourEmployed`): the original ABC employed bee. For each path
   ``x_i`` a random other path ``x_k`` and a random inner waypoint ``x_ij``;
@@ -37,7 +40,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from habc_gym.config import PlannerConfig
 from habc_gym.individual import Individual
 from habc_gym.init import RoadmapRestart, RRTStar
 from habc_gym.operators.base import Mutation, Operator
@@ -290,19 +292,5 @@ ABLATIONS = {
 }
 
 
-def ablation_phases(name: str, config: PlannerConfig) -> dict[str, Phase]:
-    """The ``employed=`` / ``onlooker=`` / ``scout=`` argument of :class:`~habc_gym.planner.HABCGA`
-    that makes ablation ``name`` (a key of :data:`ABLATIONS`)."""
-    if name == "HABC-GA_NG":
-        return {"employed": ABCNeighbourEmployed()}
-    if name == "HABC-GA_WO":
-        return {"employed": StandardGAEmployed()}
-    if name == "HABC-GA_NB":
-        return {"onlooker": RandomMutationOnlooker()}
-    if name == "HABC-GA_ND":
-        return {"scout": RandomRestartScout(RRTStar(rrt_step=config.rrt_step))}
-    raise KeyError(name)
-
-
 __all__ = ["ABLATIONS", "ABCNeighbourEmployed", "RandomMutationOnlooker", "RandomPointMutation",
-           "RandomRestartScout", "StandardGAEmployed", "ablation_phases"]
+           "RandomRestartScout", "StandardGAEmployed"]

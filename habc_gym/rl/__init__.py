@@ -7,15 +7,16 @@
 - :mod:`habc_gym.rl.hyperparams`: ``configs/<algo>.yml`` reading.
 - :mod:`habc_gym.rl.args`: the scripts' shared argument types and error handling.
 
-Loading a trained policy and reading its card are :mod:`habc_gym.envs.policy` (``plan()`` needs
-them without this package); its names are re-exported here for the scripts.
+Loading a trained policy is :mod:`habc_gym.envs.policy` and reading its card :mod:`habc_gym.cards`
+(``plan()`` needs them without this package); their names are re-exported here for the scripts.
 
 Importing this package does not import torch or SB3; the functions do.
 """
 
 from __future__ import annotations
 
-from habc_gym.envs.policy import SHIPPED_MODEL, detect_algo, load_model, policy_card, resolve_policy
+from habc_gym.cards import SHIPPED_MODEL, policy_card
+from habc_gym.envs.policy import detect_algo, load_model, resolve_policy
 from habc_gym.envs.spaces import check_spaces
 from habc_gym.rl.args import ArgParser, run_main
 

@@ -1,7 +1,7 @@
 """A trained policy's card: ``NAME.json`` beside ``NAME.zip``, what the policy was trained for.
 
 ``agents/train.py`` writes it (:func:`write_card`) next to the final and the best model;
-:mod:`habc_gym.envs.policy` reads it (:func:`read_card`, re-exported here). It records the env the policy
+:mod:`habc_gym.cards` reads it (:func:`read_card`, re-exported here). It records the env the policy
 learned on: the planner preset and its overrides (the settings the policy does not set), the
 budget (kind and size: the horizon its ``budget_used`` observation measured), the action set,
 the reward and the instances, plus the algorithm, seed, timesteps and training time. Under that
@@ -19,7 +19,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from habc_gym.envs.policy import card_path, read_card
+from habc_gym.cards import card_path, read_card
 
 __all__ = ["card_path", "env_card", "read_card", "write_card"]
 

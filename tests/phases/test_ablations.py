@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from habc_gym.algorithms import run_algorithm
+from habc_gym.algorithms import ablation_phases, run_algorithm
 from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
 from habc_gym.individual import Individual
@@ -17,7 +17,6 @@ from habc_gym.phases.ablations import (
     RandomPointMutation,
     RandomRestartScout,
     StandardGAEmployed,
-    ablation_phases,
     point_at_fraction,
 )
 from habc_gym.planner import HABCGA
