@@ -19,7 +19,7 @@ from typing import Any, NoReturn
 
 import yaml
 
-from habc_gym.defaults import CARDLESS_POLICY_PRESET, ENTRIES, PLAN_PRESET
+from habc_gym.defaults import CARDLESS_POLICY_PRESET, ENTRIES, MIN_CLEARANCE, PLAN_PRESET
 from habc_gym.errors import HabcError, InputError, NoFeasiblePath
 from habc_gym.grid.gridmap import GridMap
 
@@ -113,7 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", type=Path, help="YAML file of planner settings (overrides the preset)")
     p.add_argument("--set", dest="overrides", action="append", type=key_value, default=[], metavar="KEY=VALUE",
                    help="override one planner setting, e.g. --set pop_size=30 (repeatable)")
-    p.add_argument("--min-clearance", type=_positive_float, help="robot radius in px (default 1)")
+    p.add_argument("--min-clearance", type=_positive_float, help=f"robot radius in px (default {MIN_CLEARANCE:g})")
     p.add_argument("--unknown", choices=("occupied", "free"), default="occupied",
                    help="how unknown cells of ROS maps count (default occupied)")
     p.add_argument("--max-vertices", type=_vertex_count, metavar="N",
@@ -133,7 +133,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--instance", nargs="+", metavar="NAME", help="built-in instances, or 'all'")
     b.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"), help="start pixel")
     b.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"), help="goal pixel")
-    b.add_argument("--min-clearance", type=_positive_float, default=1.0, help="robot radius in px (default 1)")
+    b.add_argument("--min-clearance", type=_positive_float, default=MIN_CLEARANCE,
+                   help=f"robot radius in px (default {MIN_CLEARANCE:g})")
     b.add_argument("--unknown", choices=("occupied", "free"), default="occupied",
                    help="how unknown cells of ROS maps count (default occupied)")
     b.add_argument("--json", action="store_true", help="print one JSON object per line")
@@ -153,8 +154,7 @@ _RL_COMMANDS = {
 
 def _plan(args: argparse.Namespace) -> int:
     from habc_gym.api import plan
-    from habc_gym.config import PlannerConfig
-    from habc_gym.defaults import run_settings
+    from habc_gym.config import PlannerConfig, check_keys
 
     if args.instance is None and args.map is None:
         raise InputError("plan: expected a MAP file or --instance NAME")
@@ -169,8 +169,8 @@ def _plan(args: argparse.Namespace) -> int:
         overrides["min_clearance"] = args.min_clearance
     if args.max_vertices is not None:
         overrides["max_vertices"] = args.max_vertices
-    config = run_settings("plan", preset=args.preset, policy=args.policy, overrides=overrides,
-                          config=PlannerConfig.from_yaml(args.config) if args.config else None).config
+    check_keys(overrides)  # a planner setting each: plan() takes them as keywords and resolves them once
+    config = PlannerConfig.from_yaml(args.config) if args.config else None
     grid = _grid_for(args)
     if args.scen is not None:
         args.start, args.goal = _scenario(args.scen, args.scen_index, grid, Path(args.map).name)
@@ -184,10 +184,10 @@ def _plan(args: argparse.Namespace) -> int:
             resolve_policy(args.policy)
     progress = None if args.quiet or not _is_terminal(sys.stderr) else Progress(sys.stderr)
     try:
-        result = plan(grid, args.start, args.goal, instance=args.instance, config=config,
+        result = plan(grid, args.start, args.goal, instance=args.instance, preset=args.preset, config=config,
                       generations=args.generations, evaluations=args.evaluations, seconds=args.seconds,
                       checks=args.checks, seed=args.seed, unknown=args.unknown, policy=args.policy,
-                      callback=progress)
+                      callback=progress, **overrides)
     except NoFeasiblePath as exc:
         if args.out is not None:
             _write_json(args.out, {"feasible": False, "reason": str(exc), "map": args.map, "instance": args.instance,

@@ -28,13 +28,15 @@ from habc_gym.operators.mutation import ObstacleAwareMutation
 from habc_gym.operators.polish import BandPolish
 from habc_gym.params import Param, plain
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker
+from habc_gym.problem import MIN_CLEARANCE
 
-__all__ = ["OWNERS", "PLANNER_PARAMS", "PER_GENERATION", "PlannerConfig", "declared", "owner_of", "preset"]
+__all__ = ["OWNERS", "PLANNER_PARAMS", "PER_GENERATION", "PlannerConfig", "check_keys", "declared", "owner_of",
+           "preset"]
 
 PLANNER_PARAMS: tuple[Param, ...] = (
     Param("pop_size", 2, 10_000, 20, integer=True, doc="population size p_size"),
     Param("weights", default=Weights(), kind="weights", doc="(w1, w2, w3) of Eq. 9: length, safety, smoothness"),
-    Param("min_clearance", 0.0, default=1.0, open_low=True, doc="feasibility threshold on mindis (px)"),
+    Param("min_clearance", 0.0, default=MIN_CLEARANCE, open_low=True, doc="feasibility threshold on mindis (px)"),
     Param("min_segment", 0.0, default=0.0, doc="shortest allowed segment (px); 0 is the paper's model"),
     Param("rrt_max_iterations", 1, 1_000_000, 64000, integer=True, optional=True, at_least="rrt_iterations",
           doc="each failed initial RRT* run doubles the next run's budget up to this; the scout keeps the "
@@ -104,14 +106,7 @@ class _Settings:
         if not isinstance(values, dict):
             raise InputError(f"{where or 'config: '}expected a mapping of planner settings, got "
                              f"{type(values).__name__}")
-        unknown = sorted(set(values) - set(_BY_NAME))
-        if "restart_source" in unknown:
-            raise InputError(f"{where}unknown planner setting 'restart_source': the restart source is "
-                             "restart_roadmap_share, expected 0 (rrt), 1 (roadmap) or a share in between (mixed)")
-        if unknown:
-            close = difflib.get_close_matches(str(unknown[0]), list(_BY_NAME), n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise InputError(f"{where}unknown planner setting {unknown[0]!r}{hint}; valid keys: {', '.join(_BY_NAME)}")
+        check_keys(values, source=source)
         merged = base.values() if base is not None else {}
         merged.update(values)
         try:
@@ -198,6 +193,20 @@ PlannerConfig = dataclasses.make_dataclass(
     [(p.name, _annotation(p), dataclasses.field(default=p.default)) for _, p in _DECLARED],
     bases=(_Settings,), frozen=True, namespace={"__doc__": _doc()})
 PlannerConfig.__module__ = __name__
+
+
+def check_keys(values: Any, *, source: str | None = None) -> None:
+    """Refuse a key of ``values`` that is no planner setting: one line naming it, with the closest
+    valid key (prefixed with ``source`` when given)."""
+    where = f"{source}: " if source else ""
+    unknown = sorted(set(values) - set(_BY_NAME))
+    if "restart_source" in unknown:
+        raise InputError(f"{where}unknown planner setting 'restart_source': the restart source is "
+                         "restart_roadmap_share, expected 0 (rrt), 1 (roadmap) or a share in between (mixed)")
+    if unknown:
+        close = difflib.get_close_matches(str(unknown[0]), list(_BY_NAME), n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        raise InputError(f"{where}unknown planner setting {unknown[0]!r}{hint}; valid keys: {', '.join(_BY_NAME)}")
 
 
 def preset(name: str) -> PlannerConfig:

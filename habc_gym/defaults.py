@@ -1,9 +1,10 @@
 """What a run gets: the one place that resolves preset, policy card, budget and overrides.
 
-Every entry point that starts a run asks :func:`run_settings` what the caller left out:
-:func:`habc_gym.plan` and ``habc-gym plan`` (entry ``"plan"``), the Gymnasium environment
-(``"env"``) and the algorithm registry that experiments run (``"algorithm"``). The order is the
-same for all of them:
+Every entry point that starts a run asks :func:`run_settings`, once, what the caller left out:
+:func:`habc_gym.plan` (entry ``"plan"``; ``habc-gym plan`` hands its arguments to ``plan``
+unresolved), the Gymnasium environment (``"env"``: ``gym.make("HABCGA-v0")`` registers no
+defaults of its own) and the algorithm registry that experiments run (``"algorithm"``). The
+order is the same for all of them:
 
 1. settings: an explicit ``config``; else a named ``preset``; else, under a learned policy with
    a card (:mod:`habc_gym.cards`), the preset and overrides it was trained with; else the
@@ -14,8 +15,11 @@ same for all of them:
 
 :class:`~habc_gym.config.PlannerConfig` and :class:`~habc_gym.planner.HABCGA` built without
 arguments take the paper's settings and :data:`~habc_gym.budget.RUN_GENERATIONS` generations
-(they sit below this module and know no presets by name). The table of :data:`DEFAULTS` is
-``docs/defaults.md`` (:func:`defaults_table`; a test keeps the two equal).
+(they sit below this module and know no presets by name); the minimum clearance of every face is
+:data:`MIN_CLEARANCE`. The table of :data:`DEFAULTS` is ``docs/defaults.md``
+(:func:`defaults_table`; a test keeps the two equal).
+
+This module reads policy cards (:mod:`habc_gym.cards`) but loads no env, RL or experiment code.
 """
 
 from __future__ import annotations
@@ -29,9 +33,10 @@ from habc_gym.cards import policy_card
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
 from habc_gym.errors import InputError
+from habc_gym.problem import MIN_CLEARANCE
 
-__all__ = ["CARDLESS_POLICY_PRESET", "DEFAULTS", "ENTRIES", "EPISODE_GENERATIONS", "PAPER_PRESET", "PLAN_PRESET",
-           "RUN_GENERATIONS", "Default", "RunSettings", "defaults_table", "is_learned", "run_settings"]
+__all__ = ["CARDLESS_POLICY_PRESET", "DEFAULTS", "ENTRIES", "EPISODE_GENERATIONS", "MIN_CLEARANCE", "PAPER_PRESET",
+           "PLAN_PRESET", "RUN_GENERATIONS", "Default", "RunSettings", "defaults_table", "is_learned", "run_settings"]
 
 PLAN_PRESET = "fast"
 """Preset of :func:`habc_gym.plan` and ``habc-gym plan`` when none is named and the policy is
@@ -86,14 +91,16 @@ class RunSettings:
     Attributes:
         config: the planner settings.
         budget: the budget (None only for entry ``"algorithm"`` without one: the caller gives it).
-        preset: the preset the settings start from (None for an explicit ``config``).
+        preset: the preset the settings start from: the named one, else the card's, else the
+            entry's default. With an explicit ``config`` it is the preset the entry would have
+            used, against which the config's differences are told (a policy card records them so).
         origin: ``"config"``, ``"preset"`` (named), ``"card"`` (a policy's) or ``"default"``.
         card: the policy's card, when it has one.
     """
 
     config: PlannerConfig
     budget: Budget | None
-    preset: str | None
+    preset: str
     origin: str
     card: dict[str, Any] | None = None
 
@@ -115,20 +122,19 @@ def run_settings(entry: str, *, preset: str | None = None, config: PlannerConfig
     if entry not in ENTRIES:
         raise InputError(f"entry {entry!r}: expected one of {', '.join(ENTRIES)}")
     default = ENTRIES[entry]
-    card = None
-    if is_learned(policy):
-        card = policy_card(policy)
-    if config is not None:
-        cfg, name, origin = config, None, "config"
-    elif preset is not None:
-        cfg, name, origin = load_preset(preset), preset, "preset"
+    card = policy_card(policy) if is_learned(policy) else None
+    if preset is not None:
+        name, origin = preset, "preset"
     elif card is not None:
         name, origin = card["preset"], "card"
-        cfg = load_preset(name)
-        cfg = cfg.replace(**card["config"]) if card.get("config") else cfg
     else:
         name, origin = (CARDLESS_POLICY_PRESET if is_learned(policy) else default.preset), "default"
+    if config is not None:
+        cfg, origin = config, "config"
+    else:
         cfg = load_preset(name)
+        if card is not None and origin == "card" and card.get("config"):
+            cfg = cfg.replace(**card["config"])
     if overrides:
         cfg = cfg.replace(**dict(overrides))
     if budget is None:
@@ -164,6 +170,9 @@ def defaults_table() -> str:
         f"`{PAPER_PRESET}` is the paper's settings (`PlannerConfig()`); `{PLAN_PRESET}` is the best measured",
         "preset. An episode is shorter than a run on purpose: training runs thousands of episodes, and",
         "a policy's `budget_used` observation is a fraction of the episode it was trained on.",
+        "",
+        f"The minimum clearance (the robot's radius) is {MIN_CLEARANCE:g} px at every entry unless set",
+        "(`min_clearance=`, `--min-clearance`, an experiment's `min_clearance:`).",
         "",
     ]
     return "\n".join(lines)

@@ -25,6 +25,12 @@ from habc_gym.geometry.model import Geometry
 from habc_gym.grid.gridmap import GridMap
 from habc_gym.objective import Metrics, Weights
 
+MIN_CLEARANCE = 1.0
+"""The minimum clearance (px, the robot's radius) of a problem when none is given: a path is
+feasible when its ``mindis`` is at least this. Every face takes it from here (through
+:mod:`habc_gym.defaults`): ``PlannerConfig.min_clearance``, ``habc-gym plan`` and ``bound``,
+experiment configs."""
+
 #: Start and goal closer than this (px) are one point: a :class:`Problem` refuses them (InputError)
 #: rather than return the trivial path, which no planner needs to search for.
 MIN_START_GOAL_DISTANCE = 1e-9
@@ -55,7 +61,7 @@ class Problem:
     """
 
     def __init__(self, grid: GridMap, start: Sequence[float], goal: Sequence[float], *,
-                 weights: Weights | None = None, min_clearance: float = 1.0,
+                 weights: Weights | None = None, min_clearance: float = MIN_CLEARANCE,
                  min_segment: float = 0.0) -> None:
         if not (math.isfinite(min_clearance) and min_clearance > 0):
             raise InputError(f"min_clearance={min_clearance!r}: expected a number > 0 (px)")

@@ -17,10 +17,10 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.error import ResetNeeded
 
-from habc_gym.budget import EPISODE_GENERATIONS, Budget
 from habc_gym.budget import KINDS as BUDGET_KINDS
+from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
-from habc_gym.defaults import PAPER_PRESET, run_settings
+from habc_gym.defaults import run_settings
 from habc_gym.envs.cache import PreparedProblem, prepare, prepare_once
 from habc_gym.envs.control import action_knobs, action_to_settings, settings_to_action
 from habc_gym.envs.features import population_features
@@ -225,10 +225,14 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     ## Arguments
 
     ```python
-    gym.make("HABCGA-v0", instances=None, generations=100, action_set="basic", reward="improvement",
-             policy=None, preset="paper", config=None, render_mode=None, render_size=None,
+    gym.make("HABCGA-v0", instances=None, generations=None, action_set="basic", reward="improvement",
+             policy=None, preset=None, config=None, render_mode=None, render_size=None,
              generated=None, budget=None)
     ```
+
+    ``generations``, ``budget`` and ``preset`` left out take the env's defaults from
+    ``habc_gym.defaults`` (entry ``"env"``: 100 generations, preset ``paper``; the table in
+    ``docs/defaults.md``); the registered id adds none of its own.
 
     - `instances`: None (the 24 paper instances, ``A_MD`` ... ``F_VA``); a split name of
       ``configs/splits.yml`` (``"train"``, ``"test"``, ``"all"``) or one instance name; or a list of
@@ -236,7 +240,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
       ``(map, start, goal)`` tuples (``map`` may also be a ``GridMap`` or a boolean array; such maps
       break ``spec.to_json()``). ``"generated"`` (alone or as a list entry) adds fresh generated
       maps; a list may also name splits (``["train", "generated"]``).
-    - `generations`: generation budget of an episode (integer >= 1), unless `budget` is given.
+    - `generations`: generation budget of an episode (integer >= 1; default 100), unless `budget` is given.
     - `budget`: None (``generations``), a ``Budget`` or a dict of one kind: ``{"checks": N}`` (the
       deterministic cost budget: weighted segment checks, which track time), ``{"generations": N}``,
       ``{"evaluations": N}`` or ``{"seconds": s}`` (not reproducible). The episode ends between
@@ -246,7 +250,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     - `reward`: ``"improvement"``, ``"log_improvement"``, ``"final"`` or ``"paired"``.
     - `policy`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
       ``preset`` and ``config``, which for the default preset are the paper's).
-    - `preset`: planner preset name (``configs/planner/<name>.yml``).
+    - `preset`: planner preset name (``configs/planner/<name>.yml``; default ``paper``).
     - `config`: a dict of ``PlannerConfig`` overrides (``{"pop_size": 30}``), or a ``PlannerConfig``.
     - `render_mode`: None or ``"rgb_array"`` (map, population, best path, start and goal).
     - `render_size`: side of the rendered frame in pixels (None: the map's size).
@@ -268,8 +272,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 10}
 
-    def __init__(self, instances: Any = None, generations: int = EPISODE_GENERATIONS, action_set: str = "basic",
-                 reward: str = "improvement", policy: str | None = None, preset: str = PAPER_PRESET,
+    def __init__(self, instances: Any = None, generations: int | None = None, action_set: str = "basic",
+                 reward: str = "improvement", policy: str | None = None, preset: str | None = None,
                  config: Mapping[str, Any] | PlannerConfig | None = None, render_mode: str | None = None,
                  render_size: int | None = None, generated: Mapping[str, Any] | None = None,
                  budget: Mapping[str, Any] | Budget | None = None) -> None:
@@ -279,7 +283,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             InputError: a bad argument (one-line message).
             MapError: a map file cannot be read.
         """
-        if isinstance(generations, bool) or not isinstance(generations, (int, np.integer)) or generations < 1:
+        if generations is not None and (isinstance(generations, bool) or not isinstance(generations, (int, np.integer))
+                                        or generations < 1):
             raise InputError(f"generations={generations!r}: expected an integer >= 1")
         if not isinstance(reward, str) or reward not in REWARDS:
             raise InputError(f"reward={reward!r}: expected one of {', '.join(REWARDS)}")
@@ -292,25 +297,30 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             raise InputError(f"render_size={render_size!r}: expected None or an integer >= 16 (pixels)")
         if config is not None and not isinstance(config, (PlannerConfig, Mapping)):
             raise InputError(f"config={config!r}: expected None, a dict of planner settings or a PlannerConfig")
-        self.config = run_settings("env", preset=preset, config=config if isinstance(config, PlannerConfig) else None,
-                                   overrides=config if isinstance(config, Mapping) else None).config
-        self.generations = int(generations)
         if budget is None:
-            self.budget = Budget(generations=self.generations)
+            given = None if generations is None else Budget(generations=int(generations))
         elif isinstance(budget, Budget):
-            self.budget = budget
+            given = budget
         elif isinstance(budget, Mapping):
             unknown = sorted(set(budget) - set(BUDGET_KINDS))
             if unknown:
                 raise InputError(f"budget: unknown key {unknown[0]!r}, expected one of {', '.join(BUDGET_KINDS)}")
-            self.budget = Budget(**dict(budget))
+            given = Budget(**dict(budget))
         else:
             raise InputError(f"budget={budget!r}: expected None, a dict such as {{'checks': 2000000}} or a Budget")
+        run = run_settings("env", preset=preset, config=config if isinstance(config, PlannerConfig) else None,
+                           overrides=config if isinstance(config, Mapping) else None, budget=given)
+        assert run.budget is not None
+        self.config: PlannerConfig = run.config
+        self.budget: Budget = run.budget
+        #: the preset the settings start from (the default's when none is named)
+        self.preset: str = run.preset
+        #: the generation budget of an episode (None under another kind of budget)
+        self.generations: int | None = int(generations) if generations is not None else self.budget.generations
         self.action_set = action_set
         self.action_knobs = action_knobs(action_set)
         self.reward_name = reward
         self.policy = policy
-        self.preset = preset
         self.render_mode = render_mode
         self.render_size = render_size
         if reward == "paired" and not self.budget.deterministic:

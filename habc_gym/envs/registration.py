@@ -13,12 +13,14 @@ ENTRY_POINT = "habc_gym.envs.habcga_env:HABCGAEnv"
 def register_envs() -> None:
     """Register :data:`ENV_ID`; does nothing when it is already registered (idempotent).
 
-    The preset is passed by name (``kwargs={"preset": "paper"}``), so ``env.spec.to_json()``
-    works. No ``max_episode_steps``: an episode ends with ``terminated=True`` when its generation
-    budget is spent, which the observation shows (``budget_used``), so no TimeLimit is added.
+    No keyword arguments: what ``gym.make`` leaves out (the preset, the budget) the env resolves
+    with :func:`habc_gym.defaults.run_settings`, as every other face does, so ``env.spec.kwargs``
+    holds what the caller gave (plain names and numbers: ``env.spec.to_json()`` works). No
+    ``max_episode_steps``: an episode ends with ``terminated=True`` when its budget is spent, which
+    the observation shows (``budget_used``), so no TimeLimit is added.
     """
     from gymnasium.envs.registration import register, registry
 
     if ENV_ID in registry:
         return
-    register(id=ENV_ID, entry_point=ENTRY_POINT, kwargs={"preset": "paper"}, nondeterministic=False)
+    register(id=ENV_ID, entry_point=ENTRY_POINT, nondeterministic=False)

@@ -19,7 +19,7 @@ A config is a YAML mapping with the keys
 ``budget`` (required)
     one of ``{seconds: S}`` (the paper's protocol; machine-dependent), ``{evaluations: N}`` or
     ``{generations: N}`` (reproducible bit for bit).
-``min_clearance`` (optional, default 1)
+``min_clearance`` (optional, default :data:`habc_gym.defaults.MIN_CLEARANCE`, 1 px)
     the robot radius in px of every problem.
 ``note`` (optional)
     free text, copied into the report.
@@ -44,6 +44,7 @@ from typing import Any
 from habc_gym._checks import is_integer, is_number
 from habc_gym._yaml import read_yaml
 from habc_gym.budget import Budget
+from habc_gym.defaults import MIN_CLEARANCE
 from habc_gym.errors import HabcError, InputError
 from habc_gym.grid.gridmap import GridMap
 
@@ -85,7 +86,7 @@ class ExperimentConfig:
     algorithms: tuple[str, ...]
     seeds: tuple[int, ...]
     budget: Budget
-    min_clearance: float = 1.0
+    min_clearance: float = MIN_CLEARANCE
     note: str = ""
     source: str = ""
 
@@ -133,7 +134,7 @@ def config_from_resolved(resolved: dict[str, Any]) -> ExperimentConfig:
     """An :class:`ExperimentConfig` back from its resolved form (no checks, no map loading)."""
     return ExperimentConfig(tuple(InstanceSpec.from_dict(i) for i in resolved["instances"]),
                             tuple(resolved["algorithms"]), tuple(resolved["seeds"]), Budget(**resolved["budget"]),
-                            float(resolved.get("min_clearance", 1.0)), resolved.get("note", ""))
+                            float(resolved.get("min_clearance", MIN_CLEARANCE)), resolved.get("note", ""))
 
 
 def grid_digest(grid: GridMap) -> str:
@@ -180,7 +181,7 @@ def config_from_dict(data: Any, *, base: str | Path = ".", where: str = "<config
 
     seeds = _seeds(where, data["seeds"])
     budget = _budget(where, data["budget"])
-    min_clearance = data.get("min_clearance", 1.0)
+    min_clearance = data.get("min_clearance", MIN_CLEARANCE)
     if not (is_number(min_clearance) and math.isfinite(min_clearance) and min_clearance > 0):
         raise InputError(f"{where}: min_clearance {min_clearance!r}, expected a number > 0 (px)")
     note = data.get("note", "")

@@ -264,19 +264,18 @@ def summary(records: list[dict[str, Any]], instances: Sequence[str], algorithms:
     return "\n".join(lines) + "\n"
 
 
-def _budget(args: argparse.Namespace) -> dict[str, float]:
-    """The runs' budget: ``--budget``, ``--generations``, the model card's, or the env's default."""
-    if args.budget is not None:
-        return args.budget
-    if args.generations is not None:
-        return {"generations": args.generations}
-    if "learned" in args.policies:
-        from habc_gym.rl.card import read_card
+def _defaults(args: argparse.Namespace, policies: Sequence[str]) -> tuple[dict[str, float], str]:
+    """The runs' budget and the preset of the random baseline, from the resolver (entry ``"env"``:
+    what an episode of the compared policy gets): ``--budget`` or ``--generations``, else the
+    model card's budget, else the env's default; the card's preset, else the env's default."""
+    from habc_gym.budget import Budget
+    from habc_gym.defaults import run_settings
 
-        card = read_card(args.model) if Path(args.model).is_file() else None
-        if card is not None:
-            return dict(card["budget"])
-    return {"generations": EPISODE_GENERATIONS}
+    given = (Budget(**args.budget) if args.budget is not None
+             else Budget(generations=args.generations) if args.generations is not None else None)
+    run = run_settings("env", policy=args.model if "learned" in policies else "paper", budget=given)
+    assert run.budget is not None
+    return run.budget.to_dict(), run.preset
 
 
 def _budget_text(budget: dict[str, float]) -> str:
@@ -299,21 +298,17 @@ def evaluate(argv: list[str]) -> Path:
                             else list(get_split(args.split)))
     if args.static is not None and not float(args.static[2]).is_integer():
         raise InputError(f"--static: stag_max {args.static[2]!r}, expected an integer")
-    budget = _budget(args)
-    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     policies = [p for p in POLICIES if p in args.policies]
+    budget, base = _defaults(args, policies)
+    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     os.environ["OMP_NUM_THREADS"] = str(args.torch_threads)  # the workers' torch threads
     if "torch" in sys.modules:
         sys.modules["torch"].set_num_threads(args.torch_threads)
 
     names: dict[str, str] = {"paper": "HABC-GA", "tuned": "HABC-GA:tuned", "fast": "HABC-GA:fast"}
-    action_set, base = "basic", "paper"
+    action_set = "basic"
     if "learned" in policies:
         names["learned"], action_set = _learned_name(args)
-        from habc_gym.rl.card import read_card
-
-        card = read_card(args.model)
-        base = card["preset"] if card is not None else base
     names["random"] = ("HABC-GA+random" if (action_set, base) == ("basic", "paper")
                        else f"HABC-GA+random:{action_set}:{base}")
     out = args.out if args.out is not None else next_folder(Path("logs") / "eval")

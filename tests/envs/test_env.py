@@ -82,10 +82,10 @@ def test_registered_once_and_spec_to_json() -> None:
     spec = gym.registry[ENV_ID]
     register_envs()
     assert gym.registry[ENV_ID] is spec
-    assert spec.entry_point == "habc_gym.envs.habcga_env:HABCGAEnv" and spec.kwargs == {"preset": "paper"}
+    assert spec.entry_point == "habc_gym.envs.habcga_env:HABCGAEnv" and spec.kwargs == {}  # defaults: the resolver's
     env = make()
     data = json.loads(env.spec.to_json())
-    assert data["kwargs"] == {"preset": "paper", "instances": [NAME], "generations": 5}
+    assert data["kwargs"] == {"instances": [NAME], "generations": 5} and env.unwrapped.preset == "paper"
     assert gym.envs.registration.EnvSpec.from_json(env.spec.to_json()).kwargs["instances"] == [NAME]
 
 
