@@ -10,7 +10,7 @@
 
 Prints Markdown tables (medians over seeds) and writes the raw numbers as JSON with ``--json``.
 Columns: ``init s``: seconds to build the initial population (20 RRT* paths); ``gen/s``:
-generations per second at pop 20 over ``--gens`` generations after initialisation, and the
+generations per second at pop 20 over ``--generations`` generations after initialisation, and the
 milliseconds per generation spent in each phase (``employed_ms``, ``onlooker_ms``, ``scout_ms``:
 the scout's restarts run RRT* five times per restarted path); ``f@1s``,
 ``f@5s``, ``f@50s``: objective of the path a run with a seconds budget would return at that wall
@@ -178,7 +178,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--instances", nargs="*", default=list(INSTANCE_NAMES))
     parser.add_argument("--seeds", type=int, default=5)
-    parser.add_argument("--gens", type=int, default=300, help="generations timed for gen/s")
+    parser.add_argument("--generations", type=int, default=300, help="generations timed for gen/s")
     parser.add_argument("--seconds", type=float, default=50.0, help="wall budget of the quality run (0: skip)")
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--scaling-only", action="store_true")
@@ -194,13 +194,13 @@ def main() -> int:
     # compile the kernels once before timing anything
     HABCGA(_problem("B_MD"), config, budget=Budget(generations=2), seed=0).run()
     if args.compare:
-        out = compare(args.compare, args.instances, args.seeds, args.gens, args.workers)
+        out = compare(args.compare, args.instances, args.seeds, args.generations, args.workers)
         if args.json:
             args.json.write_text(json.dumps(out, indent=1))
         return 0
     out: dict = {}
     if not args.scaling_only:
-        jobs = [(n, s, args.gens, args.seconds, config) for n in args.instances for s in range(args.seeds)]
+        jobs = [(n, s, args.generations, args.seconds, config) for n in args.instances for s in range(args.seeds)]
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
             rows = list(pool.map(run_instance, jobs))
         out["instances"] = rows
@@ -223,7 +223,7 @@ def main() -> int:
             excess = vals["f@5s"] - vals["bound"] if "bound" in vals else float("nan")
             print(f"| {name} | " + " | ".join(f"{vals[c]:.4g}" for c in cols) + f" | {gap:.2f} | {excess:.3f} |")
         print("| **median** | " + " | ".join(f"{statistics.median(summary[c]):.4g}" for c in cols) + " | | |")
-    srows = scaling(0, min(args.gens, 200), config)
+    srows = scaling(0, min(args.generations, 200), config)
     out["scaling"] = srows
     print("\n| scaling | value | ms/gen | init s | vertices of best |")
     print("|---|---|---|---|---|")
