@@ -130,7 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bound", help="lower bounds of f on a map or built-in instances (corridor and w1 L* + w2 / C*)")
     b.add_argument("map", nargs="?", help="map file (as for plan)")
-    b.add_argument("--instance", nargs="+", metavar="NAME", help="built-in instances, or 'all'")
+    b.add_argument("--instance", nargs="+", metavar="NAME", help="built-in instances, or 'paper' (all 24)")
     b.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"), help="start pixel")
     b.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"), help="goal pixel")
     b.add_argument("--min-clearance", type=_positive_float, default=MIN_CLEARANCE,
@@ -347,17 +347,17 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
 def _bound(args: argparse.Namespace) -> int:
     from habc_gym.bound import lower_bound
     from habc_gym.grid.io import resolve_map
-    from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid
+    from habc_gym.instances import INSTANCE_SETS, PAPER_SET, get_instance, instance_grid
     from habc_gym.problem import Problem
 
     if (args.map is None) == (args.instance is None):
-        raise InputError("bound: expected a MAP file with --start X Y --goal X Y, or --instance NAME ... | all")
+        raise InputError("bound: expected a MAP file with --start X Y --goal X Y, or --instance NAME ... | paper")
     if args.map is not None:
         if args.start is None or args.goal is None:
             raise InputError("bound: expected --start X Y and --goal X Y with a MAP file")
         jobs = [(args.map, resolve_map(args.map, args.unknown), args.start, args.goal)]
     else:
-        names = list(INSTANCE_NAMES) if args.instance == ["all"] else args.instance
+        names = list(INSTANCE_SETS[PAPER_SET]) if args.instance == [PAPER_SET] else args.instance
         jobs = []
         for name in names:
             inst = get_instance(name)

@@ -35,9 +35,12 @@ __all__ = [
     "CLEAR_SUFFIX",
     "INSTANCE_NAMES",
     "INSTANCE_SETS",
+    "PAPER_SET",
+    "RETIRED_SET_NAMES",
     "KINDS",
     "MAPS",
     "Instance",
+    "check_set_name",
     "get_instance",
     "instance_grid",
     "load_clear_instances",
@@ -60,9 +63,26 @@ CLEAR_INSTANCE_NAMES: tuple[str, ...] = tuple(n + CLEAR_SUFFIX for n in INSTANCE
 
 INSTANCES_FILE = "instances.yml"
 CLEAR_INSTANCES_FILE = "instances_clear.yml"
-INSTANCE_SETS = {"paper": INSTANCE_NAMES, "clear": CLEAR_INSTANCE_NAMES}
+PAPER_SET = "paper"
+"""The name of the set of Table 1's 24 instances, wherever a set is named: experiment configs,
+the env's ``instances`` (beside the ``train`` and ``test`` splits), ``habc-gym bound --instance``."""
+INSTANCE_SETS = {PAPER_SET: INSTANCE_NAMES, "clear": CLEAR_INSTANCE_NAMES}
 """The instance sets by name: ``paper`` (``configs/instances.yml``) and ``clear``
 (``configs/instances_clear.yml``)."""
+RETIRED_SET_NAMES = {"all": PAPER_SET}
+"""Former names of a set, and its name now: refused with one line that names the new one (one
+name for one thing, no alias)."""
+
+
+def check_set_name(name: object) -> None:
+    """Refuse a retired set name (:data:`RETIRED_SET_NAMES`) with one line naming the set's name now.
+
+    Raises:
+        InputError: ``name`` is ``"all"``.
+    """
+    if isinstance(name, str) and name in RETIRED_SET_NAMES:
+        raise InputError(f"instance set {name!r}: the paper's 24 instances are the set {RETIRED_SET_NAMES[name]!r} "
+                         f"(sets: {', '.join(INSTANCE_SETS)})")
 
 
 @dataclass(frozen=True)
@@ -137,6 +157,7 @@ def get_instance(name: str) -> Instance:
     instances = load_instances()
     if name in instances:
         return instances[name]
+    check_set_name(name)
     if isinstance(name, str) and name.endswith(CLEAR_SUFFIX):
         clear = load_clear_instances()
         if name in clear:

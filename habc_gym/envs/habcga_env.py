@@ -235,7 +235,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     ``docs/defaults.md``); the registered id adds none of its own.
 
     - `instances`: None (the 24 paper instances, ``A_MD`` ... ``F_VA``); a split name of
-      ``configs/splits.yml`` (``"train"``, ``"test"``, ``"all"``) or one instance name; or a list of
+      ``configs/splits.yml`` (``"train"``, ``"test"``; ``"paper"``: all 24) or one instance name; or a list of
       instance names, ``{"map": path, "start": (x, y), "goal": (x, y), "name": optional}`` dicts or
       ``(map, start, goal)`` tuples (``map`` may also be a ``GridMap`` or a boolean array; such maps
       break ``spec.to_json()``). ``"generated"`` (alone or as a list entry) adds fresh generated

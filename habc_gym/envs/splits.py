@@ -1,8 +1,9 @@
 """Named instance splits (``configs/splits.yml``): which instances train a policy, which test it.
 
-``get_split("train")`` and ``get_split("test")`` read the committed file; ``"all"`` is every
-instance of :data:`habc_gym.instances.INSTANCE_NAMES`. The file is checked when read: known
-instance names only, no duplicates, and ``train`` and ``test`` disjoint.
+``get_split("train")`` and ``get_split("test")`` read the committed file; ``"paper"`` is every
+instance of :data:`habc_gym.instances.INSTANCE_NAMES` (the set of that name that experiment
+configs use too; its former name ``"all"`` is refused with one line). The file is checked when
+read: known instance names only, no duplicates, and ``train`` and ``test`` disjoint.
 """
 
 from __future__ import annotations
@@ -13,14 +14,12 @@ from pathlib import Path
 from habc_gym import _paths
 from habc_gym._yaml import read_yaml
 from habc_gym.errors import InputError
-from habc_gym.instances import INSTANCE_NAMES
+from habc_gym.instances import INSTANCE_NAMES, PAPER_SET, RETIRED_SET_NAMES, check_set_name
 
 __all__ = ["SPLITS_FILE", "get_split", "load_splits"]
 
 SPLITS_FILE = "splits.yml"
 """File name under ``configs/``."""
-ALL = "all"
-"""The built-in split of every instance."""
 
 
 def load_splits(path: str | Path | None = None) -> dict[str, tuple[str, ...]]:
@@ -30,7 +29,7 @@ def load_splits(path: str | Path | None = None) -> dict[str, tuple[str, ...]]:
         path: the YAML file (default ``configs/splits.yml``).
 
     Returns:
-        Splits by name, in file order, plus ``"all"``.
+        Splits by name, in file order, plus ``"paper"`` (every instance).
 
     Raises:
         InputError: the file is missing or malformed, names an unknown instance or repeats one, or
@@ -49,8 +48,9 @@ def _load_cached(file: str) -> dict[str, tuple[str, ...]]:
     known = set(INSTANCE_NAMES)
     splits: dict[str, tuple[str, ...]] = {}
     for name, members in data["splits"].items():
-        if not isinstance(name, str) or name == ALL:
-            raise InputError(f"{path}: split name {name!r}: expected a string other than {ALL!r} (built in)")
+        if not isinstance(name, str) or name == PAPER_SET or name in RETIRED_SET_NAMES:
+            raise InputError(f"{path}: split name {name!r}: expected a string other than {PAPER_SET!r} (built in: "
+                             f"every instance) and {', '.join(map(repr, RETIRED_SET_NAMES))} (its former name)")
         if not isinstance(members, list) or not members:
             raise InputError(f"{path}: split {name}: expected a non-empty list of instance names")
         for member in members:
@@ -64,7 +64,7 @@ def _load_cached(file: str) -> dict[str, tuple[str, ...]]:
     overlap = sorted(set(splits.get("train", ())) & set(splits.get("test", ())))
     if overlap:
         raise InputError(f"{path}: instances {', '.join(overlap)} are in both train and test")
-    splits[ALL] = INSTANCE_NAMES
+    splits[PAPER_SET] = INSTANCE_NAMES
     return splits
 
 
@@ -72,11 +72,12 @@ def get_split(name: str) -> tuple[str, ...]:
     """The instance names of a split.
 
     Args:
-        name: ``"train"``, ``"test"``, ``"all"`` or another split of the file.
+        name: ``"train"``, ``"test"``, ``"paper"`` or another split of the file.
 
     Raises:
-        InputError: unknown split (the message lists the valid names).
+        InputError: unknown split (the message lists the valid names), or the retired ``"all"``.
     """
+    check_set_name(name)
     splits = load_splits()
     if not isinstance(name, str) or name not in splits:
         raise InputError(f"split {name!r} does not exist: expected one of {', '.join(splits)}")

@@ -166,7 +166,7 @@ def resolve_targets(instances: Any) -> tuple[tuple[Target, ...], bool]:
         InputError: an unknown name, a malformed entry, an empty list, a name listed twice.
     """
     from habc_gym.envs.splits import load_splits
-    from habc_gym.instances import INSTANCE_NAMES
+    from habc_gym.instances import INSTANCE_NAMES, check_set_name
 
     generated = False
     if instances is None:
@@ -180,6 +180,7 @@ def resolve_targets(instances: Any) -> tuple[tuple[Target, ...], bool]:
         elif instances in INSTANCE_NAMES:
             targets = [repo_target(instances)]
         else:
+            check_set_name(instances)
             raise InputError(f"instances={instances!r}: expected a split name ({', '.join(splits)}), an instance "
                              f"name ({INSTANCE_NAMES[0]} ... {INSTANCE_NAMES[-1]}), 'generated' or a list of them")
     elif isinstance(instances, Mapping):
