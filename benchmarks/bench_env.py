@@ -55,7 +55,7 @@ def env_rate(name: str, generations: int, episodes: int, paper: bool,
     """Median env steps/s over episodes (reset excluded: it builds the RRT* population), the
     median share of the step's time spent outside the planner's generation (the wrapper's cost),
     timed inside the same steps, and the steps/s of the slowest episode."""
-    env = gym.make("HABCGA-v0", instances=[name], generations=generations, policy="paper" if paper else None,
+    env = gym.make("HABCGA-v0", instances=[name], generations=generations, controller="preset" if paper else "agent",
                    preset=preset)
     rates, shares = [], []
     for ep in range(episodes):

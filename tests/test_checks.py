@@ -243,7 +243,7 @@ def test_env_budget_checks_ends_the_episode_and_reports_checks(random60: np.ndar
     from habc_gym.envs.habcga_env import HABCGAEnv
 
     target = {"map": random60, "start": (2.0, 2.0), "goal": (57.0, 57.0), "name": "r60"}
-    env = HABCGAEnv(instances=[target], budget={"checks": 300_000}, policy="paper",
+    env = HABCGAEnv(instances=[target], budget={"checks": 300_000}, controller="preset",
                     config={"pop_size": 8, "rrt_iterations": 1500})
     _, info = env.reset(seed=2)
     seen = [info["checks"]]

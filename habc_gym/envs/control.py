@@ -302,7 +302,7 @@ class PaperPolicy(StaticPolicy):
     """Always the settings of a preset (the paper's: ``p_c`` 0.6, ``p_m`` 0.8, ``stag_max`` 15).
 
     Through the action mapping these come back exactly, so an agent-mode episode driven by this
-    policy equals a ``policy="paper"`` episode and ``habc_gym.plan`` with the same seed.
+    policy equals a ``controller="preset"`` episode and ``habc_gym.plan`` with the same seed.
     """
 
     def __init__(self, source: ParamSource = None, preset: str = "paper") -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import math
+import warnings
 from bisect import bisect_right
 from collections.abc import Mapping
 from typing import Any, SupportsFloat
@@ -35,13 +36,17 @@ from habc_gym.envs.targets import GENERATED, GeneratedSpec, Target, repo_target,
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.planner import HABCGA
 
-__all__ = ["POLICY_MODES", "GENERATED_ATTEMPTS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv",
+__all__ = ["CONTROLLERS", "GENERATED_ATTEMPTS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv",
            "budget_used"]
 
 REWARDS = ("improvement", "log_improvement", "final", "paired")
 """Valid reward names."""
-POLICY_MODES = (None, "paper")
-"""Valid ``policy`` values: None (the agent's actions) or ``"paper"`` (fixed preset settings)."""
+CONTROLLERS = ("agent", "preset")
+"""Valid ``controller`` values: ``"agent"`` (the agent's actions set the knobs) or ``"preset"`` (the
+settings of ``preset`` and ``config`` throughout; actions are checked, then ignored)."""
+_FORMER_CONTROLLERS = {None: "agent", "paper": "preset"}
+"""The deprecated ``policy=`` argument's values and the ``controller`` each stands for."""
+_NOT_GIVEN: Any = object()
 RATE_SMOOTHING = 0.3
 """Weight of the newest generation in the exponentially smoothed operator rates."""
 RENDER_MODES = ("rgb_array",)
@@ -52,6 +57,24 @@ finds no initial population on it)."""
 _N_POP = len(POPULATION_FEATURES)
 _N_INST = len(INSTANCE_FEATURES)
 _OPERATORS = ("crossover", "mutation", "onlooker", "restart")
+
+
+def _former_controller(policy: Any, controller: str) -> str:
+    """The ``controller`` of the deprecated ``policy=`` argument (``None``: ``"agent"``, ``"paper"``:
+    ``"preset"``), with a ``FutureWarning``.
+
+    Raises:
+        InputError: another value, or a ``controller`` that says otherwise.
+    """
+    if not (policy is None or isinstance(policy, str)) or policy not in _FORMER_CONTROLLERS:
+        raise InputError(f"policy={policy!r}: expected controller='agent' or controller='preset' (policy= is "
+                         "the former spelling, of None or 'paper')")
+    meant = _FORMER_CONTROLLERS[policy]
+    if controller != "agent" and controller != meant:
+        raise InputError(f"policy={policy!r} and controller={controller!r} disagree: expected controller alone")
+    warnings.warn(f"HABCGA-v0: policy={policy!r} is deprecated, use controller={meant!r}", FutureWarning,
+                  stacklevel=3)
+    return meant
 
 
 def budget_used(planner: HABCGA) -> float:
@@ -73,8 +96,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     ``onlooker_greedy``; with ``"full"`` also ``restart_roadmap_share`` and ``restart_candidates``)
     that makes the best path's objective ``f`` (paper Eq. 9) fall fast.
 
-    With ``policy="paper"`` actions are checked but ignored and the preset's settings are
-    applied, so ``gym.make("HABCGA-v0", instances=["B_MD"], generations=50, policy="paper")``
+    With ``controller="preset"`` actions are checked but ignored and the preset's settings are
+    applied, so ``gym.make("HABCGA-v0", instances=["B_MD"], generations=50, controller="preset")``
     with ``reset(seed=s)`` reproduces ``habc_gym.plan(instance="B_MD", preset="paper", generations=50,
     seed=s)`` and ``habc-gym plan --instance B_MD --preset paper --generations 50 --seed s`` exactly
     (best path and objective).
@@ -154,16 +177,16 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     the planner ranks by; never increasing), so each of their rewards is ``>= 0``.
 
     ``reward="paired"``: relative to the paper policy on the same episode. ``reset`` also plays
-    the episode under ``policy="paper"`` (the settings of ``preset`` and ``config``): a fork of
+    the episode under ``controller="preset"`` (the settings of ``preset`` and ``config``): a fork of
     the freshly initialised planner (same problem object, same initial population, same generator
-    state, so exactly the run an env with ``policy="paper"`` makes with this seed), run to the
+    state, so exactly the run an env with ``controller="preset"`` makes with this seed), run to the
     budget, recording its best ``f`` against the budget used (``budget_used``, the budget's own
     measure). With ``f_paper(b)`` that best at budget ``b`` (a step function: its value at the last
     record at or below ``b``), ``b_t`` the agent's budget used after step ``t`` and
     ``Phi_t = log(f_paper(b_t) / f_agent_t)``, the reward is ``Phi_t - Phi_{t-1}``. ``Phi_0 = 0``
     (same initial population), so the return telescopes to ``log(f_paper_final / f_agent_final)``:
     positive exactly when the agent beat the paper policy on this very map and seed. Under
-    ``policy="paper"`` every reward is exactly 0. Pairing removes what the map and the initial
+    ``controller="preset"`` every reward is exactly 0. Pairing removes what the map and the initial
     population contribute to the return (most of its variance across episodes), leaving the
     policy's effect; the cost is a second planner run per episode, made at ``reset`` (about
     doubling an episode's time; the RRT* population is not built twice). The agent's own episode
@@ -226,7 +249,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ```python
     gym.make("HABCGA-v0", instances=None, generations=None, action_set="basic", reward="improvement",
-             policy=None, preset=None, config=None, render_mode=None, render_size=None,
+             controller="agent", preset=None, config=None, render_mode=None, render_size=None,
              generated=None, budget=None)
     ```
 
@@ -248,8 +271,9 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (adds ``elite_power``,
       ``onlooker_greedy``) or ``"full"`` (every tunable: adds ``restart_roadmap_share``, ``restart_candidates``).
     - `reward`: ``"improvement"``, ``"log_improvement"``, ``"final"`` or ``"paired"``.
-    - `policy`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
-      ``preset`` and ``config``, which for the default preset are the paper's).
+    - `controller`: ``"agent"`` (apply the agent's actions) or ``"preset"`` (apply the settings of
+      ``preset`` and ``config``, which for the default preset are the paper's). The former
+      spelling ``policy=None`` / ``policy="paper"`` still works, with a ``FutureWarning``.
     - `preset`: planner preset name (``configs/planner/<name>.yml``; default ``paper``).
     - `config`: a dict of ``PlannerConfig`` overrides (``{"pop_size": 30}``), or a ``PlannerConfig``.
     - `render_mode`: None or ``"rgb_array"`` (map, population, best path, start and goal).
@@ -273,10 +297,10 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 10}
 
     def __init__(self, instances: Any = None, generations: int | None = None, action_set: str = "basic",
-                 reward: str = "improvement", policy: str | None = None, preset: str | None = None,
+                 reward: str = "improvement", controller: str = "agent", preset: str | None = None,
                  config: Mapping[str, Any] | PlannerConfig | None = None, render_mode: str | None = None,
                  render_size: int | None = None, generated: Mapping[str, Any] | None = None,
-                 budget: Mapping[str, Any] | Budget | None = None) -> None:
+                 budget: Mapping[str, Any] | Budget | None = None, policy: Any = _NOT_GIVEN) -> None:
         """Check the arguments (see Arguments above) and load in-memory and file maps.
 
         Raises:
@@ -288,8 +312,11 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             raise InputError(f"generations={generations!r}: expected an integer >= 1")
         if not isinstance(reward, str) or reward not in REWARDS:
             raise InputError(f"reward={reward!r}: expected one of {', '.join(REWARDS)}")
-        if policy not in POLICY_MODES:
-            raise InputError(f"policy={policy!r}: expected None (the agent's actions) or 'paper'")
+        if policy is not _NOT_GIVEN:
+            controller = _former_controller(policy, controller)
+        if not isinstance(controller, str) or controller not in CONTROLLERS:
+            raise InputError(f"controller={controller!r}: expected 'agent' (the agent's actions) or 'preset' "
+                             "(the preset's settings)")
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise InputError(f"render_mode={render_mode!r}: expected None or one of {', '.join(RENDER_MODES)}")
         if render_size is not None and (isinstance(render_size, bool) or not isinstance(render_size, int)
@@ -320,7 +347,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self.action_set = action_set
         self.action_knobs = action_knobs(action_set)
         self.reward_name = reward
-        self.policy = policy
+        self.controller = controller
         self.render_mode = render_mode
         self.render_size = render_size
         if reward == "paired" and not self.budget.deterministic:
@@ -478,7 +505,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     def _run_paper(self, planner: HABCGA) -> None:
         """Play the paper policy on this episode: a fork of the freshly initialised planner (the
         same problem object, population and generator state, so the same initial population and
-        the same draws as an env with ``policy="paper"`` and this seed) run to the budget with
+        the same draws as an env with ``controller="preset"`` and this seed) run to the budget with
         the config's settings; record its best f against the budget used. Like an episode, it runs
         at least one generation, also when the initialisation alone spent the budget."""
         shadow = copy.deepcopy(planner, {id(planner.problem): planner.problem})
@@ -506,7 +533,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         return {p.name: self._settings[p.name] for p in self.action_knobs}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
-        """Apply the action's settings (ignored with ``policy="paper"``) and run one generation.
+        """Apply the action's settings (ignored with ``controller="preset"``) and run one generation.
 
         Raises:
             habc_gym.errors.ActionError: the action is malformed or out of range.
@@ -518,7 +545,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._done:
             raise ResetNeeded("HABCGA-v0: the episode is over (budget spent): call reset()")
         settings = action_to_settings(self.action_knobs, action)
-        stats = planner.step() if self.policy == "paper" else planner.step(**settings)
+        stats = planner.step() if self.controller == "preset" else planner.step(**settings)
         self._settings = planner.generation_settings
         applied = self._applied()
         if applied != self._last_applied:

@@ -50,13 +50,14 @@ from habc_gym.errors import InputError
 from habc_gym.rl import SHIPPED_MODEL
 from habc_gym.rl.args import ArgParser, int_at_least, next_folder, run_main
 
-__all__ = ["DEFAULT_POLICIES", "GENERATED_SEED", "POLICIES", "SEARCH_GRID", "SEARCH_SEED", "build_parser",
+__all__ = ["CONTENDERS", "DEFAULT_CONTENDERS", "GENERATED_SEED", "SEARCH_GRID", "SEARCH_SEED", "build_parser",
            "eval_config", "evaluate", "generated_instances", "main"]
 
-POLICIES = ("learned", "paper", "tuned", "fast", "random", "static")
-"""The policies that can be compared, in table order."""
-DEFAULT_POLICIES = ("learned", "paper", "tuned", "fast", "random")
-"""The policies compared unless ``--policies`` says otherwise."""
+CONTENDERS = ("learned", "paper", "tuned", "fast", "random", "static")
+"""What ``--compare`` can name, in table order: the learned policy, three presets' fixed settings
+(``paper``, ``tuned``, ``fast``), random actions and the best static setting."""
+DEFAULT_CONTENDERS = ("learned", "paper", "tuned", "fast", "random")
+"""What is compared unless ``--compare`` says otherwise."""
 GENERATED_SEED = 900_000
 """Seed of the first generated evaluation map (``--generated``)."""
 _PC, _PM, _STAG = (_p.default for _p in action_knobs("basic"))  # the paper's, as declared
@@ -76,6 +77,19 @@ SEARCH_GRID: tuple[tuple[float, float, int], ...] = (
 defaults) first, then each changed alone, then three far corners."""
 SEARCH_SEED = 1000
 """First seed of the static search (the test seeds start at ``--first-seed``, 0 by default)."""
+
+
+class _Renamed(argparse.Action):
+    """A flag's former spelling: stores as the new one does, after one line on stderr naming it."""
+
+    def __init__(self, *args: Any, new: str, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.new = new
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: Any,
+                 option_string: str | None = None) -> None:
+        print(f"warning: {option_string} is deprecated, use {self.new}", file=sys.stderr)
+        setattr(namespace, self.dest, values)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -100,8 +114,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the static setting to compare (skips the search)")
     p.add_argument("--search-split", default="train", help="split searched for the static setting (default train)")
     p.add_argument("--search-seeds", type=int_at_least(1), default=2, help="seeds per instance in the search (2)")
-    p.add_argument("--policies", nargs="+", choices=POLICIES, default=list(DEFAULT_POLICIES),
-                   help=f"policies to compare (default {' '.join(DEFAULT_POLICIES)})")
+    p.add_argument("--compare", nargs="+", choices=CONTENDERS, default=list(DEFAULT_CONTENDERS), metavar="NAME",
+                   help=f"what to compare: {', '.join(CONTENDERS)} (default {' '.join(DEFAULT_CONTENDERS)})")
+    p.add_argument("--policies", dest="compare", nargs="+", choices=CONTENDERS, action=_Renamed, new="--compare",
+                   help=argparse.SUPPRESS)  # the former spelling of --compare
     p.add_argument("--workers", type=int_at_least(1), help="local worker processes (default all cores)")
     p.add_argument("--out", type=Path, help="output folder (default logs/eval/<n>)")
     p.add_argument("--torch-threads", type=int_at_least(1), default=1, help="torch CPU threads per worker (default 1)")
@@ -264,7 +280,7 @@ def summary(records: list[dict[str, Any]], instances: Sequence[str], algorithms:
     return "\n".join(lines) + "\n"
 
 
-def _defaults(args: argparse.Namespace, policies: Sequence[str]) -> tuple[dict[str, float], str]:
+def _defaults(args: argparse.Namespace, compared: Sequence[str]) -> tuple[dict[str, float], str]:
     """The runs' budget and the preset of the random baseline, from the resolver (entry ``"env"``:
     what an episode of the compared policy gets): ``--budget`` or ``--generations``, else the
     model card's budget, else the env's default; the card's preset, else the env's default."""
@@ -273,7 +289,7 @@ def _defaults(args: argparse.Namespace, policies: Sequence[str]) -> tuple[dict[s
 
     given = (Budget(**args.budget) if args.budget is not None
              else Budget(generations=args.generations) if args.generations is not None else None)
-    run = run_settings("env", policy=args.model if "learned" in policies else "paper", budget=given)
+    run = run_settings("env", policy=args.model if "learned" in compared else "paper", budget=given)
     assert run.budget is not None
     return run.budget.to_dict(), run.preset
 
@@ -298,8 +314,8 @@ def evaluate(argv: list[str]) -> Path:
                             else list(get_split(args.split)))
     if args.static is not None and not float(args.static[2]).is_integer():
         raise InputError(f"--static: stag_max {args.static[2]!r}, expected an integer")
-    policies = [p for p in POLICIES if p in args.policies]
-    budget, base = _defaults(args, policies)
+    compared = [p for p in CONTENDERS if p in args.compare]
+    budget, base = _defaults(args, compared)
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     os.environ["OMP_NUM_THREADS"] = str(args.torch_threads)  # the workers' torch threads
     if "torch" in sys.modules:
@@ -307,14 +323,14 @@ def evaluate(argv: list[str]) -> Path:
 
     names: dict[str, str] = {"paper": "HABC-GA", "tuned": "HABC-GA:tuned", "fast": "HABC-GA:fast"}
     action_set = "basic"
-    if "learned" in policies:
+    if "learned" in compared:
         names["learned"], action_set = _learned_name(args)
     names["random"] = ("HABC-GA+random" if (action_set, base) == ("basic", "paper")
                        else f"HABC-GA+random:{action_set}:{base}")
     out = args.out if args.out is not None else next_folder(Path("logs") / "eval")
     out.mkdir(parents=True, exist_ok=True)
     instances += generated_instances(args.generated, out / "maps")
-    if "static" in policies:
+    if "static" in compared:
         if args.static is not None:
             setting, given = (args.static[0], args.static[1], int(args.static[2])), True
         else:
@@ -323,9 +339,9 @@ def evaluate(argv: list[str]) -> Path:
         names["static"] = static_name(*setting)
         print(f"static setting: p_c={setting[0]:g} p_m={setting[1]:g} stag_max={setting[2]}"
               + (" (given)" if given else f" (best of {len(SEARCH_GRID)} on {args.search_split})"))
-    algorithms = [names[p] for p in policies]
-    labels = {names[p]: p for p in policies}
-    note = (f"RL evaluation: {', '.join(f'{p} = {names[p]}' for p in policies)}; "
+    algorithms = [names[p] for p in compared]
+    labels = {names[p]: p for p in compared}
+    note = (f"RL evaluation: {', '.join(f'{p} = {names[p]}' for p in compared)}; "
             f"{len(instances)} instances x {len(seeds)} seeds, {_budget_text(budget)}.")
     path = out / "rl_eval.yaml"
     _write_yaml(path, eval_config(instances, algorithms, seeds, budget, note),

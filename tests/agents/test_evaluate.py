@@ -34,7 +34,7 @@ def test_evaluate_is_an_experiment_config_and_its_report(trained_run: Path, tmp_
     model = trained_run / f"{ENV_ID}.zip"
     proc = run_script("evaluate.py", "--model", str(model), "--instances", "B_HA", "E_VA", "--seeds", "2",
                       "--generations", "8", "--static", "0.6", "0.8", "15", "--workers", "1", "--out", str(out),
-                      "--policies", "learned", "paper", "random", "static")
+                      "--compare", "learned", "paper", "random", "static")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "static setting: p_c=0.6 p_m=0.8 stag_max=15 (given)" in proc.stdout
     # the evaluation is one experiment config of the runner
@@ -68,7 +68,7 @@ def test_evaluate_is_an_experiment_config_and_its_report(trained_run: Path, tmp_
     # the same command resumes: nothing runs again
     again = run_script("evaluate.py", "--model", str(model), "--instances", "B_HA", "E_VA", "--seeds", "2",
                        "--generations", "8", "--static", "0.6", "0.8", "15", "--workers", "1", "--out", str(out),
-                       "--policies", "learned", "paper", "random", "static", "--no-figures", "--quiet")
+                       "--compare", "learned", "paper", "random", "static", "--no-figures", "--quiet")
     assert again.returncode == 0, again.stderr[-3000:]
     assert len(read_runs(out / "runs" / "runs.jsonl")) == 16
 
@@ -105,7 +105,7 @@ def test_evaluate_errors(tmp_path: Path) -> None:
     line = one_line_error(run_script("evaluate.py", "--model", str(tmp_path / "none.zip"), "--instances", "B_HA",
                                      "--out", str(tmp_path / "o")))
     assert "none.zip" in line
-    one_line_error(run_script("evaluate.py", "--policies", "paper", "--instances", "NOPE", "--out", str(tmp_path)))
+    one_line_error(run_script("evaluate.py", "--compare", "paper", "--instances", "NOPE", "--out", str(tmp_path)))
 
 
 @pytest.mark.slow
@@ -225,3 +225,18 @@ def test_the_policy_card_sets_the_defaults_of_a_run(trained_run: Path, tmp_path:
     (tmp_path / "m.json").write_text("{not json")
     with pytest.raises(InputError, match=r"m\.json: unreadable policy card"):
         plan(instance="B_HA", seed=1, policy=model)
+
+
+def test_compare_names_what_is_compared_and_policies_is_its_former_spelling(capsys: pytest.CaptureFixture) -> None:
+    """``--compare`` takes the contenders (a learned policy, presets, random, static); ``--policies``,
+    its former spelling, still parses, with one warning line, and is left out of ``--help``."""
+    from habc_gym.rl.evaluate import CONTENDERS, DEFAULT_CONTENDERS, build_parser
+
+    parser = build_parser()
+    assert parser.parse_args([]).compare == list(DEFAULT_CONTENDERS)
+    assert parser.parse_args(["--compare", "learned", "tuned"]).compare == ["learned", "tuned"]
+    assert capsys.readouterr().err == ""
+    assert parser.parse_args(["--policies", "paper", "fast"]).compare == ["paper", "fast"]
+    assert capsys.readouterr().err.splitlines() == ["warning: --policies is deprecated, use --compare"]
+    text = parser.format_help()
+    assert "--compare" in text and "--policies" not in text and set(CONTENDERS) >= set(DEFAULT_CONTENDERS)

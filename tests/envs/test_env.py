@@ -27,7 +27,7 @@ import habc_gym
 from habc_gym.api import plan
 from habc_gym.envs import ENV_ID, register_envs
 from habc_gym.envs.control import PaperPolicy, settings_to_action
-from habc_gym.envs.habcga_env import HABCGAEnv
+from habc_gym.envs.habcga_env import CONTROLLERS, HABCGAEnv
 from habc_gym.envs.spaces import observation_features
 from habc_gym.errors import ActionError, InputError, NoFeasiblePath
 
@@ -194,7 +194,7 @@ def paper_episode(seed: int, generations: int, actions: np.ndarray | None = None
 @pytest.mark.slow
 def test_paper_mode_equals_plan_and_cli(tmp_path: Path) -> None:
     seed = 4
-    info = paper_episode(seed, 50, policy="paper")
+    info = paper_episode(seed, 50, controller="preset")
     result = plan(instance=NAME, preset="paper", generations=50, seed=seed)
     assert np.array_equal(np.asarray(info["best_path"]), result.path)
     assert info["best_objective"] == result.objective and info["length"] == result.length
@@ -210,8 +210,8 @@ def test_paper_mode_equals_plan_and_cli(tmp_path: Path) -> None:
 
 
 def test_the_paper_mode_ignores_actions_and_the_paper_policy_matches() -> None:
-    a = paper_episode(2, 20, fixed_actions(20, seed=1), policy="paper")
-    b = paper_episode(2, 20, -np.ones((20, 3), np.float32), policy="paper")
+    a = paper_episode(2, 20, fixed_actions(20, seed=1), controller="preset")
+    b = paper_episode(2, 20, -np.ones((20, 3), np.float32), controller="preset")
     assert a["best_path"] == b["best_path"] and a["best_objective"] == b["best_objective"]
     assert a["settings"] == {"p_c": 0.6, "p_m": 0.8, "stag_max": 15, "elite_power": 1.0, "onlooker_greedy": 1.0,
                              "restart_roadmap_share": 0.0, "restart_candidates": 5}
@@ -292,8 +292,8 @@ def test_pickle_with_in_memory_map() -> None:
     (["a", "b", "c"], "'a'"),
 ])
 def test_bad_action_raises_action_error(action: object, fragment: str) -> None:
-    for policy in (None, "paper"):
-        env = make(policy=policy)
+    for controller in CONTROLLERS:
+        env = make(controller=controller)
         env.reset(seed=0)
         with pytest.raises(ActionError) as err:
             env.step(action)
@@ -317,7 +317,8 @@ def test_action_within_tolerance_is_accepted() -> None:
     ({"action_set": "complete"}, "complete"),
     ({"generations": 0}, "generations=0"),
     ({"generations": 2.5}, "generations=2.5"),
-    ({"policy": "expert"}, "expert"),
+    ({"controller": "expert"}, "expert"),
+    ({"controller": None}, "controller=None"),
     ({"config": {"pop_sizes": 3}}, "pop_sizes"),
     ({"preset": "nonexistent"}, "nonexistent"),
 ])
@@ -325,6 +326,26 @@ def test_bad_kwargs_raise_input_error(kwargs: dict, fragment: str) -> None:
     with pytest.raises(InputError) as err:
         gym.make(ENV_ID, **{**SMALL, **kwargs})
     assert "\n" not in str(err.value) and fragment in str(err.value)
+
+
+def test_the_former_policy_argument_still_works_with_a_warning() -> None:
+    """``policy=None`` / ``policy="paper"`` was the env's name for ``controller``: the same episodes,
+    one ``FutureWarning`` naming the new spelling; a value or a pairing that means nothing is one line."""
+    actions = fixed_actions(6, seed=3)
+
+    def last_info(**kwargs: object) -> dict:
+        info = paper_episode(1, 6, actions, **kwargs)
+        return {k: v for k, v in info.items() if k != "seconds"}  # wall time: not part of the episode
+
+    for old, new in ((None, "agent"), ("paper", "preset")):
+        with pytest.warns(FutureWarning, match=f"controller={new!r}"):
+            before = last_info(policy=old)
+        assert before == last_info(controller=new)
+    assert last_info(controller="preset") != last_info()
+    for kwargs in ({"policy": "expert"}, {"policy": None, "controller": "preset"}):
+        with pytest.raises(InputError) as err:
+            gym.make(ENV_ID, **{**SMALL, **kwargs})
+        assert "\n" not in str(err.value) and "controller" in str(err.value)
 
 
 def test_bad_render_mode() -> None:

@@ -157,7 +157,7 @@ def test_checkers_pass_on_generated_maps() -> None:
 # -- the paired reward ----------------------------------------------------------------------------
 @pytest.mark.parametrize("instances", [["B_MD"], "generated"])
 def test_paired_return_is_zero_at_every_step_under_the_paper_policy(instances) -> None:
-    env = make(instances=instances, reward="paired", policy="paper", generations=6)
+    env = make(instances=instances, reward="paired", controller="preset", generations=6)
     for seed in (0, 1):
         _, rewards, infos = play(env, seed, env.action_space.sample())
         assert rewards == [0.0] * 6
@@ -183,12 +183,12 @@ def test_paired_return_telescopes_to_the_log_ratio_of_finals(instances) -> None:
 
 @pytest.mark.parametrize("instances", [["B_MD"], "generated"])
 def test_paired_shadow_is_the_paper_policy_episode(instances) -> None:
-    """The shadow run shares the initial population and the draws of ``policy="paper"`` on the
+    """The shadow run shares the initial population and the draws of ``controller="preset"`` on the
     same seed, and leaves the agent's own episode exactly as with another reward."""
     action = np.array([0.2, 0.5, -0.3], dtype=np.float32)
     paired = make(instances=instances, reward="paired", generations=6)
     _, _, infos = play(paired, 4, action)
-    _, _, paper_infos = play(make(instances=instances, policy="paper", generations=6), 4, action)
+    _, _, paper_infos = play(make(instances=instances, controller="preset", generations=6), 4, action)
     assert [i["paper_objective"] for i in infos] == [i["best_objective"] for i in paper_infos]
     assert infos[0]["best_objective"] == paper_infos[0]["best_objective"]
     assert infos[0]["best_path"] == paper_infos[0]["best_path"]  # the same initial population
