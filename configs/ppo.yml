@@ -1,6 +1,8 @@
 # PPO hyperparameters (rl-baselines3-zoo format): top-level key = env id, `default` for any other env.
-# Read by agents/train.py (habc_gym.rl.train); -n, --n-envs, --env-kwargs and -params override.
-# `!!float` because YAML 1.1 reads a bare 5e4 as a string; `lin_<x>` decays linearly from x to 0.
+# Read by agents/train.py (habc_gym.rl.train) and by rl-zoo itself:
+#   python -m rl_zoo3.train --algo ppo --env HABCGA-v0 --gym-packages habc_gym -conf configs/ppo.yml
+# -n, --n-envs, --env-kwargs and -params override. `!!float` because YAML 1.1 reads a bare 5e4 as a
+# string; `lin_<x>` decays linearly from x to 0.
 HABCGA-v0:
   n_timesteps: !!float 4e5
   policy: MlpPolicy
@@ -12,7 +14,7 @@ HABCGA-v0:
     action_set: full             # all seven per-generation knobs
     preset: tuned                # the settings the actions do not set, and the paired reference
     reward: paired               # log(f_tuned / f_agent) on the same map and seed, as a potential
-  action_init: reference         # the policy starts at tuned's settings: the baseline to beat
+  callback: habc_gym.rl.callbacks.StartAtReference  # the policy starts at tuned's settings: the baseline to beat
   n_steps: 512                   # per env: 1024 transitions (about 8 episodes) per update
   batch_size: 256
   n_epochs: 10

@@ -1,4 +1,5 @@
-# SAC hyperparameters (rl-baselines3-zoo format); see configs/ppo.yml for the conventions.
+# SAC hyperparameters (rl-baselines3-zoo format, read by agents/train.py and
+# python -m rl_zoo3.train alike); see configs/ppo.yml for the conventions.
 HABCGA-v0:
   n_timesteps: !!float 3e4
   policy: MlpPolicy

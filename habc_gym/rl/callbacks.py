@@ -1,4 +1,10 @@
-"""Training callbacks: planner metrics in TensorBoard, and an evaluation that sees the same episodes each time."""
+"""Training callbacks: the reference start, planner metrics in TensorBoard, and an evaluation that sees
+the same episodes each time.
+
+:class:`StartAtReference` is the one a hyperparameter file names (``callback:``, as rl-zoo's files
+name callbacks by import path), so ``agents/train.py`` and rl-zoo's own ``rl_zoo3.train`` both run
+it; the others are added by ``agents/train.py`` itself.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +13,84 @@ from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
-__all__ = ["PlannerLogCallback", "SeededEvalCallback"]
+__all__ = ["PlannerLogCallback", "SeededEvalCallback", "StartAtReference", "reference_action", "start_at_reference"]
+
+
+def reference_action(env: Any) -> Any:
+    """The action of the preset's settings of an ``HABCGA-v0`` env (a VecEnv, wrapped or not, or one
+    env): what the env's knobs are set to when ``controller="preset"``; None for another env."""
+    from habc_gym.envs.control import settings_to_action
+
+    try:
+        if hasattr(env, "get_attr"):  # a VecEnv: its first env stands for all (they share the kwargs)
+            knobs, config = env.get_attr("action_knobs", [0])[0], env.get_attr("config", [0])[0]
+        else:
+            base = getattr(env, "unwrapped", env)
+            knobs, config = base.action_knobs, base.config
+    except AttributeError:
+        return None
+    return settings_to_action(knobs, {p.name: getattr(config, p.name) for p in knobs})
+
+
+def start_at_reference(model: Any, action: Any) -> None:
+    """Make a Gaussian actor's mean action ``action`` (to within about 1e-3) for every
+    observation, to begin with: the last layer's weights shrink 100-fold and its bias becomes
+    ``action``. Training then starts from the preset's settings (the baseline to beat) instead of
+    the middle of every range.
+
+    Raises:
+        ValueError: a model without a Gaussian actor head (``policy.action_net``: PPO, A2C).
+    """
+    import torch
+
+    head = getattr(getattr(model, "policy", None), "action_net", None)
+    if not isinstance(head, torch.nn.Linear):
+        raise ValueError(f"{type(model).__name__}: no Gaussian actor head (policy.action_net) to start at the "
+                         "reference settings; expected PPO or A2C")
+    with torch.no_grad():
+        head.weight.mul_(0.01)
+        head.bias.copy_(torch.as_tensor(action, dtype=head.bias.dtype))
+
+
+class StartAtReference(BaseCallback):
+    """Start a new PPO or A2C policy at the env preset's settings: the policy's mean action is the
+    action of the settings ``controller="preset"`` plays (:func:`reference_action`), to within
+    about 1e-3, for every observation (:func:`start_at_reference`), so training begins at the
+    baseline to beat instead of the middle of every range.
+
+    Applied once, when training starts (``learn`` initialises its callbacks after resetting the env
+    and before the first step), and only to a model never updated: continuing a trained agent
+    (``--trained-agent``) keeps its weights. It changes the weights in place and draws no random
+    number, so a run is the same as one whose model was set this way before ``learn``.
+
+    Name it in a hyperparameter file (``configs/ppo.yml``) as ``callback:
+    habc_gym.rl.callbacks.StartAtReference``; ``agents/train.py`` and ``python -m rl_zoo3.train``
+    both import it from there.
+
+    Raises:
+        ValueError: when training starts, an env without preset settings (not ``HABCGA-v0``) or a
+            model without a Gaussian actor head (SAC).
+    """
+
+    def __init__(self, verbose: int = 0) -> None:
+        """Nothing to configure: the reference comes from the training env."""
+        super().__init__(verbose)
+        self.reference: Any = None
+
+    def _init_callback(self) -> None:
+        if self.reference is not None or getattr(self.model, "_n_updates", 0) > 0:
+            return
+        reference = reference_action(self.training_env)
+        if reference is None:
+            raise ValueError("StartAtReference: the training env has no preset settings to start from; "
+                             "expected HABCGA-v0")
+        start_at_reference(self.model, reference)
+        self.reference = reference
+        if self.verbose:
+            print(f"StartAtReference: the policy starts at the preset's action {list(map(float, reference))}")
+
+    def _on_step(self) -> bool:
+        return True
 
 
 def _f0(info: Any) -> float | None:

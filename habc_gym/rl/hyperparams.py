@@ -12,6 +12,10 @@ A file maps an env id (``HABCGA-v0``) or ``default`` to one algorithm's settings
 
 Keys other than :data:`META_KEYS` are keyword arguments of the algorithm's constructor and are
 checked against its signature, so a misspelt key fails before any environment is built.
+``callback`` names callbacks by import path, as rl-zoo's files do (a path, a ``{path: kwargs}``
+mapping, or a list of them): ``callback: habc_gym.rl.callbacks.StartAtReference`` starts the
+policy at the env preset's settings, in ``agents/train.py`` and in ``python -m rl_zoo3.train``
+alike, so the shipped files load in rl-zoo itself.
 ``lin_<x>`` is accepted for the keys of :data:`SCHEDULE_KEYS` and becomes SB3's
 ``LinearSchedule(x, 0, 1)``. ``policy_kwargs`` is a mapping or the rl-zoo string ``"dict(...)"``;
 the string is parsed with :mod:`ast` against a short list of allowed names (``nn.Tanh``,
@@ -34,25 +38,27 @@ from habc_gym.errors import InputError
 __all__ = [
     "ALGOS",
     "DEFAULT_KEY",
-    "ACTION_INITS",
     "META_KEYS",
+    "RENAMED_KEYS",
     "RESERVED_KEYS",
     "SCHEDULE_KEYS",
     "algo_class",
+    "parse_callbacks",
     "parse_policy_kwargs",
     "parse_schedule",
     "read_hyperparams",
     "split_hyperparams",
+    "starts_at_reference",
 ]
 
 DEFAULT_KEY = "default"
 """Top-level key used when a file has no entry for the env id."""
-META_KEYS = ("n_timesteps", "policy", "n_envs", "env_kwargs", "action_init")
-"""Keys read by the training script itself (not passed to the algorithm)."""
-ACTION_INITS = (None, "reference")
-"""Values of the ``action_init`` key: None (the network's own initialisation) or ``"reference"``
-(the policy's mean action starts at the settings of the env's preset, see
-:func:`habc_gym.rl.train.start_at_reference`)."""
+META_KEYS = ("n_timesteps", "policy", "n_envs", "env_kwargs", "callback")
+"""Keys read by the training script itself (not passed to the algorithm); rl-zoo reads the same."""
+RENAMED_KEYS = {"action_init": "callback: habc_gym.rl.callbacks.StartAtReference"}
+"""Keys of earlier files and what says the same now (one line names it: rl-zoo knows no such key)."""
+REFERENCE_CALLBACK = "habc_gym.rl.callbacks.StartAtReference"
+"""The import path of the callback that starts a policy at the env preset's settings."""
 RESERVED_KEYS = ("env", "seed", "device", "verbose", "tensorboard_log", "_init_setup_model")
 """Constructor arguments set from the command line; a config file may not set them."""
 SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf")
@@ -191,6 +197,58 @@ def parse_policy_kwargs(value: Any) -> dict[str, Any]:
     return result
 
 
+def _import_callback(path: Any, where: str) -> type:
+    """The callback class an import path names (``package.module.Class``)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    module, _, name = path.rpartition(".") if isinstance(path, str) else ("", "", "")
+    if not module or not name:
+        raise InputError(f"{where}: callback {path!r}, expected an import path such as {REFERENCE_CALLBACK}")
+    import importlib
+
+    try:
+        cls = getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError) as exc:
+        raise InputError(f"{where}: callback {path!r} cannot be imported ({type(exc).__name__}: "
+                         f"{' '.join(str(exc).split())[:120]})") from None
+    if not (isinstance(cls, type) and issubclass(cls, BaseCallback)):
+        raise InputError(f"{where}: callback {path!r} is not a stable-baselines3 BaseCallback class")
+    return cls
+
+
+def parse_callbacks(value: Any, where: str = "config") -> list[tuple[type, dict[str, Any]]]:
+    """rl-zoo's ``callback`` key: an import path, a one-entry ``{path: kwargs}`` mapping, or a list
+    of them (None: none). Returns ``(class, kwargs)`` pairs, in order, classes imported and checked.
+
+    Raises:
+        InputError: a malformed entry, a path that does not import, or not a ``BaseCallback``.
+    """
+    if value is None:
+        return []
+    out = []
+    for entry in value if isinstance(value, list) else [value]:
+        kwargs: Any = {}
+        if isinstance(entry, Mapping):
+            if len(entry) != 1:
+                raise InputError(f"{where}: callback {dict(entry)!r}, expected one import path with its kwargs")
+            ((entry, kwargs),) = entry.items()
+            kwargs = {} if kwargs is None else kwargs
+            if not isinstance(kwargs, Mapping):
+                raise InputError(f"{where}: callback {entry!r}: kwargs {kwargs!r}, expected a mapping")
+        out.append((_import_callback(entry, where), dict(kwargs)))
+    return out
+
+
+def starts_at_reference(callbacks: list[tuple[type, dict[str, Any]]]) -> bool:
+    """Whether parsed callbacks (:func:`parse_callbacks`) include the reference start
+    (:class:`habc_gym.rl.callbacks.StartAtReference`)."""
+    if not callbacks:
+        return False
+    from habc_gym.rl.callbacks import StartAtReference
+
+    return any(issubclass(cls, StartAtReference) for cls, _ in callbacks)
+
+
 def split_hyperparams(algo: str, hyperparams: Mapping[str, Any], where: str = "config") -> tuple[dict, dict]:
     """Split a config entry into the training script's settings and the algorithm's keyword arguments.
 
@@ -199,8 +257,8 @@ def split_hyperparams(algo: str, hyperparams: Mapping[str, Any], where: str = "c
 
     Returns:
         ``(meta, algo_kwargs)``: ``meta`` holds ``n_timesteps`` (int), ``policy`` (str),
-        ``n_envs`` (int), ``env_kwargs`` (dict) and ``action_init`` (see :data:`ACTION_INITS`),
-        with defaults 1e6, ``MlpPolicy``, 1, ``{}``, None.
+        ``n_envs`` (int), ``env_kwargs`` (dict) and ``callback`` (``(class, kwargs)`` pairs, see
+        :func:`parse_callbacks`), with defaults 1e6, ``MlpPolicy``, 1, ``{}``, ``[]``.
 
     Raises:
         InputError: an unknown or reserved key, or a bad value (one line naming the key).
@@ -208,11 +266,13 @@ def split_hyperparams(algo: str, hyperparams: Mapping[str, Any], where: str = "c
     cls = algo_class(algo)
     accepted = set(inspect.signature(cls.__init__).parameters) - {"self", "policy", "env"}
     meta: dict[str, Any] = {"n_timesteps": 1_000_000, "policy": "MlpPolicy", "n_envs": 1, "env_kwargs": {},
-                            "action_init": None}
+                            "callback": None}
     kwargs: dict[str, Any] = {}
     for key, value in hyperparams.items():
         if key in META_KEYS:
             meta[key] = value
+        elif key in RENAMED_KEYS:
+            raise InputError(f"{where}: key {key!r} is now {RENAMED_KEYS[key]!r} (a callback rl-zoo runs too)")
         elif key in RESERVED_KEYS:
             raise InputError(f"{where}: key {key!r} is set on the command line, not in the config")
         elif key not in accepted:
@@ -233,12 +293,9 @@ def split_hyperparams(algo: str, hyperparams: Mapping[str, Any], where: str = "c
     if not isinstance(meta["env_kwargs"], Mapping):
         raise InputError(f"{where}: env_kwargs {meta['env_kwargs']!r}, expected a mapping")
     meta["env_kwargs"] = dict(meta["env_kwargs"])
-    if meta["action_init"] not in ACTION_INITS:
-        raise InputError(f"{where}: action_init {meta['action_init']!r}, expected null (the network's own "
-                         "initialisation) or 'reference' (start at the env preset's settings)")
-    if meta["action_init"] is not None and algo == "sac":
-        raise InputError(f"{where}: action_init {meta['action_init']!r} needs a Gaussian policy head (ppo, a2c), "
-                         "not sac")
+    meta["callback"] = parse_callbacks(meta["callback"], where)
+    if algo == "sac" and starts_at_reference(meta["callback"]):
+        raise InputError(f"{where}: callback {REFERENCE_CALLBACK} needs a Gaussian policy head (ppo, a2c), not sac")
     policy = meta["policy"]
     if not isinstance(policy, str) or policy not in cls.policy_aliases:
         raise InputError(f"{where}: policy {policy!r}, expected one of {', '.join(cls.policy_aliases)}")

@@ -42,9 +42,9 @@ import yaml
 from habc_gym.errors import HabcError, InputError
 from habc_gym.rl import check_spaces
 from habc_gym.rl.args import ArgParser, int_at_least, next_folder, parse_kwargs_tokens, run_main
-from habc_gym.rl.hyperparams import ALGOS, algo_class, read_hyperparams, split_hyperparams
+from habc_gym.rl.hyperparams import ALGOS, algo_class, read_hyperparams, split_hyperparams, starts_at_reference
 
-__all__ = ["EVAL_SEED_OFFSET", "build_parser", "main", "make_env", "start_at_reference", "train"]
+__all__ = ["EVAL_SEED_OFFSET", "build_parser", "main", "make_env", "train"]
 
 EVAL_SEED_OFFSET = 100_000
 """The evaluation env's seed is the run's seed plus this."""
@@ -130,6 +130,7 @@ class _Setup:
     raw: dict[str, Any]
     meta: dict[str, Any]
     algo_kwargs: dict[str, Any]
+    callbacks: list[Any]
 
     @property
     def env_kwargs(self) -> dict[str, Any]:
@@ -160,46 +161,34 @@ def _resolve_setup(args: argparse.Namespace) -> _Setup:
         if not isinstance(base, Mapping):
             raise InputError(f"{conf_file}: env_kwargs {base!r}, expected a mapping")
         raw["env_kwargs"] = {**base, **cli_env_kwargs}
-    meta, algo_kwargs = split_hyperparams(args.algo, raw, where=f"{conf_file} [{conf_key}]")
+    where = f"{conf_file} [{conf_key}]"
+    meta, algo_kwargs = split_hyperparams(args.algo, raw, where=where)
+    callbacks = []
+    for cls, kwargs in meta["callback"]:  # made now, so that bad kwargs fail before any env is built
+        try:
+            callbacks.append(cls(**kwargs))
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"{where}: callback {cls.__name__}: {' '.join(str(exc).split())[:200]}") from None
     if args.trained_agent is not None:
         if not args.trained_agent.is_file() or args.trained_agent.suffix != ".zip":
             raise InputError(f"--trained-agent {args.trained_agent}: expected an existing .zip file")
-    return _Setup(args, conf_file, conf_key, raw, meta, algo_kwargs)
+    return _Setup(args, conf_file, conf_key, raw, meta, algo_kwargs, callbacks)
 
 
 def _probe(env_id: str, env_kwargs: Mapping[str, Any]) -> tuple[tuple[str, ...], Any, dict[str, Any]]:
     """Make one env to check the id and kwargs. Returns the names of the parameters its actions
     set, the action of its preset's settings (None for another env) and its policy card fields
     (:mod:`habc_gym.rl.card`)."""
+    from habc_gym.rl.callbacks import reference_action
     from habc_gym.rl.card import env_card
 
     probe = _check_env(env_id, env_kwargs)
     try:
         env = probe.unwrapped
         params = tuple(p.name for p in getattr(env, "action_knobs", ()))
-        reference = None
-        if params:
-            from habc_gym.envs.control import settings_to_action
-
-            reference = settings_to_action(env.action_knobs, {p.name: getattr(env.config, p.name)
-                                                               for p in env.action_knobs})
-        return params, reference, env_card(env)
+        return params, reference_action(env) if params else None, env_card(env)
     finally:
         probe.close()
-
-
-def start_at_reference(model: Any, action: Any) -> None:
-    """Make a Gaussian actor's mean action ``action`` (to within about 1e-3) for every
-    observation, to begin with: the last layer's weights shrink 100-fold and its bias becomes
-    ``action``. Training then starts from the preset's settings (the baseline to beat) instead of
-    the middle of every range.
-    """
-    import torch
-
-    head = model.policy.action_net
-    with torch.no_grad():
-        head.weight.mul_(0.01)
-        head.bias.copy_(torch.as_tensor(action, dtype=head.bias.dtype))
 
 
 def _draw_seed(seed: int | None) -> int:
@@ -244,7 +233,7 @@ def _make_vec_envs(setup: _Setup, seed: int, run: Path, params: tuple[str, ...])
     env = make_vec_env(make, n_envs=n_envs, seed=seed, env_kwargs=setup.env_kwargs, vec_env_cls=vec_cls,
                        monitor_dir=str(run / "monitor"), monitor_kwargs={"info_keywords": info_keywords})
     eval_env = None
-    callbacks: list[Any] = [PlannerLogCallback(params=params)]
+    callbacks: list[Any] = [*setup.callbacks, PlannerLogCallback(params=params)]  # the config's own first
     if args.eval_freq > 0:
         eval_env = make_vec_env(make, n_envs=1, seed=seed + EVAL_SEED_OFFSET, env_kwargs=setup.env_kwargs,
                                 vec_env_cls=DummyVecEnv)
@@ -344,8 +333,8 @@ def train(argv: list[str]) -> Path:
     cls = algo_class(args.algo)
     setup = _resolve_setup(args)
     params, reference, card = _probe(args.env, setup.env_kwargs)
-    if setup.meta["action_init"] == "reference" and reference is None:
-        raise InputError(f"action_init 'reference': env {args.env} has no preset settings to start from")
+    if starts_at_reference(setup.meta["callback"]) and reference is None:
+        raise InputError(f"callback StartAtReference: env {args.env} has no preset settings to start from")
     seed = _draw_seed(args.seed)
 
     import torch
@@ -355,8 +344,6 @@ def train(argv: list[str]) -> Path:
     env, eval_env, callbacks = _make_vec_envs(setup, seed, run, params)
     try:
         model = _make_model(cls, setup, env, seed, run)
-        if setup.meta["action_init"] == "reference" and args.trained_agent is None:
-            start_at_reference(model, reference)
         seconds = _learn(model, setup, callbacks)
         model.save(run / f"{args.env}.zip")
         if args.verbose:

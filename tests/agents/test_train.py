@@ -89,7 +89,12 @@ def test_bad_env_kwargs_through_the_script(tmp_path: Path) -> None:
     ("HABCGA-v0: {policy_kwargs: {net_archh: [8]}}\n", "net_archh"),
     ("other-v0: {n_steps: 8}\n", "no entry for 'HABCGA-v0'"),
     ("HABCGA-v0: [1, 2]\n", "not a mapping"),
-    ("HABCGA-v0: {action_init: middle}\n", "action_init 'middle'"),
+    ("HABCGA-v0: {action_init: reference}\n", "habc_gym.rl.callbacks.StartAtReference"),
+    ("HABCGA-v0: {callback: habc_gym.rl.nope.Start}\n", "cannot be imported"),
+    ("HABCGA-v0: {callback: habc_gym.config.PlannerConfig}\n", "not a stable-baselines3 BaseCallback"),
+    ("HABCGA-v0: {callback: Start}\n", "import path"),
+    ("HABCGA-v0: {callback: [{habc_gym.rl.callbacks.StartAtReference: 3}]}\n", "expected a mapping"),
+    ("HABCGA-v0: {callback: {habc_gym.rl.callbacks.StartAtReference: {colour: red}}}\n", "colour"),
 ])
 def test_bad_config(tmp_path: Path, capsys: pytest.CaptureFixture, body: str, fragment: str) -> None:
     conf = tmp_path / "conf.yml"
@@ -97,6 +102,14 @@ def test_bad_config(tmp_path: Path, capsys: pytest.CaptureFixture, body: str, fr
     assert train_main(["-conf", str(conf), "-f", str(tmp_path / "logs"), "--verbose", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error: ") and fragment in err[0], err
+
+
+def test_the_reference_start_is_refused_for_sac(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    conf = tmp_path / "sac.yml"
+    conf.write_text("HABCGA-v0: {callback: habc_gym.rl.callbacks.StartAtReference}\n")
+    assert train_main(["--algo", "sac", "-conf", str(conf), "-f", str(tmp_path / "logs"), "--verbose", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "Gaussian policy head" in err[0] and not (tmp_path / "logs").exists(), err
 
 
 def test_missing_conf_file_and_bad_params(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -118,16 +131,16 @@ def test_cli_dispatches_train_and_evaluate(tmp_path: Path, capsys: pytest.Captur
 
 
 def test_start_at_reference_makes_the_preset_the_policy_mean() -> None:
-    """``action_init: reference``: before any training the deterministic action is the preset's
-    action to within 1e-3 (the shrunk weights still see the observation), whatever the
-    observation; an untouched policy's is not."""
+    """``start_at_reference`` (what the ``StartAtReference`` callback does): before any training the
+    deterministic action is the preset's action to within 1e-3 (the shrunk weights still see the
+    observation), whatever the observation; an untouched policy's is not."""
     import gymnasium as gym
     import numpy as np
     from stable_baselines3 import PPO
 
     from habc_gym.config import preset
     from habc_gym.envs.control import action_to_settings, settings_to_action
-    from habc_gym.rl.train import start_at_reference
+    from habc_gym.rl.callbacks import start_at_reference
 
     env = gym.make(ENV_ID, instances=["B_HA"], generations=2, action_set="full", preset="fast")
     params = env.unwrapped.action_knobs
@@ -146,6 +159,37 @@ def test_start_at_reference_makes_the_preset_the_policy_mean() -> None:
     untouched = PPO("MlpPolicy", env, n_steps=64, device="cpu", seed=0)
     action, _ = untouched.predict(obs, deterministic=True)
     assert np.abs(action - target).max() > 0.1
+
+
+def test_the_reference_callback_starts_a_new_model_as_start_at_reference_does() -> None:
+    """``callback: habc_gym.rl.callbacks.StartAtReference`` (what configs/ppo.yml names, for
+    agents/train.py and rl-zoo alike) leaves the weights exactly as ``start_at_reference`` with the
+    env preset's action does; a model already updated keeps its own; an env without preset
+    settings and a head that is not Gaussian are one clear error."""
+    import gymnasium as gym
+    import torch
+    from stable_baselines3 import PPO, SAC
+
+    from habc_gym.rl.callbacks import StartAtReference, reference_action, start_at_reference
+
+    env = gym.make(ENV_ID, instances=["B_HA"], generations=2, action_set="full", preset="tuned")
+    direct = PPO("MlpPolicy", env, n_steps=64, device="cpu", seed=3)
+    start_at_reference(direct, reference_action(env))
+    through = PPO("MlpPolicy", env, n_steps=64, device="cpu", seed=3)
+    StartAtReference().init_callback(through)
+    want, got = direct.policy.state_dict(), through.policy.state_dict()
+    assert all(torch.equal(want[k], got[k]) for k in want)
+    trained = PPO("MlpPolicy", env, n_steps=64, device="cpu", seed=3)
+    trained._n_updates = 10
+    before = {k: v.clone() for k, v in trained.policy.state_dict().items()}
+    StartAtReference().init_callback(trained)
+    assert all(torch.equal(before[k], v) for k, v in trained.policy.state_dict().items())
+    other = PPO("MlpPolicy", gym.make("Pendulum-v1"), n_steps=64, device="cpu", seed=0)
+    with pytest.raises(ValueError, match="no preset settings"):
+        StartAtReference().init_callback(other)
+    with pytest.raises(ValueError, match="Gaussian actor head"):
+        StartAtReference().init_callback(SAC("MlpPolicy", env, device="cpu", seed=0))
+    env.close()
 
 
 @pytest.mark.slow
