@@ -1,14 +1,16 @@
 """Evaluate a learned policy against the paper's, the tuned and the fast settings and random actions.
 
     python agents/evaluate.py [--model agents/policies/ppo_habcga.zip] [--split test] [--seeds 10]
-                              [--budget checks=12500000] [--generated 12] [--workers N] [--out DIR]
+                              [--budget checks=12500000] [--generated 12] [--compare NAME ...]
+                              [--workers N] [--out DIR]
 
 A face of the experiment runner, not a protocol of its own: it writes an experiment config
 (``DIR/rl_eval.yaml``, the shape of ``configs/experiments/rl_eval.yaml``), runs it with
 :func:`habc_gym.experiments.run_experiment` into ``DIR/runs`` and writes its report with
-:func:`habc_gym.experiments.write_report` into ``DIR/report``. Every policy is an algorithm of the
-registry and plays the same (instance, seed) runs under the same budget (the seed fixes the
-initial population, so the runs are paired):
+:func:`habc_gym.experiments.write_report` into ``DIR/report``. Each of the compared
+(``--compare``, :data:`CONTENDERS`: a learned policy, presets' fixed settings, random actions, a
+static setting) is an algorithm of the registry and plays the same (instance, seed) runs under
+the same budget (the seed fixes the initial population, so the runs are paired):
 
 - ``learned``: ``HABC-GA+policy:learned`` (the shipped ``agents/policies/ppo_habcga.zip``) or
   ``HABC-GA+policy:PATH.zip`` (deterministic actions), under the preset of its card;
@@ -26,9 +28,9 @@ The budget is ``--budget KIND=N`` (or ``--generations N``), by default the one o
 the six kinds in turn, sides 200-1000 px) made from seeds :data:`GENERATED_SEED` ... (never drawn by
 training, whose maps come from the env's generator), saved as ``DIR/maps/*.npy``, to the instances.
 
-The report's paired comparisons put the first policy (``learned`` when compared) against each
+The report's paired comparisons put the first compared (``learned`` when compared) against each
 other one: wins, Wilcoxon signed-rank p, rank-biserial r and the geometric-mean ``f`` ratio with a
-bootstrap interval. ``DIR/table.md`` (printed too) holds a row per policy (mean final ``f`` and RPI
+bootstrap interval. ``DIR/table.md`` (printed too) holds a row per compared (mean final ``f`` and RPI
 over the instances, runs with a path, evaluations and seconds per run) and the paired
 comparisons. Rerunning the same command on the same ``--out`` resumes.
 """
