@@ -311,11 +311,13 @@ def cap_lines(t9: Report, clear: Report | None) -> list[str]:
 
 def spent_lines(reports: list[Report]) -> list[str]:
     """What each algorithm's runs spent of the budget: evaluations, generations, geometric work
-    (checks) per evaluation and seconds (medians over the runs with a path)."""
+    (checks) per evaluation (medians over the runs with a path) and the CPU time of its runs
+    (``cpu_seconds``: median per run and the sum, where the runs record it)."""
     lines = ["### The budget as spent (medians over the runs)", "",
-             "| Algorithm | runs | evaluations | generations | checks per evaluation | seconds per run |",
-             "|---|---|---|---|---|---|"]
+             "| Algorithm | runs | evaluations | generations | checks per evaluation | CPU s per run | CPU core-hours |",
+             "|---|---|---|---|---|---|---|"]
     seen = set()
+    total = 0.0
     for report in reports:
         for a in report.algorithms:
             if a in seen:
@@ -330,8 +332,14 @@ def spent_lines(reports: list[Report]) -> list[str]:
 
             ratio = median([float(r["checks"]) / float(r["evaluations"]) for r in rows
                             if r.get("checks") and r.get("evaluations")])
+            cpu = [float(r["cpu_seconds"]) for r in report.runs if r["algorithm"] == a and r.get("cpu_seconds")]
+            total += sum(cpu)
+            cost = f"{median(cpu):.1f} | {sum(cpu) / 3600:.2f}" if cpu else "— | —"
             lines.append(f"| {a} | {len(rows)} | {med('evaluations'):.0f} | {med('generations'):.0f} | {ratio:.0f} | "
-                         f"{med('seconds'):.1f} |")
+                         f"{cost} |")
+    if total:
+        lines += ["", f"The runs above took {total / 3600:.2f} CPU core-hours in all (process time, set-up "
+                  "included; the wall time depends on what else the machine ran)."]
     return lines + [""]
 
 

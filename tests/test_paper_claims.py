@@ -37,7 +37,8 @@ def folder(tmp: Path, name: str, means: dict[str, dict[str, float]], paired: dic
             for seed, value in enumerate((f - 0.1, f + 0.1)):
                 runs.append({"instance": inst, "algorithm": alg, "seed": seed, "feasible": "True",
                              "objective": value, "mindis": mindis, "generations": 400,
-                             "evaluations": 20010, "checks": 40020, "seconds": 2.0})
+                             "evaluations": 20010, "checks": 40020, "seconds": 2.0,
+                             "cpu_seconds": 1.0 + seed})
     for b, (p, ratio, high) in paired.items():
         pairs.append({"a": "HABC-GA", "b": b, "scope": "all", "pairs": 4, "a_better": 4, "ties": 0, "b_better": 0,
                       "wilcoxon_p": p, "rank_biserial": 1.0, "ratio": ratio, "ratio_low": ratio - 0.01,
@@ -93,7 +94,8 @@ def test_claims_block_quotes_the_reports_and_applies_its_rules(tmp_path: Path) -
     # the endpoint cap: every table9 run sits at A_MD's cap on A_MD only
     capped = [line for line in text.splitlines() if line.startswith("| HABC-GA | ") and " / 4 |" in line]
     assert capped and capped[0].startswith("| HABC-GA | 2 / 4 |")
-    assert "| HABC-GA | 4 | 20010 | 400 | 2 | 2.0 |" in text  # checks per evaluation 40020 / 20010
+    # checks per evaluation 40020 / 20010; CPU seconds 1 and 2 per instance: median 1.5, 6 s in all
+    assert "| HABC-GA | 4 | 20010 | 400 | 2 | 1.5 | 0.00 |" in text
 
 
 def test_claims_without_complete_instances_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
