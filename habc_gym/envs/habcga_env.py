@@ -7,10 +7,8 @@ spaces (``spaces``), the observation features (``features``), the ``instances`` 
 
 from __future__ import annotations
 
-import copy
 import math
 import warnings
-from bisect import bisect_right
 from collections.abc import Mapping
 from typing import Any, SupportsFloat
 
@@ -25,6 +23,7 @@ from habc_gym.defaults import run_settings
 from habc_gym.envs.cache import PreparedProblem, prepare, prepare_once
 from habc_gym.envs.control import action_knobs, action_to_settings, settings_to_action
 from habc_gym.envs.features import population_features
+from habc_gym.envs.paired import PairedBaseline, budget_used
 from habc_gym.envs.spaces import (
     INSTANCE_FEATURES,
     POPULATION_FEATURES,
@@ -75,12 +74,6 @@ def _former_controller(policy: Any, controller: str) -> str:
     warnings.warn(f"HABCGA-v0: policy={policy!r} is deprecated, use controller={meant!r}", FutureWarning,
                   stacklevel=3)
     return meant
-
-
-def budget_used(planner: HABCGA) -> float:
-    """Fraction of its budget the planner has used, in [0, 1] (the budget's own measure: the
-    observation's ``budget_used`` and the time axis of the paired reward)."""
-    return planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds, planner.checks)
 
 
 class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -399,8 +392,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_applied: dict[str, float] = {}
         self._settings: dict[str, float] = {}
         self._done = False
-        self._paper_used: list[float] = []
-        self._paper_best: list[float] = []
+        self._paired: PairedBaseline | None = None
         self._phi = 0.0
         #: the best path's points array and its tuple for the info, built once per best path
         self._best_path: tuple[np.ndarray | None, tuple] = (None, ())
@@ -481,7 +473,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_applied = self._applied()
         self._last_action = settings_to_action(self.action_knobs, self._last_applied).astype(np.float64)
         if self.reward_name == "paired":
-            self._run_paper(planner)
+            self._paired = PairedBaseline(planner)
             self._phi = 0.0  # the same initial population (also when it spent the whole budget)
         info = self._get_info()
         info["skipped"] = tuple(skipped)
@@ -500,34 +492,6 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             except (NoFeasiblePath, InputError):  # no initial population, or endpoints inside min_clearance
                 skipped.append(name)
         raise NoFeasiblePath(f"no initial population on {GENERATED_ATTEMPTS} generated maps: {', '.join(skipped)}")
-
-    # -- the paired reward -------------------------------------------------------------------------
-    def _run_paper(self, planner: HABCGA) -> None:
-        """Play the paper policy on this episode: a fork of the freshly initialised planner (the
-        same problem object, population and generator state, so the same initial population and
-        the same draws as an env with ``controller="preset"`` and this seed) run to the budget with
-        the config's settings; record its best f against the budget used. Like an episode, it runs
-        at least one generation, also when the initialisation alone spent the budget."""
-        shadow = copy.deepcopy(planner, {id(planner.problem): planner.problem})
-        assert shadow.best is not None
-        used, best = [budget_used(shadow)], [shadow.best.objective]
-        while True:  # at least one generation, as an episode has at least one step
-            shadow.step()
-            used.append(budget_used(shadow))
-            best.append(shadow.best.objective)
-            if not shadow.has_next():
-                break
-        self._paper_used, self._paper_best = used, best
-
-    def _paper_at(self, used: float) -> float:
-        """The paper policy's best f once it had used ``used`` of the budget (a step function)."""
-        return self._paper_best[max(0, bisect_right(self._paper_used, used) - 1)]
-
-    def _potential(self, planner: HABCGA) -> float:
-        """``log(f_paper(b) / f_agent)`` at the agent's budget used ``b``."""
-        assert planner.best is not None
-        return (math.log(max(self._paper_at(budget_used(planner)), 1e-300))
-                - math.log(max(planner.best.objective, 1e-300)))
 
     def _applied(self) -> dict[str, float]:
         return {p.name: self._settings[p.name] for p in self.action_knobs}
@@ -569,7 +533,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         elif self.reward_name == "log_improvement":
             reward = math.log(max(previous, 1e-300)) - math.log(max(current, 1e-300))
         elif self.reward_name == "paired":
-            phi = self._potential(planner)
+            assert self._paired is not None
+            phi = self._paired.potential(planner)
             reward, self._phi = phi - self._phi, phi
         else:
             reward = (self._best_hist[0] - current) / self._scale if terminated else 0.0
@@ -624,9 +589,9 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             "vertices": int(best.points.shape[0]),
             "settings": dict(self._settings),
         }
-        if self._paper_best:
-            info["paper_objective"] = self._paper_at(budget_used(planner))
-            info["paper_final"] = self._paper_best[-1]
+        if self._paired is not None:
+            info["paper_objective"] = self._paired.best_at(budget_used(planner))
+            info["paper_final"] = self._paired.final
         return info
 
     def _path_tuple(self, points: np.ndarray) -> tuple:
