@@ -58,6 +58,8 @@ from habc_gym.result import PlanResult
 
 #: Score offset of an infeasible path: above any feasible path's ``f``.
 PENALTY = 1.0e6
+#: The continuous peers' setting of the encoding: the fewest waypoints ``K`` may have.
+K_MIN = Param("k_min", 1, 200, 6, integer=True, doc="fewest waypoints of the encoding")
 #: Half a pixel diagonal: a point within it of a pixel centre whose clearance is ``>= r + HALF_DIAG``
 #: has clearance ``>= r`` (clearance is 1-Lipschitz).
 HALF_DIAG = math.sqrt(0.5) + 1e-9
@@ -65,7 +67,11 @@ HALF_DIAG = math.sqrt(0.5) + 1e-9
 
 class Peer:
     """Base of the peers: a name and declared settings (:class:`~habc_gym.operators.base.Param`,
-    with bounds), given as keyword arguments and validated; ``run(problem, budget, seed)``."""
+    with bounds), given as keyword arguments and validated; ``run(problem, budget, seed)``.
+
+    A peer implements :meth:`_run`, the search itself; :meth:`run` gives it the run's bookkeeping
+    and its one random generator, and builds the result.
+    """
 
     algorithm: ClassVar[str] = "peer"
     params: ClassVar[tuple[Param, ...]] = ()
@@ -82,7 +88,22 @@ class Peer:
         """The settings in force (recorded in the result)."""
         return {p.name: getattr(self, p.name) for p in self.params}
 
-    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:  # pragma: no cover
+    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
+        """One run on ``problem`` within ``budget``: every random draw from one generator seeded with
+        ``seed``; the best feasible path found, with the settings in force.
+
+        Raises:
+            NoFeasiblePath: the run found no feasible path.
+        """
+        rng = np.random.default_rng(seed)
+        search = Search(problem, budget, seed, self.algorithm)
+        extra = self._run(problem, search, rng)
+        return search.result(self.settings() | extra)
+
+    def _run(self, problem: Problem, search: Search, rng: np.random.Generator) -> dict[str, Any]:  # pragma: no cover
+        """The search: mark the end of its initialisation (:meth:`Search.end_init`), loop ``while not
+        search.spent()`` ending each generation with :meth:`Search.end_generation`, and return what the
+        result records besides the settings (``{}`` for nothing)."""
         raise NotImplementedError
 
 

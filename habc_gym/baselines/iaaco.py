@@ -30,16 +30,15 @@ Re-implemented from the published description (the paper's ref. [25]); not the a
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
 
 from habc_gym.baselines.encoding import HALF_DIAG, Peer, Search, score_path
-from habc_gym.budget import Budget
 from habc_gym.geometry.kernels import pixel_path_mindis, segment_clears
 from habc_gym.params import Param
 from habc_gym.problem import Problem
-from habc_gym.result import PlanResult
 
 #: The uniforms drawn for an ant's walk at first (see :meth:`IAACO._walk`).
 FIRST_DRAW = 32_768
@@ -250,9 +249,7 @@ class IAACO(Peer):
         return _ant(allowed, tau, dgoal, sr, sc, gr, gc, self.alpha, self.beta, self.eps, u, seen, stamp + 1,
                     pr, pc, _DR, _DC)
 
-    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
-        rng = np.random.default_rng(seed)
-        search = Search(problem, budget, seed, self.algorithm)
+    def _run(self, problem: Problem, search: Search, rng: np.random.Generator) -> dict[str, Any]:
         problem.require_reachable()
         allowed, (sr, sc), (gr, gc) = self._moves(problem)
         h, w = allowed.shape[:2]
@@ -302,4 +299,4 @@ class IAACO(Peer):
                 tau[best_cells] += self.q * f0 / search.best_f
             np.clip(tau, self.tau_min, self.tau_max, out=tau)
             search.end_generation()
-        return search.result(self.settings())
+        return {}

@@ -24,14 +24,14 @@ weighted ``f`` (Problem's objective), as the experiments compare every algorithm
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from habc_gym.baselines.encoding import Peer, Search, initial_solutions
-from habc_gym.budget import Budget
+from habc_gym.baselines.encoding import K_MIN, Peer, Search, initial_solutions
 from habc_gym.individual import Individual
 from habc_gym.params import Param
 from habc_gym.problem import Problem
-from habc_gym.result import PlanResult
 
 
 def objectives(ind: Individual) -> np.ndarray:
@@ -63,15 +63,13 @@ class IMOABC(Peer):
     algorithm = "IMOABC"
     params = (
         Param("sources", 2, 1000, 20, integer=True, doc="food sources (= employed bees = onlookers)"),
-        Param("k_min", 1, 200, 6, integer=True, doc="fewest waypoints of the encoding"),
+        K_MIN,
         Param("limit", 1, 10000, 20, integer=True, doc="trials without improvement before a scout"),
         Param("archive", 1, 10000, 30, integer=True, doc="largest Pareto archive"),
         Param("psi_max", 0.0, 4.0, 1.5, doc="largest pull towards the archive member"),
     )
 
-    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
-        rng = np.random.default_rng(seed)
-        search = Search(problem, budget, seed, self.algorithm)
+    def _run(self, problem: Problem, search: Search, rng: np.random.Generator) -> dict[str, Any]:
         enc, x, fx, inds = initial_solutions(problem, search, self.sources, self.k_min, rng)
         n = len(x)
         objs: list[np.ndarray | None] = [None] * n
@@ -150,5 +148,5 @@ class IMOABC(Peer):
                     archive(new, ind)
                 search.count("scout")
             search.end_generation()
-        return search.result(self.settings() | {"waypoints": enc.k, "archive_size": len(arch_o)})
+        return {"waypoints": enc.k, "archive_size": len(arch_o)}
 

@@ -22,15 +22,14 @@ The published obstacle-detection module becomes the encoding's waypoint repair.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from habc_gym.baselines.encoding import Peer, Search, initial_solutions, pso_move
 from habc_gym.baselines.pso_sa import PSO_PARAMS
-from habc_gym.budget import Budget
 from habc_gym.params import Param
 from habc_gym.problem import Problem
-from habc_gym.result import PlanResult
 
 
 class PSOMFB(Peer):
@@ -48,9 +47,7 @@ class PSOMFB(Peer):
         Param("local", 0.0, 1.0, 0.01, doc="local walk around the best, in map spans"),
     )
 
-    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
-        rng = np.random.default_rng(seed)
-        search = Search(problem, budget, seed, self.algorithm)
+    def _run(self, problem: Problem, search: Search, rng: np.random.Generator) -> dict[str, Any]:
         enc, x, fx, _ = initial_solutions(problem, search, self.swarm, self.k_min, rng)
         search.end_init()
         n = len(x)
@@ -87,4 +84,4 @@ class PSOMFB(Peer):
                 if fx[i] < fp[i]:
                     pbest[i], fp[i] = x[i].copy(), fx[i]
             search.end_generation()
-        return search.result(self.settings() | {"waypoints": enc.k})
+        return {"waypoints": enc.k}

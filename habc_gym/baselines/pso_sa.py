@@ -19,14 +19,13 @@ The best feasible path ever seen is what is reported, whatever the Metropolis ru
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
-from habc_gym.baselines.encoding import PENALTY, Peer, Search, initial_solutions, pso_move
-from habc_gym.budget import Budget
+from habc_gym.baselines.encoding import K_MIN, PENALTY, Peer, Search, initial_solutions, pso_move
 from habc_gym.params import Param
 from habc_gym.problem import Problem
-from habc_gym.result import PlanResult
 
 
 def metropolis(new: float, old: float, temperature: float, rng: np.random.Generator) -> bool:
@@ -43,7 +42,7 @@ def metropolis(new: float, old: float, temperature: float, rng: np.random.Genera
 #: The particle swarm's settings, shared by PSO-SA and PSO-MFB.
 PSO_PARAMS = (
         Param("swarm", 2, 1000, 20, integer=True, doc="particles"),
-        Param("k_min", 1, 200, 6, integer=True, doc="fewest waypoints of the encoding"),
+        K_MIN,
         Param("w_max", 0.0, 2.0, 0.9, doc="inertia weight at the start"),
         Param("w_min", 0.0, 2.0, 0.4, doc="inertia weight at the end of the budget"),
         Param("c1", 0.0, 4.0, 1.5, doc="cognitive coefficient"),
@@ -63,9 +62,7 @@ class PSOSA(Peer):
         Param("sigma", 0.0, 1.0, 0.02, doc="annealing step at T0, in map spans"),
     )
 
-    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
-        rng = np.random.default_rng(seed)
-        search = Search(problem, budget, seed, self.algorithm)
+    def _run(self, problem: Problem, search: Search, rng: np.random.Generator) -> dict[str, Any]:
         enc, x, fx, _ = initial_solutions(problem, search, self.swarm, self.k_min, rng)
         search.end_init()
         feasible = fx[fx < PENALTY]
@@ -98,4 +95,4 @@ class PSOSA(Peer):
                     if fw < fp[j]:
                         pbest[j], fp[j] = walker.copy(), fw
             search.end_generation()
-        return search.result(self.settings() | {"waypoints": enc.k})
+        return {"waypoints": enc.k}

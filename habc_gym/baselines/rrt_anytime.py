@@ -22,17 +22,16 @@ doubling up to ``max_nodes``; a full tree stops growing and the remaining genera
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
 
 from habc_gym.baselines.encoding import Peer, Search, paper_rrt, score_path
-from habc_gym.budget import Budget
 from habc_gym.geometry.kernels import T_ALLOC, T_ITERS
 from habc_gym.init.rrt_star import _extend, _extract, _rewire, _sample, segment_feasible  # the initialiser's kernels
 from habc_gym.params import Param
 from habc_gym.problem import Problem
-from habc_gym.result import PlanResult
 
 
 @njit(cache=True)
@@ -87,9 +86,7 @@ class AnytimeRRTStar(Peer):
         return super().settings() | {"goal_bias": rrt.rrt_goal_bias, "rewire_factor": rrt.rrt_rewire_factor,
                                    "shrink": rrt.rrt_shrink}
 
-    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
-        rng = np.random.default_rng(seed)
-        search = Search(problem, budget, seed, self.algorithm)
+    def _run(self, problem: Problem, search: Search, rng: np.random.Generator) -> dict[str, Any]:
         problem.require_reachable()
         rrt = paper_rrt()
         grid = problem.grid
@@ -148,4 +145,4 @@ class AnytimeRRTStar(Peer):
                 search.evaluations += self.batch  # the straight segment is optimal: nothing left to grow
             search.end_generation()
         search.counters["nodes"] = int(state[0])
-        return search.result(self.settings())
+        return {}

@@ -17,13 +17,13 @@ hundred leaps). Then the memeplexes are shuffled back together.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from habc_gym.baselines.encoding import Peer, Search, initial_solutions
-from habc_gym.budget import Budget
+from habc_gym.baselines.encoding import K_MIN, Peer, Search, initial_solutions
 from habc_gym.params import Param
 from habc_gym.problem import Problem
-from habc_gym.result import PlanResult
 
 
 class SPSFA(Peer):
@@ -32,16 +32,14 @@ class SPSFA(Peer):
     algorithm = "SPSFA"
     params = (
         Param("frogs", 2, 1000, 20, integer=True, doc="frogs"),
-        Param("k_min", 1, 200, 6, integer=True, doc="fewest waypoints of the encoding"),
+        K_MIN,
         Param("memeplexes", 1, 100, 4, integer=True, doc="memeplexes"),
         Param("leaps", 1, 1000, 5, integer=True, doc="leaps per memeplex and generation"),
         Param("d_max", 0.0, 1.0, 0.05, doc="longest leap per coordinate, in map spans"),
         Param("share", 0.0, 1.0, 0.2, doc="probability that a waypoint besides the drawn one leaps"),
     )
 
-    def run(self, problem: Problem, budget: Budget, seed: int | None) -> PlanResult:
-        rng = np.random.default_rng(seed)
-        search = Search(problem, budget, seed, self.algorithm)
+    def _run(self, problem: Problem, search: Search, rng: np.random.Generator) -> dict[str, Any]:
         enc, x, fx, _ = initial_solutions(problem, search, self.frogs, self.k_min, rng)
         search.end_init()
         dmax = self.d_max * enc.span
@@ -78,4 +76,4 @@ class SPSFA(Peer):
                     if s < fg:
                         g, fg = new.copy(), s
             search.end_generation()
-        return search.result(self.settings() | {"waypoints": enc.k})
+        return {"waypoints": enc.k}
