@@ -314,7 +314,8 @@ def spent_lines(reports: list[Report]) -> list[str]:
     (checks) per evaluation (medians over the runs with a path) and the CPU time of its runs
     (``cpu_seconds``: median per run and the sum, where the runs record it)."""
     lines = ["### The budget as spent (medians over the runs)", "",
-             "| Algorithm | runs | evaluations | generations | checks per evaluation | CPU s per run | CPU core-hours |",
+             "| Algorithm | runs | evaluations | generations | checks per evaluation | CPU s per run "
+             "| CPU core-hours |",
              "|---|---|---|---|---|---|---|"]
     seen = set()
     total = 0.0
