@@ -390,7 +390,7 @@ class HABCGA:
         assert self.best is not None
         best, polish = self._polish()
         path, simplified = self._simplify(best, polish["checks"] if polish is not None else 0)
-        exact = self.problem.evaluate(path, exact=True)
+        exact = self.problem.exact_metrics(path)
         assert exact is not None, "the planner's best path must be feasible"
         return PlanResult(
             start=(float(self.problem.start[0]), float(self.problem.start[1])),

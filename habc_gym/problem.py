@@ -116,6 +116,28 @@ class Problem:
         """Per-segment clearance of a polyline ``(n, 2)``; -1 marks infeasible segments."""
         return self.geometry.path_clearances(path)
 
+    def segment_clears(self, a: Sequence[float], b: Sequence[float], need: float = 0.0) -> bool:
+        """True when segment a-b is feasible and clears ``need`` (``segment_check(a, b, need) >= 0``),
+        measured no further than ``need``: cheap where the segment clears far more (open space)."""
+        return self.geometry.segment_clears(a, b, need)
+
+    def segment_check_capped(self, a: Sequence[float], b: Sequence[float], need: float = 0.0,
+                             cap: float | None = None) -> float:
+        """:meth:`segment_check` with the clearance capped at ``cap`` (default :attr:`end_clearance`)."""
+        return self.geometry.segment_check_capped(a, b, need, self.end_clearance if cap is None else cap)
+
+    @cached_property
+    def end_clearance(self) -> float:
+        """The lesser clearance of the start and the goal: no start-goal path clears more."""
+        return min(self.clearance(self.start), self.clearance(self.goal))
+
+    def path_clearances_capped(self, path: np.ndarray, cap: float | None = None) -> np.ndarray:
+        """:meth:`path_clearances` with each clearance capped at ``cap`` (default
+        :attr:`end_clearance`, which loses nothing of a start-goal path's ``mindis``); -1 marks
+        infeasible segments. A segment in open space then costs a few lookups, not a scan of
+        every cell within its clearance."""
+        return self.geometry.path_clearances_capped(path, self.end_clearance if cap is None else cap)
+
     def path_mindis(self, path: np.ndarray, stop: float = 0.0) -> float:
         """Exact ``mindis`` of a polyline (the minimum of :meth:`path_clearances`), -1.0 when it is
         infeasible; with ``stop > 0`` it may return early with a value below ``stop`` once the path
@@ -149,6 +171,17 @@ class Problem:
             return None
         mindis = self.mindis_exact(path) if exact else float(clear.min())
         return self.metrics(path, mindis)
+
+    def exact_metrics(self, path: np.ndarray) -> Metrics | None:
+        """The exact metrics of a path (the same numbers as ``evaluate(path, exact=True)``), or None
+        when it is infeasible. ``mindis`` comes from one walk whose radius is the smallest
+        clearance so far (:meth:`path_mindis`), so a long polished path in open space costs a few
+        lookups per segment, not a scan of every cell within each segment's clearance."""
+        path = np.ascontiguousarray(path, dtype=np.float64)
+        if path.ndim != 2 or path.shape[0] < 2:
+            return None
+        mindis = self.path_mindis(path)
+        return None if mindis < 0.0 else self.metrics(path, mindis)
 
     # -- reachability ---------------------------------------------------------------------------
     def cell(self, p: np.ndarray) -> tuple[int, int]:

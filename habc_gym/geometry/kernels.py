@@ -317,6 +317,71 @@ def segment_check(geo, ax, ay, bx, by, need=0.0):
     return exact
 
 
+#: The verdict kernels measure up to ``need`` times this (a hair above ``need``), so that a
+#: clearance within rounding of ``need`` is compared exactly as :func:`segment_check` compares it.
+_VERDICT_REACH = 1.0 + 1e-12
+
+
+@njit(cache=True)
+def segment_clears(geo, ax, ay, bx, by, need):
+    """``segment_check(geo, a, b, need) >= need``, without measuring the clearance beyond ``need``.
+
+    The same verdict for every segment (the exact walk of :func:`_closer_than` starts at a
+    radius a hair above ``max(r, need)`` instead of at the clearance's upper bound), at a cost
+    that does not grow with the clearance: where the segment clears far more than ``need`` (open
+    space) the walk leaps from free ball to free ball and scans no square of cells. The elastic
+    band's moves ask only this."""
+    occ, dist, near_y, near_x, r, min_len, h, tally = geo
+    dx = bx - ax
+    dy = by - ay
+    length = math.sqrt(dx * dx + dy * dy)
+    if 0.0 < length < min_len:
+        tally[T_CALLS] += 1
+        return False
+    need = max(r, need)
+    got, steps, cells = _closer_than(occ, dist, ax, ay, bx, by, need * _VERDICT_REACH, h, need)
+    _charge_segment(tally, steps, cells)
+    return got >= need
+
+
+@njit(cache=True)
+def segment_check_capped(geo, ax, ay, bx, by, need, cap):
+    """:func:`segment_check` with its clearance capped at ``cap``: -1.0 exactly where it gives
+    -1.0, else ``min(clearance, cap)`` (exact; ``cap`` below ``max(r, need)`` counts as that).
+
+    The exact walk starts at ``cap`` instead of at the clearance's upper bound, so a segment in
+    open space costs a few leaps, not a scan of every cell within its clearance. A start-goal
+    path clears at most what its endpoints clear, so capping there (the polish, the corridors,
+    the vertex reduction) loses nothing of ``mindis``."""
+    occ, dist, near_y, near_x, r, min_len, h, tally = geo
+    dx = bx - ax
+    dy = by - ay
+    length = math.sqrt(dx * dx + dy * dy)
+    if 0.0 < length < min_len:
+        tally[T_CALLS] += 1
+        return -1.0
+    need = max(r, need)
+    upper, n1 = _upper_walk(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, need)
+    if upper < need:
+        _charge_segment(tally, n1, 0)
+        return -1.0
+    exact, n2, cells = _closer_than(occ, dist, ax, ay, bx, by, min(upper, max(cap, need)), h, need)
+    _charge_segment(tally, n1 + n2, cells)
+    if exact < need:
+        return -1.0
+    return exact
+
+
+@njit(cache=True)
+def path_check_capped(geo, path, cap):
+    """Per-segment :func:`segment_check_capped` of a polyline ``(n, 2)`` (-1 where infeasible)."""
+    n = path.shape[0]
+    out = np.empty(max(n - 1, 0))
+    for i in range(n - 1):
+        out[i] = segment_check_capped(geo, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1], 0.0, cap)
+    return out
+
+
 @njit(cache=True)
 def segment_feasible(geo, ax, ay, bx, by):
     """Exact verdict only (no clearance value): True when every point of a-b clears ``r`` and the

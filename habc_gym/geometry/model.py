@@ -95,6 +95,20 @@ class Geometry:
         """Per-segment clearance of a polyline ``(n, 2)``; -1 marks infeasible segments."""
         return kernels.path_check(self.args, np.ascontiguousarray(path, dtype=np.float64))
 
+    def segment_clears(self, a: Sequence[float], b: Sequence[float], need: float) -> bool:
+        """True when segment a-b is feasible and clears ``need`` (the verdict of
+        :meth:`segment_check`, measured no further than ``need``)."""
+        return bool(kernels.segment_clears(self.args, float(a[0]), float(a[1]), float(b[0]), float(b[1]), need))
+
+    def segment_check_capped(self, a: Sequence[float], b: Sequence[float], need: float, cap: float) -> float:
+        """:meth:`segment_check` with the clearance capped at ``cap`` (-1.0 where it gives -1.0)."""
+        return float(kernels.segment_check_capped(self.args, float(a[0]), float(a[1]), float(b[0]), float(b[1]),
+                                                  need, cap))
+
+    def path_clearances_capped(self, path: np.ndarray, cap: float) -> np.ndarray:
+        """:meth:`path_clearances` with every clearance capped at ``cap`` (-1 where infeasible)."""
+        return kernels.path_check_capped(self.args, np.ascontiguousarray(path, dtype=np.float64), float(cap))
+
     def path_mindis(self, path: np.ndarray, stop: float = 0.0) -> float:
         """Exact ``mindis`` of a polyline, -1.0 when it is infeasible; with ``stop > 0`` possibly
         (early) some value below ``stop`` once the path is known to clear less than that."""

@@ -141,7 +141,7 @@ def _end_costs(problem: Problem, point: np.ndarray, free: np.ndarray, xs: np.nda
 
 def pull_taut(problem: Problem, points: np.ndarray, need: float = 0.0) -> np.ndarray:
     """A polyline through some of ``points`` (first and last kept) whose every segment is
-    exactly feasible and clears ``need`` (``Problem.segment_check``), given that consecutive
+    exactly feasible and clears ``need`` (``Problem.segment_clears``), given that consecutive
     ``points`` are joined by such segments: from each
     kept point, the next is found by doubling the stride while the segment stays feasible, then
     halving back (``O(log n)`` segment checks per kept point, not the ``O(n)`` of the farthest)."""
@@ -153,14 +153,14 @@ def pull_taut(problem: Problem, points: np.ndarray, need: float = 0.0) -> np.nda
         bad = None
         while ok < last:  # gallop: ok is feasible, try ok + step
             j = min(at + 2 * step, last)
-            if problem.segment_check(points[at], points[j], need) < 0.0:
+            if not problem.segment_clears(points[at], points[j], need):
                 bad = j
                 break
             ok, step = j, 2 * step
         if bad is not None:
             while bad - ok > 1:  # ok feasible, bad not: halve
                 mid = (ok + bad) // 2
-                if problem.segment_check(points[at], points[mid], need) >= 0.0:
+                if problem.segment_clears(points[at], points[mid], need):
                     ok = mid
                 else:
                     bad = mid

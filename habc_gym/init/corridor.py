@@ -168,17 +168,17 @@ class Corridors:
         the obstacles until that clearance stops rising, up to ``deadline``); keep it unless a kept
         corridor is the same. True when kept."""
         pts = resample(route, CENTRE_SPACING)
-        clear = problem.path_clearances(pts)
+        clear = problem.path_clearances_capped(pts)
         if len(clear) == 0 or clear.min() < 0:  # a route grazing at exactly min_clearance: the
             pts = route                           # resampled points, a rounding off it, may not be
-            clear = problem.path_clearances(pts)
+            clear = problem.path_clearances_capped(pts)
             if len(clear) == 0 or clear.min() < 0:
                 return False
         if centre:
             pts, clear = raise_clearance(problem, pts, first=0.3, tol=0.05, attempts=CENTRE_ATTEMPTS, deadline=deadline)
         taut = pull_taut(problem, pts, float(clear.min()))
         taut[0], taut[-1] = problem.start, problem.goal
-        tclear = problem.path_clearances(taut)
+        tclear = problem.path_clearances_capped(taut)
         if len(tclear) == 0 or tclear.min() < 0:
             return False
         mindis = float(tclear.min())

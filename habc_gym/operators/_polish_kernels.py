@@ -10,7 +10,7 @@ import math
 import numpy as np
 from numba import njit
 
-from habc_gym.geometry.kernels import nearest_feature, segment_check, segment_mindis_exact
+from habc_gym.geometry.kernels import nearest_feature, segment_check_capped, segment_clears, segment_mindis_exact
 from habc_gym.geometry.model import Geometry
 
 
@@ -20,7 +20,8 @@ def relax_band(geo, pts, need, sweeps, alpha):
 
     Gauss-Seidel sweeps over the interior vertices: vertex ``i`` moves the fraction ``alpha`` of
     the way to the midpoint of its neighbours (then ``alpha / 4``) when both of its new segments
-    clear at least ``need`` (exact, :func:`segment_check`); the endpoints never move. Each move
+    clear at least ``need`` (exact, :func:`segment_clears`: the verdict of ``segment_check``,
+    measured no further than ``need``); the endpoints never move. Each move
     shortens the path and spreads its turning over the neighbours. A vertex whose neighbours have
     not moved since its last failed try is skipped (the try would fail again), so the result is
     that of trying every vertex in every sweep, stopping after a sweep that moves none. Returns
@@ -40,8 +41,8 @@ def relax_band(geo, pts, need, sweeps, alpha):
             for _try in range(2):
                 qx = pts[i, 0] + a * (mx - pts[i, 0])
                 qy = pts[i, 1] + a * (my - pts[i, 1])
-                if (segment_check(geo, pts[i - 1, 0], pts[i - 1, 1], qx, qy, need) >= need
-                        and segment_check(geo, qx, qy, pts[i + 1, 0], pts[i + 1, 1], need) >= need):
+                if (segment_clears(geo, pts[i - 1, 0], pts[i - 1, 1], qx, qy, need)
+                        and segment_clears(geo, qx, qy, pts[i + 1, 0], pts[i + 1, 1], need)):
                     pts[i, 0] = qx
                     pts[i, 1] = qy
                     count += 1
@@ -60,10 +61,12 @@ def relax_band(geo, pts, need, sweeps, alpha):
 
 
 @njit(cache=True)
-def widen_band(geo, pts, clear, target, sweeps):
+def widen_band(geo, pts, clear, target, sweeps, cap):
     """Push a polyline away from the obstacles, in place, towards ``target`` px of clearance.
 
-    ``clear`` holds the exact clearance of every segment and is kept up to date. Gauss-Seidel
+    ``clear`` holds the exact clearance of every segment capped at ``cap`` (at least ``target``:
+    the capped values then order and compare as the exact ones do wherever a decision depends on
+    them) and is kept up to date. Gauss-Seidel
     sweeps over the interior vertices with a segment below ``target``: the vertex steps away from
     the nearest obstacle feature of its lower segment (:func:`nearest_feature`) by the clearance
     that segment misses, else by half or a quarter of it. A step is kept when the vertex itself
@@ -96,10 +99,10 @@ def widen_band(geo, pts, clear, target, sweeps):
                 px = pts[i, 0] + step * ux
                 py = pts[i, 1] + step * uy
                 step *= 0.5
-                c1 = segment_check(geo, pts[i - 1, 0], pts[i - 1, 1], px, py, need1)
+                c1 = segment_check_capped(geo, pts[i - 1, 0], pts[i - 1, 1], px, py, need1, cap)
                 if c1 < need1 or c1 < 0.0:
                     continue
-                c2 = segment_check(geo, px, py, pts[i + 1, 0], pts[i + 1, 1], need2)
+                c2 = segment_check_capped(geo, px, py, pts[i + 1, 0], pts[i + 1, 1], need2, cap)
                 if c2 < need2 or c2 < 0.0:
                     continue
                 if segment_mindis_exact(geo, px, py, px, py) <= here:

@@ -55,6 +55,14 @@ def resample(points: np.ndarray, spacing: float) -> np.ndarray:
     return out
 
 
+def end_cap(problem: Problem, pts: np.ndarray) -> float:
+    """The lesser clearance of a polyline's two ends: no clearance of it above that changes its
+    ``mindis`` (:attr:`~habc_gym.problem.Problem.end_clearance` for a start-goal path)."""
+    if np.array_equal(pts[0], problem.start) and np.array_equal(pts[-1], problem.goal):
+        return problem.end_clearance
+    return min(problem.clearance(pts[0]), problem.clearance(pts[-1]))
+
+
 #: Under a deadline, vertex visits per kernel call (a few ms), so that the clock is read often.
 VISITS_PER_CALL = 20_000
 #: Under a checks budget's deadline (a callable), vertex visits per kernel call: a few thousand
@@ -84,15 +92,17 @@ def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: 
     below ``tol``, at the clearance of the path's endpoints (no path clears more than they do) or
     after ``attempts`` attempts. Small asks move only the vertices around the bottleneck, so the
     rest of the path stays where the search put it. Returns the pushed copy and its exact segment
-    clearances (returned as they are when a piece of the path is infeasible); the endpoints do not
+    clearances capped at what the endpoints clear (:meth:`~habc_gym.problem.Problem.path_clearances_capped`:
+    their minimum is the path's exact ``mindis``; returned as they are when a piece of the path is
+    infeasible); the endpoints do not
     move. With a ``deadline`` (:data:`~habc_gym.budget.Deadline`) it stops there, keeping what the
     pushes so far gained (every push keeps the path feasible)."""
     best = np.array(pts, dtype=np.float64)
-    clear = problem.path_clearances(best)
+    cap = end_cap(problem, best)
+    clear = problem.path_clearances_capped(best, cap)
     low = float(clear.min())
     if low < 0:  # a piece shorter than min_segment: nothing to raise
         return best, clear
-    cap = min(problem.clearance(best[0]), problem.clearance(best[-1]))
     delta = first
     chunk = _sweeps_per_call(len(best), sweeps, deadline)
     for _ in range(attempts):
@@ -103,7 +113,7 @@ def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: 
         done = 0
         while True:
             before = None if chunk >= sweeps else cand.copy()
-            got = widen_band(problem.geometry.args, cand, cand_clear, target, min(chunk, sweeps - done))
+            got = widen_band(problem.geometry.args, cand, cand_clear, target, min(chunk, sweeps - done), cap)
             done += chunk
             if done >= sweeps or got >= target or passed(deadline) or np.array_equal(before, cand):
                 break
@@ -250,7 +260,7 @@ class BandPolish(Operator):
 
     @staticmethod
     def _score(problem: Problem, pts: np.ndarray, z: Individual) -> Individual | None:
-        clear = problem.path_clearances(pts)
+        clear = problem.path_clearances_capped(pts, end_cap(problem, pts))
         if (clear < 0).any():  # cannot happen (every move was checked); never return such a path
             return None
         return Individual.build(problem, pts.copy(), clear).inherit(z)

@@ -85,7 +85,7 @@ def _pass(problem: Problem, pts: np.ndarray, clear: np.ndarray, f_cap: float, ne
         a, b, c = p[kept[-1]], p[i], p[i + 1]
         if count > target:
             l_new = math.hypot(c[0] - a[0], c[1] - a[1])
-            c_new = problem.segment_check(a, c, need) if l_new > 0.0 else -1.0
+            c_new = problem.segment_check_capped(a, c, need) if l_new > 0.0 else -1.0
             if c_new >= need:
                 t_new = suf_turn[i + 2] if i + 2 <= n - 1 else 0.0
                 if len(kept) >= 2:
@@ -112,11 +112,11 @@ def _pass(problem: Problem, pts: np.ndarray, clear: np.ndarray, f_cap: float, ne
 def _start(problem: Problem, path: np.ndarray) -> tuple[Metrics, np.ndarray, np.ndarray] | None:
     """What both reductions start from: the input's exact metrics, its points without consecutive
     duplicates and their segment clearances; None when the input is not feasible."""
-    before = problem.evaluate(path, exact=True)
+    before = problem.exact_metrics(path)
     if before is None:
         return None
     pts = _dedupe(path)
-    clear = problem.path_clearances(pts)
+    clear = problem.path_clearances_capped(pts)
     return None if (clear < 0).any() else (before, pts, clear)
 
 
@@ -148,8 +148,8 @@ def simplify(problem: Problem, path: np.ndarray, tolerance: float, deadline: Dea
         out = _pass(problem, pts, clear, cap, need, 2)
         if len(out) == len(pts):
             break
-        pts, clear = out, problem.path_clearances(out)
-    after = problem.evaluate(pts, exact=True)
+        pts, clear = out, problem.path_clearances_capped(out)
+    after = problem.exact_metrics(pts)
     if after is None or after.mindis < before.mindis or after.objective > before.objective + tolerance:
         return path
     return pts
@@ -165,7 +165,7 @@ def _reduce(problem: Problem, pts: np.ndarray, clear: np.ndarray, f0: float, max
             cap = f0 + step
             out = _pass(problem, pts, clear, cap, need, max_vertices)
             if len(out) < len(pts):
-                pts, clear = out, problem.path_clearances(out)
+                pts, clear = out, problem.path_clearances_capped(out)
             elif math.isinf(cap):
                 break
             step = math.inf if step > 1e6 else step * 2.0
@@ -180,7 +180,7 @@ def _farthest(problem: Problem, pts: np.ndarray, need: float) -> np.ndarray:
     while kept[-1] != n - 1:
         i = kept[-1]
         j = i + 1
-        while j + 1 < n and problem.segment_check(pts[i], pts[j + 1], need) >= need:
+        while j + 1 < n and problem.segment_clears(pts[i], pts[j + 1], need):
             j += 1
         kept.append(j)
     return pts[kept]
@@ -208,7 +208,7 @@ def reduce_vertices(problem: Problem, path: np.ndarray, max_vertices: int) -> np
     candidates += [_farthest(problem, pts, need) for need in (keep, low)]
     best, best_key = path, (True, math.inf, math.inf)
     for out in candidates:
-        got = problem.evaluate(out, exact=True)
+        got = problem.exact_metrics(out)
         if got is None:
             continue
         key = (len(out) > max_vertices, len(out) if len(out) > max_vertices else 0, got.objective)

@@ -396,3 +396,49 @@ def test_segment_check_bound_tight_on_short_random_segments(maps) -> None:
             n_feasible += 1
             n_loose += c - reference.segment_distance(a, b, pts) > 1e-6
     assert n_loose <= 0.001 * n_feasible, f"{n_loose} of {n_feasible} bounds looser than 1e-6"
+
+
+# -- the capped and verdict-only checks of the polish, the corridors and the vertex reduction -----
+@pytest.mark.parametrize(("name", "r"), [("random60", 1.0), ("maze21", 0.5), ("dense30", 1.0), ("empty40", 2.0),
+                                         ("gap40", 1.0)])
+def test_capped_check_is_the_exact_check_capped_and_clears_is_its_verdict(name, r, maps_under_test) -> None:
+    """``segment_check_capped`` gives -1 exactly where ``segment_check`` does and otherwise
+    ``min(clearance, cap)`` bit for bit; ``segment_clears`` is ``segment_check(need) >= need``;
+    ``path_check_capped`` is the per-segment capped check; and open space costs them fewer cells."""
+    occ = maps_under_test[name]
+    g = geo(field_args(occ), r)
+    rng = np.random.default_rng(zlib.crc32(name.encode()) + 17)
+    rejected = kept = 0
+    for a, b in random_segments(rng, occ.shape, 300, spread=12.0):
+        for need in (0.0, r + 0.25, r + 2.0):
+            exact = float(kernels.segment_check(g, a[0], a[1], b[0], b[1], need))
+            for cap in (0.0, r + 0.5, 3.0, 50.0):
+                capped = float(kernels.segment_check_capped(g, a[0], a[1], b[0], b[1], need, cap))
+                if exact < 0:
+                    assert capped == -1.0
+                else:
+                    assert capped == min(exact, max(cap, r, need)), (a, b, need, cap)
+            verdict = bool(kernels.segment_clears(g, a[0], a[1], b[0], b[1], need))
+            assert verdict == (exact >= need and exact >= 0), (a, b, need)
+            rejected += not verdict
+            kept += verdict
+    assert rejected > 10 and kept > 10
+    path = np.array([a for a, _ in random_segments(rng, occ.shape, 12)])
+    for cap in (1.5, 4.0):
+        want = kernels.path_check(g, path)
+        want = np.where(want < 0, -1.0, np.minimum(want, max(cap, r)))
+        np.testing.assert_array_equal(kernels.path_check_capped(g, path, cap), want)
+
+
+def test_capped_checks_scan_few_cells_in_open_space() -> None:
+    """On an empty 400 x 400 map a segment through the middle clears about 150 px: the exact check
+    scans every cell within that of its closest point, the capped and verdict checks none."""
+    g = geo(field_args(np.zeros((400, 400), dtype=bool)), 1.0)
+    tally = g[7]
+    before = tally.copy()
+    assert kernels.segment_check(g, 150.0, 200.0, 250.0, 201.0, 0.0) > 140
+    exact_cells = tally[kernels.T_CELLS] - before[kernels.T_CELLS]
+    before = tally.copy()
+    assert kernels.segment_check_capped(g, 150.0, 200.0, 250.0, 201.0, 0.0, 5.0) == 5.0
+    assert kernels.segment_clears(g, 150.0, 200.0, 250.0, 201.0, 5.0)
+    assert exact_cells > 10_000 and tally[kernels.T_CELLS] - before[kernels.T_CELLS] == 0

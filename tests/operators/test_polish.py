@@ -50,7 +50,7 @@ def test_widen_band_matches_the_plain_reference(random_world) -> None:
         for extra, sweeps in ((0.3, 1), (0.3, 30), (3.0, 30)):
             target = z.mindis + extra
             fast, clear = pts.copy(), before.copy()
-            low = widen_band(prob.geometry.args, fast, clear, target, sweeps)
+            low = widen_band(prob.geometry.args, fast, clear, target, sweeps, np.inf)
             slow, slow_clear = widen_band_reference(prob.geometry, pts, target, sweeps)
             np.testing.assert_array_equal(fast, slow)
             np.testing.assert_array_equal(clear, slow_clear)  # the cached clearances are the exact ones
@@ -58,6 +58,33 @@ def test_widen_band_matches_the_plain_reference(random_world) -> None:
             assert (fast[0] == pts[0]).all() and (fast[-1] == pts[-1]).all()
             # no segment got worse unless it stays at or above the target
             assert (clear >= np.minimum(before, target)).all()
+
+
+def test_widen_band_with_capped_clearances_moves_the_same_points(random_world) -> None:
+    """Clearances capped at what the endpoints clear (the polish's) order and compare as the exact
+    ones wherever a push depends on them: the same points, the same clearances capped."""
+    prob, _, pop = random_world
+    cap = prob.end_clearance
+    for z in pop:
+        pts = resample(np.array(z.points), 2.0)
+        for extra in (0.3, 3.0):
+            target = min(cap, z.mindis + extra)
+            exact, exact_clear = pts.copy(), prob.path_clearances(pts)
+            capped, capped_clear = pts.copy(), prob.path_clearances_capped(pts, cap)
+            low = widen_band(prob.geometry.args, exact, exact_clear, target, 30, np.inf)
+            assert widen_band(prob.geometry.args, capped, capped_clear, target, 30, cap) == low
+            np.testing.assert_array_equal(capped, exact)
+            np.testing.assert_array_equal(capped_clear, np.minimum(exact_clear, cap))
+
+
+def test_five_generations_on_an_empty_map_cost_little(maps) -> None:
+    """Open space: the polish measures every segment no further than the endpoints' clearance (an
+    exact check of a segment 200 px from any wall scanned 160,000 cells, and the polished diagonal
+    of an empty 500 x 500 map cost 357 M checks)."""
+    prob = maps.make_problem_fn(np.zeros((500, 500), dtype=bool), (10.0, 10.0), (490.0, 490.0))
+    result = HABCGA(prob, preset("fast"), Budget(generations=5), seed=1).run()
+    assert result.checks < 5_000_000
+    assert result.vertices == 2 and result.mindis == pytest.approx(10.0)
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -73,7 +100,7 @@ def test_hypothesis_widening_keeps_every_promise(seed, density, extra, maps) -> 
     before = prob.path_clearances(pts)
     out, clear = pts.copy(), before.copy()
     target = before.min() + extra
-    low = widen_band(prob.geometry.args, out, clear, target, 30)
+    low = widen_band(prob.geometry.args, out, clear, target, 30, np.inf)
     # judged by the brute-force distance to every obstacle centre, not by the kernels
     assert reference.path_mindis(out, occ) == pytest.approx(low, abs=1e-9)
     assert low >= before.min() and low >= prob.min_clearance
