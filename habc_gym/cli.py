@@ -158,6 +158,9 @@ def _plan(args: argparse.Namespace) -> int:
 
     if args.instance is None and args.map is None:
         raise InputError("plan: expected a MAP file or --instance NAME")
+    if args.instance is not None and args.map is not None:
+        raise InputError(f"plan: --instance {args.instance} gives its own map, start and goal; expected a MAP file "
+                         f"({args.map}) or --instance NAME, not both")
     if args.scen is not None and (args.map is None or args.start is not None or args.goal is not None):
         raise InputError("plan: --scen gives start and goal on a MAP file; expected MAP --scen FILE "
                          "without --start, --goal or --instance")
@@ -302,6 +305,8 @@ def _check_outputs(args: argparse.Namespace) -> None:
             raise InputError(f"{option} {target}: is a folder, expected a file name")
         if target.exists() and not os.access(target, os.W_OK):
             raise InputError(f"{option} {target}: file is not writable")
+        if target.exists() and not target.is_file():
+            continue  # a device or a FIFO: written through (_write_json), no file is made beside it
         try:
             with tempfile.TemporaryFile(dir=folder):
                 pass
@@ -336,10 +341,20 @@ def _scenario(path: Path, index: int, grid: GridMap, map_name: str) -> tuple[tup
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
-    tmp = path.with_name(path.name + ".tmp")
+    """Write the result JSON: into a regular file (or a new one) by renaming a finished copy into
+    place, so a reader never sees half a file; through a symbolic link to the file it names (the
+    link stays); straight into whatever else the path names (a device such as ``/dev/stdout``, a
+    FIFO), which a rename would replace."""
+    text = json.dumps(data, indent=1, allow_nan=False) + "\n"
+    target = Path(os.path.realpath(path))
     try:
-        tmp.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n")
-        os.replace(tmp, path)
+        if target.exists() and not target.is_file():
+            with open(target, "w") as fh:
+                fh.write(text)
+            return
+        tmp = target.with_name(target.name + ".tmp")
+        tmp.write_text(text)
+        os.replace(tmp, target)
     except OSError as exc:
         raise InputError(f"{path}: cannot write result ({exc.strerror or exc})") from None
 

@@ -118,6 +118,64 @@ def test_outputs_are_checked_before_planning(extra: list[str], needle: str, file
     assert needle in one_error_line(capsys.readouterr().err)
 
 
+def test_a_map_with_an_instance_is_refused(files: Path, monkeypatch: pytest.MonkeyPatch,
+                                           capsys: pytest.CaptureFixture[str]) -> None:
+    """``--instance`` gives a map, a start and a goal: with a MAP too it would plan on MAP with the
+    instance's endpoints and label the result with the instance (as ``--scen`` with ``--start``)."""
+    monkeypatch.setattr(habc_gym.api, "plan", lambda *_, **__: pytest.fail("planned"))
+    assert main(["plan", str(files / "ok.npy"), "--instance", "A_MD", "--generations", "2"]) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert "--instance A_MD" in line and "ok.npy" in line and "not both" in line
+
+
+def _plan_into(target: Path, files: Path) -> int:
+    return main(["plan", str(files / "ok.npy"), *GOOD, "--out", str(target), "--quiet"])
+
+
+def test_out_through_a_symlink_updates_the_file_it_names(files: Path) -> None:
+    real = files / "real.json"
+    real.write_text("old\n")
+    link = files / "link.json"
+    link.symlink_to(real)
+    assert _plan_into(link, files) == 0
+    assert link.is_symlink() and os.readlink(link) == str(real)
+    assert json.loads(real.read_text())["feasible"] is True
+    dangling = files / "dangling.json"
+    dangling.symlink_to(files / "new.json")
+    assert _plan_into(dangling, files) == 0
+    assert dangling.is_symlink() and json.loads((files / "new.json").read_text())["feasible"] is True
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs")
+def test_out_into_a_fifo_is_written_through_to_its_reader(files: Path) -> None:
+    import threading
+
+    fifo = files / "pipe"
+    os.mkfifo(fifo)
+    got: list[str] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_text()), daemon=True)
+    reader.start()
+    assert _plan_into(fifo, files) == 0
+    reader.join(timeout=60)
+    assert fifo.exists() and not fifo.is_file()  # still the FIFO, not a file put in its place
+    assert got and json.loads(got[0])["feasible"] is True
+    assert not list(files.glob("pipe*.tmp"))
+
+
+@pytest.mark.skipif(not (hasattr(os, "geteuid") and os.geteuid() == 0), reason="device nodes need root")
+def test_out_onto_a_device_node_writes_through_and_a_full_device_is_refused(
+        files: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import stat
+
+    null, full = files / "null", files / "full"
+    os.mknod(null, 0o666 | stat.S_IFCHR, os.makedev(1, 3))  # what /dev/null and /dev/full are
+    os.mknod(full, 0o666 | stat.S_IFCHR, os.makedev(1, 7))
+    assert _plan_into(null, files) == 0
+    assert stat.S_ISCHR(null.stat().st_mode)
+    assert _plan_into(full, files) == 2
+    assert "cannot write result" in one_error_line(capsys.readouterr().err) and stat.S_ISCHR(full.stat().st_mode)
+
+
 @pytest.mark.skipif(os.geteuid() == 0 if hasattr(os, "geteuid") else True, reason="root writes anywhere")
 def test_an_unwritable_folder_is_refused_before_planning(files: Path, capsys: pytest.CaptureFixture[str]) -> None:
     locked = files / "locked"

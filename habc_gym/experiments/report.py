@@ -73,7 +73,7 @@ import numpy as np
 
 from habc_gym.errors import InputError
 from habc_gym.experiments.config import ExperimentConfig, config_from_resolved, load_grid
-from habc_gym.experiments.store import CONFIG_FILE, RUNS_FILE, read_runs
+from habc_gym.experiments.store import CONFIG_FILE, RUNS_FILE, read_runs, require_unique
 
 __all__ = ["Cell", "anova", "cells", "combine_experiments", "load_experiment", "rpi", "run_rpi", "tukey",
            "write_report"]
@@ -113,7 +113,7 @@ def load_experiment(folder: str | Path) -> tuple[ExperimentConfig, list[dict[str
     """The config and the records of a run directory (read only; a torn last line is ignored).
 
     Raises:
-        InputError: not a run directory, or a malformed record.
+        InputError: not a run directory, a malformed record, or a run stored twice.
     """
     folder = Path(folder)
     path = folder / CONFIG_FILE
@@ -124,7 +124,9 @@ def load_experiment(folder: str | Path) -> tuple[ExperimentConfig, list[dict[str
         config = config_from_resolved(json.loads(path.read_text(encoding="utf-8"))["config"])
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise InputError(f"{path}: cannot be read as a run directory's config ({exc})") from None
-    return config, read_runs(folder / RUNS_FILE)
+    records = read_runs(folder / RUNS_FILE)
+    require_unique(folder / RUNS_FILE, records)
+    return config, records
 
 
 #: What run directories must share to be reported side by side.

@@ -20,7 +20,7 @@ from typing import Any
 from habc_gym.errors import InputError
 from habc_gym.experiments.config import fingerprint
 
-__all__ = ["CONFIG_FILE", "RUNS_FILE", "RunStore", "read_runs", "run_key"]
+__all__ = ["CONFIG_FILE", "RUNS_FILE", "RunStore", "read_runs", "require_unique", "run_key"]
 
 CONFIG_FILE = "config.json"
 RUNS_FILE = "runs.jsonl"
@@ -123,14 +123,9 @@ class RunStore:
                   "it runs again", file=sys.stderr)
         wanted = {(i["name"], a, int(s)) for i in resolved["instances"] for a in resolved["algorithms"]
                   for s in resolved["seeds"]}
-        seen: set[tuple[str, str, int]] = set()
-        for record in records:
-            key = run_key(record)
-            if key in seen:
-                raise InputError(f"{folder / RUNS_FILE}: run {key} is stored twice; expected each run once")
+        for key in require_unique(folder / RUNS_FILE, records):
             if key not in wanted:
                 raise InputError(f"{folder / RUNS_FILE}: run {key} is not part of the config")
-            seen.add(key)
         return cls(folder, records, lock)
 
     def append(self, record: dict[str, Any]) -> None:
@@ -160,6 +155,20 @@ class RunStore:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def require_unique(path: Path, records: list[dict[str, Any]]) -> list[tuple[str, str, int]]:
+    """The run keys of ``records`` (read from ``path``), in order; an InputError naming the file
+    and the run when one is stored twice (a copied line would count twice in every table)."""
+    keys: list[tuple[str, str, int]] = []
+    seen: set[tuple[str, str, int]] = set()
+    for record in records:
+        key = run_key(record)
+        if key in seen:
+            raise InputError(f"{path}: run {key} is stored twice; expected each run once")
+        seen.add(key)
+        keys.append(key)
+    return keys
 
 
 def _same_experiment(folder: Path, stored: dict[str, Any], resolved: dict[str, Any]) -> None:

@@ -226,3 +226,16 @@ def test_path_figures_only_on_the_instances_asked(run_dir, tmp_path: Path, capsy
     assert sorted(p.name for p in (out / "convergence").iterdir()) == ["wall_high.png", "wall_low.png"]
     assert main(["report", str(folder), "--out", str(out), "--path-instances", "nowhere"]) == 2
     assert "path instance 'nowhere'" in capsys.readouterr().err
+
+
+def test_report_refuses_a_run_stored_twice(run_dir, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """A runs.jsonl whose line was copied ("13 of 12 runs", the copy in every mean): refused with one
+    line naming the file and the run, as ``habc-gym experiment`` refuses the same directory."""
+    _, folder = run_dir
+    runs = folder / "runs.jsonl"
+    lines = runs.read_text().splitlines(keepends=True)
+    runs.write_text("".join(lines) + lines[3])
+    assert main(["report", str(folder), "--out", str(tmp_path / "rep"), "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "stored twice" in err and str(runs) in err
+    assert not (tmp_path / "rep" / "report.md").exists()
