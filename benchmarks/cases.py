@@ -59,9 +59,19 @@ def maze4() -> GridMap:
     return GridMap(maze_map(512, np.random.default_rng(4), 5, 1), source="<generated maze 512, 4 px, seed 4>")
 
 
+def willow2x() -> GridMap:
+    """``willow-2010-02-18-0.10.yaml`` enlarged twice (each pixel a 2 x 2 block: no wall opens):
+    1216 x 1132, a SLAM map of more than a million cells, as ROS maps at 0.05 m often are."""
+    grid = resolve_map(MAPS / "willow-2010-02-18-0.10.yaml")
+    occ = np.kron(grid.occupied, np.ones((2, 2), dtype=bool))
+    return GridMap(occ, source="<willow-2010-02-18-0.10 enlarged 2x>")
+
+
 #: name -> (map maker, start, goal); the endpoints were picked by ``benchmarks/pick_wide.py``
+#: (willow2x: willow-w1's, doubled)
 GENERATED_CASES = {
     "maze4": (maze4, (487, 463), (2, 47)),
+    "willow2x-w1": (willow2x, (348, 24), (692, 1134)),
 }
 
 

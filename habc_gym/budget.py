@@ -107,10 +107,12 @@ INIT_SHARE = 0.4
 SEARCH_SHARE = 0.85
 #: The share by which the final polish stops (checked between its kernel calls, which are kept
 #: short under a deadline); the vertex reduction and the exact evaluation of the returned path follow.
-POLISH_SHARE = 0.92
-#: The share after which the vertex reduction (``simplify_tolerance``) starts no further pass (it
-#: starts at all only when the polish ended before :data:`POLISH_SHARE`); the exact evaluation of
-#: the returned path follows.
+POLISH_SHARE = 0.90
+#: The share after which the vertex reduction starts no further pass: ``simplify_tolerance`` alone
+#: starts at all only when the polish ended before :data:`POLISH_SHARE`; ``vertex_density`` always
+#: makes its first pass towards the density (one exact check per vertex of the polished path), so
+#: that the returned path has the vertices a controller can follow. The exact evaluation of the
+#: returned path follows.
 SIMPLIFY_SHARE = 0.95
 
 

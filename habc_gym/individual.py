@@ -18,7 +18,10 @@ class Individual:
     ``points`` and ``clear`` are read-only arrays, shared freely between individuals: operators
     build new arrays and never write into old ones. ``clear[i]`` is the clearance of segment
     ``i`` (exact; see :mod:`habc_gym.geometry.kernels`), so a child that
-    reuses parent segments reuses their clearances instead of walking pixels again.
+    reuses parent segments reuses their clearances instead of walking pixels again. The polish's
+    paths hold it capped at what the path's endpoints clear
+    (:meth:`~habc_gym.problem.Problem.path_clearances_capped`): no value above that changes
+    ``mindis``, and measuring it in open space would scan every cell within it.
 
     Attributes:
         stagnation: generations in a row without strict improvement (Algorithm 7's Stag_Value).

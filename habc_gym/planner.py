@@ -40,8 +40,8 @@ from habc_gym.init.population import QUICK_CELLS
 from habc_gym.operators.base import Crossover, Mutation, Refiner, Selection
 from habc_gym.operators.metric import LengthShortcut, SafetyPush, SmoothnessCut
 from habc_gym.operators.mutation import ObstacleAwareMutation
-from habc_gym.operators.polish import BandPolish, polish_returned, route_score
-from habc_gym.operators.simplify import reduce_vertices, simplify
+from habc_gym.operators.polish import BandPolish, PolishJob, polish_returned, route_score
+from habc_gym.operators.simplify import reduce_vertices, simplify, thin
 from habc_gym.params import Param
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
 from habc_gym.problem import Problem
@@ -182,6 +182,9 @@ class HABCGA:
         self.last_stats: Counter = Counter()
         self.history: list[dict[str, float]] = []
         self.best_route: Individual | None = None
+        #: the early polish of the best seed (its job and the copy of its result that became the
+        #: best): the final polish resumes it where a deadline cut it short
+        self._early: tuple[PolishJob, Individual] | None = None
         self._polished: tuple[Individual, Individual | None, Individual, dict[str, Any]] | None = None
         self._simplified: tuple[Individual, np.ndarray, dict[str, Any]] | None = None
         # on a large map under a seconds budget the seed sources (the corridors, whose roadmap costs
@@ -278,10 +281,13 @@ class HABCGA:
         if not (seeded and self.config.polish):
             return None
         seed = min((Individual.build(self.problem, p) for p in seeded), key=partial(route_score, self.problem))
-        out, evals = self.polisher.until(self._until(INIT_SHARE))(self.problem, seed, None)
-        self.evaluations += len(seeded) + evals
-        self.problem.geometry.charge(T_EVALS, len(seeded) + evals)
-        return out.copy()
+        job = self.polisher.start(self.problem, seed)
+        job.advance(self._until(INIT_SHARE))
+        self.evaluations += len(seeded) + job.evaluations
+        self.problem.geometry.charge(T_EVALS, len(seeded) + job.evaluations)
+        out = job.best.copy()
+        self._early = (job, out)
+        return out
 
     def _take(self, early: Individual | None) -> None:
         """The early-polished seed becomes the best path when it beats the best so far (the final
@@ -425,20 +431,24 @@ class HABCGA:
         :data:`~habc_gym.budget.SIMPLIFY_SHARE`; under a checks budget it starts only while the
         search and the polish (``polished`` checks) have spent less than that share."""
         cfg = self.config
-        if cfg.simplify_tolerance <= 0.0 and cfg.max_vertices is None:
+        if cfg.simplify_tolerance <= 0.0 and cfg.max_vertices is None and cfg.vertex_density is None:
             return np.array(best.points), None
         if self._simplified is None or self._simplified[0] is not best:
             t0 = time.perf_counter()
             with self.meter.apart() as spent:
                 path = np.array(best.points)
                 room = self.budget.checks is None or self.checks + polished < POLISH_SHARE * self.budget.checks
-                if room and self.clock.left(POLISH_SHARE) > 0:  # a polish that used its whole share leaves no time
+                if cfg.vertex_density is not None:  # always: the path a controller can follow
+                    path = thin(self.problem, path, cfg.vertex_density, cfg.simplify_tolerance,
+                                deadline=self.clock.at(SIMPLIFY_SHARE))
+                elif room and self.clock.left(POLISH_SHARE) > 0:  # a polish that used its whole share leaves no time
                     path = simplify(self.problem, path, cfg.simplify_tolerance,
                                     deadline=self.clock.at(SIMPLIFY_SHARE))
                 if cfg.max_vertices is not None:
                     path = reduce_vertices(self.problem, path, cfg.max_vertices)
             record = {"objective_before": best.objective, "vertices_before": len(best.points),
-                      "tolerance": cfg.simplify_tolerance, "max_vertices": cfg.max_vertices,
+                      "tolerance": cfg.simplify_tolerance, "vertex_density": cfg.vertex_density,
+                      "max_vertices": cfg.max_vertices,
                       "checks": spent.checks, "seconds": time.perf_counter() - t0}
             self._simplified = (best, path, record)
         return self._simplified[1].copy(), dict(self._simplified[2])
@@ -451,8 +461,11 @@ class HABCGA:
         if self._polished is None or self._polished[0] is not self.best or self._polished[1] is not self.best_route:
             t0 = time.perf_counter()
             with self.meter.apart() as spent:
+                resume = None
+                if self._early is not None and self._early[1] is self.best and not self._early[0].done:
+                    resume = self._early[0]  # the early polish, cut short: resumed, not begun again
                 new, source, evals = polish_returned(self.problem, self.best, self.best_route, self.polisher,
-                                                     deadline=self._until(POLISH_SHARE))
+                                                     deadline=self._until(POLISH_SHARE), resume=resume)
                 self.problem.geometry.charge(T_EVALS, evals)
             record = {"objective_before": self.best.objective, "vertices_before": len(self.best.points),
                       "polished": source, "evaluations": evals, "checks": spent.checks,

@@ -37,10 +37,12 @@ def test_paper_preset_by_name_and_defaults_agree() -> None:
 def test_fast_preset_differs_from_the_paper_in_the_restart_rrt_corridor_polish_and_simplify_only() -> None:
     paper, fast = preset("paper").to_dict(), preset("fast").to_dict()
     keys = ("restart_candidates", "restart_roadmap_share", "rrt_bidirectional", "rrt_medial_share",
-            "init_attempts", "init_fallback", "init_coarse", "polish", "simplify_tolerance", "corridor_seeds",
-            "restart_corridor_share", "polish_max_vertices")
-    assert tuple(fast.pop(k) for k in keys) == (1, 1.0, True, 0.8, 4, "roadmap", True, True, 1e-6, 4, 0.5, 8000)
-    assert tuple(paper.pop(k) for k in keys) == (5, 0.0, False, 0.0, None, "none", False, False, 0.0, 0, 0.0, 3000)
+            "init_attempts", "init_fallback", "init_coarse", "polish", "simplify_tolerance", "vertex_density",
+            "corridor_seeds", "restart_corridor_share", "polish_max_vertices")
+    assert tuple(fast.pop(k) for k in keys) == (1, 1.0, True, 0.8, 4, "roadmap", True, True, 1e-6, 1.0, 4, 0.5,
+                                                8000)
+    assert tuple(paper.pop(k) for k in keys) == (5, 0.0, False, 0.0, None, "none", False, False, 0.0, None, 0, 0.0,
+                                                 3000)
     assert fast == paper
 
 

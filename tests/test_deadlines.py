@@ -3,6 +3,7 @@ under generation budgets. No test asserts a speed: each checks what a deadline m
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -123,9 +124,13 @@ def test_scout_restarts_stop_at_the_search_deadline_given_to_the_source(random_p
     assert untimed.sources.rrt.deadline is None and untimed.sources.roadmap.deadline is None
 
 
-def test_past_the_polish_deadline_the_vertex_reduction_is_skipped(random_problem) -> None:
+@pytest.mark.parametrize("density", [None, 1.0])
+def test_past_the_polish_deadline_the_vertex_reduction_is_skipped(random_problem, density) -> None:
+    """Past every deadline ``simplify_tolerance`` makes no pass; ``vertex_density`` still thins the
+    path towards its density (the returned path stays one a controller can follow)."""
     def planner() -> HABCGA:
-        p = HABCGA(random_problem, preset("fast").replace(pop_size=6), Budget(seconds=600.0), seed=5)
+        p = HABCGA(random_problem, preset("fast").replace(pop_size=6, vertex_density=density),
+                   Budget(seconds=600.0), seed=5)
         p.initialise()
         for _ in range(3):
             p.step()
@@ -136,5 +141,9 @@ def test_past_the_polish_deadline_the_vertex_reduction_is_skipped(random_problem
     late = planner()
     late.clock.started -= 1e4  # every deadline has passed: no polish sweep, no reduction pass
     result = late.result()
-    assert len(result.path) == result.simplify["vertices_before"]
+    if density is None:
+        assert len(result.path) == result.simplify["vertices_before"]
+    else:
+        assert len(result.path) <= max(2, math.ceil(result.length)) or \
+            len(result.path) < result.simplify["vertices_before"]
     assert random_problem.path_feasible(np.asarray(result.path))

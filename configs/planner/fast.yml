@@ -16,7 +16,8 @@
 #  - the returned path is polished once, after the search: centred in the doors it passes (a
 #    higher mindis), then relaxed as an elastic band that keeps that clearance and shares its
 #    turns among many vertices (habc_gym/operators/polish.py), then loses the vertices whose
-#    removal changes f by less than 1e-6 (habc_gym/operators/simplify.py).
+#    removal changes f by less than 1e-6, and then those that cost the least f until about one
+#    vertex per px of the path's length is left (habc_gym/operators/simplify.py).
 # Measured at equal wall time it reaches a lower f than `paper` on every instance (docs/performance.md).
 # Only what differs from `paper` is listed (habc_gym.config.preset applies it to `paper`).
 restart_candidates: 1
@@ -28,6 +29,7 @@ init_fallback: roadmap
 init_coarse: true
 polish: true
 simplify_tolerance: 1.0e-6
+vertex_density: 1.0  # about one vertex per px of path length: a path a robot controller can follow
 corridor_seeds: 4  # the corridors first
 restart_corridor_share: 0.5  # half the roadmap restarts along a corridor
 polish_max_vertices: 8000  # long routes (mazes) keep subdividing their sharpest turns

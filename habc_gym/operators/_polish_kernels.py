@@ -61,7 +61,7 @@ def relax_band(geo, pts, need, sweeps, alpha):
 
 
 @njit(cache=True)
-def widen_band(geo, pts, clear, target, sweeps, cap):
+def widen_band(geo, pts, clear, target, sweeps, cap, patience=0, idle=0):
     """Push a polyline away from the obstacles, in place, towards ``target`` px of clearance.
 
     ``clear`` holds the exact clearance of every segment capped at ``cap`` (at least ``target``:
@@ -73,9 +73,16 @@ def widen_band(geo, pts, clear, target, sweeps, cap):
     clears more than before and each of its two segments clears at least the lesser of ``target``
     and its clearance before (exact, :func:`segment_check`), so the smallest clearance never falls
     and no segment drops below ``target``; the endpoints never move. Stops after ``sweeps`` sweeps,
-    after one that moves nothing, or once no segment is below ``target``. Returns the smallest
-    segment clearance."""
+    after one that moves nothing, once no segment is below ``target``, or (``patience`` above 0)
+    after ``patience`` sweeps in a row that did not raise the smallest clearance (on a path pinned
+    in a corridor every vertex keeps moving without the bottleneck gaining; ``idle`` such sweeps
+    of an earlier call on the same push count too, so that a push split into calls stops where a
+    whole one would). Returns the smallest segment clearance and the sweeps in a row, at the end,
+    that did not raise it."""
     n = pts.shape[0]
+    low_best = clear.min() if n > 1 else 0.0
+    if patience > 0 and idle >= patience:
+        return low_best, idle
     for _ in range(sweeps):
         moved = 0
         low = 0
@@ -115,7 +122,16 @@ def widen_band(geo, pts, clear, target, sweeps, cap):
                 break
         if moved == 0 or low == 0:
             break
-    return clear.min()
+        if patience > 0:
+            now = clear.min()
+            if now > low_best:
+                low_best = now
+                idle = 0
+            else:
+                idle += 1
+                if idle >= patience:
+                    break
+    return clear.min(), idle
 
 
 def relax_band_reference(geometry: Geometry, pts: np.ndarray, need: float, sweeps: int, alpha: float) -> np.ndarray:

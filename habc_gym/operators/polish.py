@@ -81,6 +81,11 @@ def _sweeps_per_call(n: int, sweeps: int, deadline: Deadline) -> int:
     return max(1, min(sweeps, visits // max(n, 1)))
 
 
+#: :func:`raise_clearance` ends a push after this many sweeps in a row that did not raise the
+#: smallest clearance, and the whole search after this many pushes in a row that gained nothing.
+PATIENCE, IDLE_PUSHES = 3, 4
+
+
 def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: float = 0.1, tol: float = 0.01,
                     attempts: int = 100, deadline: Deadline = None) -> tuple[np.ndarray, np.ndarray]:
     """Raise the smallest clearance of a densely sampled polyline as far as pushing its vertices
@@ -89,8 +94,9 @@ def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: 
     Each attempt asks for ``delta`` px more than the current smallest clearance, starting at
     ``first``: a push that gets there makes the next ask 1.5 times larger (at most 0.3 px); one
     that falls short keeps what it gained and halves the ask; the search ends when the ask is
-    below ``tol``, at the clearance of the path's endpoints (no path clears more than they do) or
-    after ``attempts`` attempts. Small asks move only the vertices around the bottleneck, so the
+    below ``tol``, at the clearance of the path's endpoints (no path clears more than they do),
+    after ``attempts`` attempts or after :data:`IDLE_PUSHES` in a row that gained nothing (a push
+    itself ends after :data:`PATIENCE` sweeps that did not raise the smallest clearance). Small asks move only the vertices around the bottleneck, so the
     rest of the path stays where the search put it. Returns the pushed copy and its exact segment
     clearances capped at what the endpoints clear (:meth:`~habc_gym.problem.Problem.path_clearances_capped`:
     their minimum is the path's exact ``mindis``; returned as they are when a piece of the path is
@@ -105,18 +111,22 @@ def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: 
         return best, clear
     delta = first
     chunk = _sweeps_per_call(len(best), sweeps, deadline)
+    idle = 0
     for _ in range(attempts):
-        if delta < tol or low >= cap or passed(deadline):
+        if delta < tol or low >= cap or idle >= IDLE_PUSHES or passed(deadline):
             break
         target = min(cap, low + delta)
         cand, cand_clear = best.copy(), clear.copy()
-        done = 0
+        done = stuck = 0
         while True:
             before = None if chunk >= sweeps else cand.copy()
-            got = widen_band(problem.geometry.args, cand, cand_clear, target, min(chunk, sweeps - done), cap)
+            got, stuck = widen_band(problem.geometry.args, cand, cand_clear, target, min(chunk, sweeps - done), cap,
+                                    PATIENCE, stuck)
             done += chunk
-            if done >= sweeps or got >= target or passed(deadline) or np.array_equal(before, cand):
+            if (done >= sweeps or got >= target or stuck >= PATIENCE or passed(deadline)
+                    or np.array_equal(before, cand)):
                 break
+        idle = 0 if got > low + 1e-9 else idle + 1
         if got > low:
             best, clear, low = cand, cand_clear, got
         delta = min(0.3, 1.5 * delta) if got >= target - 1e-9 else 0.5 * delta
@@ -129,13 +139,22 @@ def route_score(problem: Problem, z: Individual) -> float:
 
 
 def polish_returned(problem: Problem, best: Individual, route: Individual | None = None,
-                    polish: BandPolish | None = None, deadline: Deadline = None) -> tuple[Individual, str, int]:
+                    polish: BandPolish | None = None, deadline: Deadline = None,
+                    resume: PolishJob | None = None) -> tuple[Individual, str, int]:
     """The path a polishing run returns: ``best`` polished, or ``route`` polished when it scores a
     better route than ``best`` and ends lower (by ``polish``, default settings when None).
     Returns ``(path, "best" or "route", evaluations)``. With a ``deadline``
-    (:data:`~habc_gym.budget.Deadline`) the polish stops there with the best so far."""
+    (:data:`~habc_gym.budget.Deadline`) the polish stops there with the best so far. ``resume``:
+    an unfinished polish whose result ``best`` is, advanced instead of a new polish of ``best``."""
     polish = (polish or BandPolish()).until(deadline)
-    out, evals = polish(problem, best, None)
+    if resume is not None:
+        before = resume.evaluations
+        resume.advance(deadline)
+        out, evals = resume.best, resume.evaluations - before
+        if out.objective >= best.objective:
+            out = best
+    else:
+        out, evals = polish(problem, best, None)
     source = "best"
     if route is not None and route_score(problem, route) < route_score(problem, best) and not passed(deadline):
         other, more = polish(problem, route, None)
@@ -211,52 +230,27 @@ class BandPolish(Operator):
         pts = resample(points, max(spacing, z.length / room))
         return pts if len(pts) <= self.polish_max_vertices else None
 
-    def _relax(self, problem: Problem, pts: np.ndarray, need: float) -> None:
-        chunk = _sweeps_per_call(len(pts), self.polish_sweeps, self.deadline)
+    def _relax(self, problem: Problem, pts: np.ndarray, need: float, deadline: Deadline = None) -> bool:
+        """Relax ``pts`` in place (up to ``polish_sweeps`` sweeps); False when ``deadline`` cut it short."""
+        chunk = _sweeps_per_call(len(pts), self.polish_sweeps, deadline)
         done = 0
-        while done < self.polish_sweeps and not passed(self.deadline):
+        while done < self.polish_sweeps:
+            if passed(deadline):
+                return False
             moved = relax_band(problem.geometry.args, pts, need, min(chunk, self.polish_sweeps - done), 0.5)
             done += chunk
             if moved == 0:
                 break
+        return True
+
+    def start(self, problem: Problem, z: Individual) -> PolishJob:
+        """The polish of ``z`` as a job advanced in slices (:class:`PolishJob`)."""
+        return PolishJob(self, problem, z)
 
     def __call__(self, problem: Problem, z: Individual, rng: np.random.Generator) -> tuple[Individual, int]:
-        if len(z.points) < 2 or z.mindis <= 0 or passed(self.deadline):
-            return z, 0
-        shortest = max(problem.min_segment, 1e-6)
-        pts = self._resample(problem, z)
-        if pts is None:
-            return z, 0
-        need = z.mindis
-        if self.polish_widen:
-            pts, clear = raise_clearance(problem, pts, deadline=self.deadline)
-            need = max(need, float(clear.min()))
-        self._relax(problem, pts, need)
-        best, evals = self._score(problem, pts, z), 1
-        for _ in range(self.polish_rounds):
-            if passed(self.deadline):
-                break
-            angles = kernels.turn_angles(pts)
-            if len(angles) == 0 or angles.max() <= 0.0:
-                break
-            sharp = np.flatnonzero(angles > 0.5 * angles.max()) + 1  # vertex indices
-            split = np.zeros(len(pts) - 1, dtype=bool)
-            split[sharp - 1] = True
-            split[sharp] = True
-            seg = np.diff(pts, axis=0)
-            split &= 0.5 * np.hypot(seg[:, 0], seg[:, 1]) >= shortest
-            if not split.any() or len(pts) + int(split.sum()) > self.polish_max_vertices:
-                break
-            mids = 0.5 * (pts[:-1][split] + pts[1:][split])
-            pts = np.insert(pts, np.flatnonzero(split) + 1, mids, axis=0)
-            self._relax(problem, pts, need)
-            cand = self._score(problem, pts, z)
-            evals += 1
-            if cand is not None and (best is None or cand.objective < best.objective):
-                best = cand
-        if best is None or best.objective >= z.objective:
-            return z, evals
-        return best, evals
+        job = self.start(problem, z)
+        job.advance(self.deadline)
+        return job.best, job.evaluations
 
     @staticmethod
     def _score(problem: Problem, pts: np.ndarray, z: Individual) -> Individual | None:
@@ -264,3 +258,108 @@ class BandPolish(Operator):
         if (clear < 0).any():  # cannot happen (every move was checked); never return such a path
             return None
         return Individual.build(problem, pts.copy(), clear).inherit(z)
+
+
+class PolishJob:
+    """The polish of one path (:class:`BandPolish`), advanced stage by stage until a deadline and
+    resumed later from where it stopped: so a run can polish its chosen corridor early, search,
+    and spend what is left of its budget on the same polish, not on a new one.
+
+    Stages: resample every ``polish_spacing`` px; raise the clearance (``polish_widen``); relax;
+    then ``polish_rounds`` rounds of subdividing the segments around every vertex that turns by more
+    than half the sharpest turn and relaxing again (the sharpest turns first: only they set the
+    smoothness term). Each stage ends with the path scored; :attr:`best` is the lowest ``f`` so far
+    (the input until a stage beats it). A stage that a deadline cuts short is scored where it
+    stands and resumed by the next :meth:`advance`. Without deadlines the stages run as one polish.
+
+    Attributes:
+        source: the input path.
+        best: the lowest-``f`` path so far.
+        evaluations: paths scored so far.
+        done: True once every stage has run (or the input cannot be polished).
+    """
+
+    def __init__(self, polish: BandPolish, problem: Problem, z: Individual) -> None:
+        self.polish = polish
+        self.problem = problem
+        self.source = z
+        self.best = z
+        self.evaluations = 0
+        self.done = len(z.points) < 2 or z.mindis <= 0
+        self._stage = "resample"
+        self._pts: np.ndarray | None = None
+        self._need = z.mindis
+        self._rounds = 0
+
+    def advance(self, deadline: Deadline = None) -> Individual:
+        """Run stages until they are all done or ``deadline`` (:data:`~habc_gym.budget.Deadline`)
+        has passed; the lowest-``f`` path so far."""
+        while not self.done and not passed(deadline):
+            self._step(deadline)
+        return self.best
+
+    def _step(self, deadline: Deadline) -> None:
+        polish, problem = self.polish, self.problem
+        if self._stage == "resample":
+            self._pts = polish._resample(problem, self.source)
+            if self._pts is None:
+                self.done = True
+                return
+            self._stage = "widen" if polish.polish_widen else "relax"
+            return
+        pts = self._pts
+        assert pts is not None
+        if self._stage == "widen":
+            pts, clear = raise_clearance(problem, pts, deadline=deadline)
+            self._pts = pts
+            self._need = max(self._need, float(clear.min()))
+            if passed(deadline):
+                self._score()
+                return
+            self._stage = "relax"
+            return
+        if self._stage == "relax":
+            finished = polish._relax(problem, pts, self._need, deadline)
+            self._score()
+            if finished:
+                self._stage = "rounds"
+            return
+        # a round: subdivide around the sharp turns, relax (resumed here when a deadline cut it)
+        if self._stage == "rounds":
+            if self._rounds >= polish.polish_rounds or not self._subdivide():
+                self.done = True
+                return
+            self._rounds += 1
+            self._stage = "round-relax"
+        finished = polish._relax(problem, self._pts, self._need, deadline)
+        self._score()
+        if finished:
+            self._stage = "rounds"
+
+    def _subdivide(self) -> bool:
+        """Halve the two segments at every vertex turning by more than half the sharpest turn
+        (pieces no shorter than ``min_segment``); False when none can be or the path would pass
+        ``polish_max_vertices``."""
+        pts = self._pts
+        assert pts is not None
+        angles = kernels.turn_angles(pts)
+        if len(angles) == 0 or angles.max() <= 0.0:
+            return False
+        sharp = np.flatnonzero(angles > 0.5 * angles.max()) + 1  # vertex indices
+        split = np.zeros(len(pts) - 1, dtype=bool)
+        split[sharp - 1] = True
+        split[sharp] = True
+        seg = np.diff(pts, axis=0)
+        split &= 0.5 * np.hypot(seg[:, 0], seg[:, 1]) >= max(self.problem.min_segment, 1e-6)
+        if not split.any() or len(pts) + int(split.sum()) > self.polish.polish_max_vertices:
+            return False
+        mids = 0.5 * (pts[:-1][split] + pts[1:][split])
+        self._pts = np.insert(pts, np.flatnonzero(split) + 1, mids, axis=0)
+        return True
+
+    def _score(self) -> None:
+        assert self._pts is not None
+        cand = self.polish._score(self.problem, self._pts, self.source)
+        self.evaluations += 1
+        if cand is not None and cand.objective < self.best.objective:
+            self.best = cand

@@ -31,6 +31,7 @@ import math
 import numpy as np
 
 from habc_gym.budget import Deadline, passed
+from habc_gym.geometry import kernels
 from habc_gym.objective import Metrics
 from habc_gym.problem import Problem
 
@@ -215,3 +216,111 @@ def reduce_vertices(problem: Problem, path: np.ndarray, max_vertices: int) -> np
         if key < best_key:
             best, best_key = out, key
     return best
+
+
+#: :func:`thin`'s caps on ``f`` above the input's ``f``, as shares of it: the first, then this
+#: factor apart (a pass each, while the path has more vertices than its density allows), up to the
+#: last; between the last two the cap is then bisected this many times. The density is the aim;
+#: where no cap up to the last reaches it, the path keeps more vertices.
+THIN_FIRST, THIN_RATIO, THIN_LAST, THIN_BISECTIONS = 1e-5, 1.5, 0.05, 4
+#: The share of a cap that a shortcut may spend on the safety term (a chord dipping inside the
+#: band's clearance): the rest is left for the turns it makes sharper.
+THIN_DIP = 0.25
+#: Where no cap reaches the density, the path thinned under a cap of at most this share of ``f``
+#: is returned (fewer vertices for next to nothing), not one that paid more and still has too many.
+THIN_CHEAP = 1e-3
+
+
+def thin(problem: Problem, path: np.ndarray, density: float, floor: float = 0.0,
+         deadline: Deadline = None) -> np.ndarray:
+    """``path`` with at most about ``density`` vertices per px of its length (start and goal at
+    least) and ``f`` rising as little as that needs: what a robot controller, a ROS ``Path``
+    message or a plot can take from a polished path that shares its turns among thousands of
+    vertices.
+
+    Forward passes (:func:`habc_gym.operators._simplify_kernels.drop_pass`: one exact segment check
+    per candidate) drop the vertices that cost the least ``f`` first, each pass under a cap on
+    ``f``: the input's ``f`` plus ``floor`` first (the vertices that cost next to nothing,
+    ``simplify_tolerance``; every new segment then clears the input's ``mindis``), then, while more
+    than ``density`` vertices per px remain, under caps from :data:`THIN_FIRST` of ``f`` up,
+    :data:`THIN_RATIO` apart, to :data:`THIN_LAST`, each on the path the last pass left; the cap of
+    the pass that reaches the density is then bisected against the one before (on the path that one
+    left), and the least that still reaches it wins. Those passes may shorten a segment to less
+    than the input's ``mindis`` (never below ``min_clearance``) where the cap has room for it: a
+    chord across a band that hugs a corner at its clearance dips a hair inside it, and the turns
+    it saves are worth more, at most :data:`THIN_DIP` of the cap. Where no cap up to
+    :data:`THIN_LAST` reaches the density (a band pinned at ``min_clearance`` in 1 px passages,
+    whose vertices no chord can skip), the path of the last cap up to :data:`THIN_CHEAP` of ``f``
+    is returned. The passes towards the density always run (after the first, on paths of about
+the density's count); a ``deadline`` (:data:`~habc_gym.budget.Deadline`) only stops the bisection.
+
+    Guarantees (checked exactly, else the input comes back): feasible, the same endpoints, exact
+    ``f`` at most the input's plus the cap applied (``floor`` where the first pass reached the density).
+    """
+    from habc_gym.operators._simplify_kernels import drop_pass
+
+    path = np.ascontiguousarray(path, dtype=np.float64)
+    if len(path) <= 2:
+        return path
+    start = _start(problem, path)
+    if start is None:
+        return path
+    before, pts, clear = start
+    cap = problem.end_clearance
+    target = max(2, math.ceil(density * before.length))
+    f0 = before.objective
+    w = problem.weights
+
+    def drop(points: np.ndarray, seg_clear: np.ndarray, rise: float, need: float,
+             aim: int) -> tuple[np.ndarray, np.ndarray]:
+        keep = drop_pass(problem.geometry.args, points, seg_clear, f0 + rise, need, cap, aim, w.length, w.safety,
+                         w.smoothness)
+        if len(keep) == len(points):
+            return points, seg_clear
+        out = points[keep]
+        return out, problem.path_clearances_capped(out)
+
+    top = 0.0
+    if floor > 0:
+        pts, clear = drop(pts, clear, floor, max(problem.min_clearance, float(clear.min())), 2)
+        top = floor
+    m0 = before.mindis
+
+    def dip(rise: float) -> float:
+        """The least clearance a new segment may have under a cap ``rise`` above ``f``: what spends
+        at most a quarter of it on the safety term (the greedy pass would spend it all there first)."""
+        if w.safety <= 0:
+            return problem.min_clearance
+        return max(problem.min_clearance, min(m0, w.safety / (w.safety / m0 + THIN_DIP * rise)))
+
+    # the first cap from the turning left to share: n vertices turning by theta in all turn by
+    # about theta / n each, so thinning to the target raises the largest turn to about that
+    turning = float(kernels.turn_angles(pts).sum()) if len(pts) > 2 else 0.0
+    guess = 0.5 * w.smoothness * (turning / target - before.smoothness)
+    rise, last, base = min(max(THIN_FIRST * f0, guess), THIN_LAST * f0), top, None
+    cheap = (pts, clear, top)  # the fewest vertices at a rise of at most THIN_CHEAP of f
+    while len(pts) > target and rise <= THIN_LAST * f0 * (1 + 1e-9):
+        if rise > floor:
+            base = (pts, clear, last)
+            pts, clear = drop(pts, clear, rise, dip(rise), target)
+            top, last = max(top, rise), rise
+            if rise <= THIN_CHEAP * f0:
+                cheap = (pts, clear, top)
+        rise *= THIN_RATIO
+    if len(pts) > target:  # the density is out of reach (a band pinned at min_clearance): no dear half-way
+        pts, clear, top = cheap
+        base = None
+    if base is not None and len(pts) <= target and not passed(deadline):
+        lo, hi = base[2], last  # the cap before fails on its path, the last reaches the density
+        for _ in range(THIN_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            trial, trial_clear = drop(base[0], base[1], mid, dip(mid), target)
+            if len(trial) <= target:
+                hi, pts, clear = mid, trial, trial_clear
+            else:
+                lo = mid
+        top = max(hi, floor)
+    after = problem.exact_metrics(pts)
+    if after is None or after.objective > f0 + top + 1e-12 * abs(f0):
+        return path
+    return pts

@@ -155,7 +155,10 @@ def test_cached_clearances_and_metrics_match_a_fresh_build(name, world, fresh_po
         outs, _, _ = apply(name, prob, pop, i, rng)
         for out in outs:
             assert out.clear.shape == (len(out.points) - 1,)
-            np.testing.assert_allclose(out.clear, prob.path_clearances(out.points), rtol=0, atol=1e-9)
+            exact = prob.path_clearances(out.points)
+            if name == "band_polish":  # its clearances are capped where no path's mindis reaches
+                exact = np.minimum(exact, prob.end_clearance)
+            np.testing.assert_allclose(out.clear, exact, rtol=0, atol=1e-9)
             fresh = Individual.build(prob, out.points)
             for attr in ("length", "mindis", "smoothness", "objective"):
                 assert getattr(out, attr) == pytest.approx(getattr(fresh, attr), abs=1e-9), attr

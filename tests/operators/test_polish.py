@@ -50,7 +50,7 @@ def test_widen_band_matches_the_plain_reference(random_world) -> None:
         for extra, sweeps in ((0.3, 1), (0.3, 30), (3.0, 30)):
             target = z.mindis + extra
             fast, clear = pts.copy(), before.copy()
-            low = widen_band(prob.geometry.args, fast, clear, target, sweeps, np.inf)
+            low, _ = widen_band(prob.geometry.args, fast, clear, target, sweeps, np.inf)
             slow, slow_clear = widen_band_reference(prob.geometry, pts, target, sweeps)
             np.testing.assert_array_equal(fast, slow)
             np.testing.assert_array_equal(clear, slow_clear)  # the cached clearances are the exact ones
@@ -71,8 +71,8 @@ def test_widen_band_with_capped_clearances_moves_the_same_points(random_world) -
             target = min(cap, z.mindis + extra)
             exact, exact_clear = pts.copy(), prob.path_clearances(pts)
             capped, capped_clear = pts.copy(), prob.path_clearances_capped(pts, cap)
-            low = widen_band(prob.geometry.args, exact, exact_clear, target, 30, np.inf)
-            assert widen_band(prob.geometry.args, capped, capped_clear, target, 30, cap) == low
+            low, _ = widen_band(prob.geometry.args, exact, exact_clear, target, 30, np.inf)
+            assert widen_band(prob.geometry.args, capped, capped_clear, target, 30, cap)[0] == low
             np.testing.assert_array_equal(capped, exact)
             np.testing.assert_array_equal(capped_clear, np.minimum(exact_clear, cap))
 
@@ -100,7 +100,7 @@ def test_hypothesis_widening_keeps_every_promise(seed, density, extra, maps) -> 
     before = prob.path_clearances(pts)
     out, clear = pts.copy(), before.copy()
     target = before.min() + extra
-    low = widen_band(prob.geometry.args, out, clear, target, 30, np.inf)
+    low, _ = widen_band(prob.geometry.args, out, clear, target, 30, np.inf)
     # judged by the brute-force distance to every obstacle centre, not by the kernels
     assert reference.path_mindis(out, occ) == pytest.approx(low, abs=1e-9)
     assert low >= before.min() and low >= prob.min_clearance

@@ -125,7 +125,7 @@ def test_presets_simplify_in_fast_only() -> None:
 def test_the_planner_simplifies_after_the_search_and_the_polish(maps, checker) -> None:
     occ = maps.random_map()
     prob = maps.make_problem_fn(occ, maps.RANDOM_START, maps.RANDOM_GOAL)
-    config = preset("fast").replace(rrt_iterations=2000)
+    config = preset("fast").replace(rrt_iterations=2000, vertex_density=None)
     plain = HABCGA(prob, config.replace(simplify_tolerance=0.0), Budget(generations=20), seed=2).run()
     planner = HABCGA(prob, config, Budget(generations=20), seed=2)
     simple = planner.run()
@@ -146,3 +146,70 @@ def test_the_planner_simplifies_after_the_search_and_the_polish(maps, checker) -
         out = capped.path
         assert not any(prob.segment_feasible(out[i - 1], out[i + 1]) for i in range(1, len(out) - 1))
     assert checker.check(occ, capped.to_dict())["ok"]
+    # the default: about one vertex per px, f rising as little as that needs
+    from habc_gym.operators.simplify import THIN_LAST
+
+    thin = HABCGA(prob, config.replace(vertex_density=1.0), Budget(generations=20), seed=2).run()
+    assert thin.simplify["vertex_density"] == 1.0 and thin.simplify["vertices_before"] == plain.vertices
+    assert thin.vertices <= max(math.ceil(plain.length), simple.vertices)
+    assert thin.objective <= plain.objective * (1 + THIN_LAST) + 1e-6
+    assert checker.check(occ, thin.to_dict())["ok"]
+
+
+# -- thin: about `density` vertices per px, f rising as little as that needs ----------------------
+def test_drop_pass_is_the_plain_pass(maps) -> None:
+    """The numba pass of ``thin`` keeps exactly the vertices the plain-Python pass keeps."""
+    from habc_gym.operators._simplify_kernels import drop_pass
+    from habc_gym.operators.simplify import _pass
+
+    occ = maps.random_map(seed=5)
+    prob, paths = polished_paths(maps, occ, seed=5)
+    w = prob.weights
+    for path in paths:
+        clear = prob.path_clearances_capped(path)
+        f0 = prob.evaluate(path).objective
+        for rise, need, target in ((1e-6, float(clear.min()), 2), (1e-2, prob.min_clearance, 2),
+                                   (5e-2, prob.min_clearance, len(path) // 3)):
+            keep = drop_pass(prob.geometry.args, path, clear, f0 + rise, need, prob.end_clearance, target,
+                             w.length, w.safety, w.smoothness)
+            np.testing.assert_array_equal(path[keep], _pass(prob, path, clear, f0 + rise, need, target))
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000), density=st.floats(0.0, 0.12), per_px=st.sampled_from([0.2, 0.5, 1.0]))
+def test_hypothesis_thin_keeps_every_promise(seed, density, per_px, maps, checker) -> None:
+    from habc_gym.operators.simplify import THIN_CHEAP, THIN_LAST, thin
+
+    occ = maps.random_map(seed=seed, density=density)
+    prob, paths = polished_paths(maps, occ, seed)
+    for path in paths:
+        before = prob.evaluate(path, exact=True)
+        out = thin(prob, path, per_px, floor=1e-6)
+        after = prob.evaluate(out, exact=True)
+        assert after is not None and len(out) <= len(path)
+        assert np.array_equal(out[0], path[0]) and np.array_equal(out[-1], path[-1])
+        index = [int(np.flatnonzero((path == p).all(axis=1))[0]) for p in out]
+        assert index == sorted(index)  # a subset of the input's vertices, in order
+        assert after.objective <= before.objective * (1 + THIN_LAST) + 1e-9
+        if len(out) > max(2, math.ceil(per_px * before.length)):  # out of reach: nothing dear was paid
+            assert after.objective <= before.objective * (1 + THIN_CHEAP) + 1e-6 + 1e-9
+        report = checker.check(occ, {"path": out.tolist(), "objective": after.objective})
+        assert report["feasible"], report["problems"]
+
+
+def test_thin_reaches_the_density_on_a_densely_polished_path(maps) -> None:
+    """A polished path sharing its turns among ten or more vertices per px comes down to about one
+    per px, and ``f`` rises by less than the largest turn would have to (its turning over the count)."""
+    from habc_gym.geometry import kernels
+    from habc_gym.operators.simplify import thin
+
+    occ = maps.random_map(seed=2, density=0.04)
+    prob, paths = polished_paths(maps, occ, seed=2)
+    dense = max(paths, key=lambda p: len(p) / prob.evaluate(p).length)
+    before = prob.evaluate(dense)
+    assert len(dense) > 3 * before.length
+    out = thin(prob, dense, 1.0, floor=1e-6)
+    after = prob.evaluate(out)
+    assert len(out) <= math.ceil(before.length) + 1
+    turning = float(kernels.turn_angles(dense).sum())
+    assert after.objective - before.objective <= 2.0 * turning / len(out)
