@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from habc_gym._checks import is_integer
-from habc_gym.budget import Budget
+from habc_gym.budget import SEARCH_SHARE, Budget, Clock
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
 from habc_gym.defaults import is_learned, run_settings
@@ -121,7 +121,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
         return plan_with_policy(model, grid, start, goal, cfg, budget, seed, label=label, name=name,
                                 started=started)
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
-                      min_segment=cfg.min_segment)
+                      min_segment=cfg.min_segment, deadline=Clock(budget, started).at(SEARCH_SHARE))
     result = HABCGA(problem, cfg, budget, seed=seed, callback=callback, started=started).run()
     result.instance = name
     return result
@@ -143,8 +143,10 @@ def warm_up() -> None:
         HABCGA(problem, cfg, Budget(generations=3), seed=0).run()
     HABCGA(problem, load_preset("fast").replace(pop_size=4, init_attempts=1, rrt_iterations=1,
                                                   rrt_max_iterations=1), Budget(seconds=0.05), seed=0).run()
-    from habc_gym.init.coarse import coarse_routes
+    from habc_gym.init.coarse import LevelRoutes, coarse_routes
     from habc_gym.init.roadmap import grid_route
 
     grid_route(problem)
     coarse_routes(problem)
+    coarse_routes(problem, block=12)  # no margin joins there: the finer grids
+    LevelRoutes(min_cells=0).paths(problem, time.perf_counter() + 60.0)

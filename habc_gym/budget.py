@@ -102,6 +102,11 @@ class Budget:
 #: RRT* paths once it holds at least one (the rest is filled from the roadmap, or with copies of
 #: the paths found); with none found yet, RRT* keeps trying until :data:`SEARCH_SHARE`.
 INIT_SHARE = 0.4
+#: On a large map under a seconds budget (a million cells or more), the seed sources wait for the
+#: first path (:data:`~habc_gym.init.population.QUICK_CELLS`): they, and the early polish of their
+#: best path, then run until this share of the budget (the distance field alone may have taken
+#: :data:`INIT_SHARE` of it).
+JOIN_SHARE = 0.7
 #: The share of a seconds budget by which the search stops (no generation starts that would end
 #: after it, by the last generation's duration): the rest belongs to the polish and the result.
 SEARCH_SHARE = 0.85

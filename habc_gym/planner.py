@@ -20,6 +20,7 @@ import numpy as np
 
 from habc_gym.budget import (
     INIT_SHARE,
+    JOIN_SHARE,
     POLISH_SHARE,
     RUN_GENERATIONS,
     SEARCH_SHARE,
@@ -272,7 +273,7 @@ class HABCGA:
             return None
         return self.meter.reaching(share * self.budget.checks)
 
-    def _polish_early(self, seeded: list[np.ndarray]) -> Individual | None:
+    def _polish_early(self, seeded: list[np.ndarray], share: float = INIT_SHARE) -> Individual | None:
         """The seed path of best route score (a corridor, :mod:`habc_gym.init.corridor`) polished at
         once, so that a good polished path exists from the start and the search improves on it
         (None without seeds or without ``polish``). Its evaluations and checks are the run's; it
@@ -282,7 +283,7 @@ class HABCGA:
             return None
         seed = min((Individual.build(self.problem, p) for p in seeded), key=partial(route_score, self.problem))
         job = self.polisher.start(self.problem, seed)
-        job.advance(self._until(INIT_SHARE))
+        job.advance(self._until(share))
         self.evaluations += len(seeded) + job.evaluations
         self.problem.geometry.charge(T_EVALS, len(seeded) + job.evaluations)
         out = job.best.copy()
@@ -300,13 +301,13 @@ class HABCGA:
         """The seed sources' paths deferred by :meth:`initialise` on a large map: they replace the
         worst paths of the population, and the best of them is polished."""
         self._deferred = False
-        deadline = self._until(INIT_SHARE)
+        deadline = self._until(JOIN_SHARE)
         if passed(deadline):
             return
         seeded = self.sources.seed_paths(self.problem, self.config.pop_size, deadline)
         if not seeded:
             return
-        early = self._polish_early(seeded)
+        early = self._polish_early(seeded, JOIN_SHARE)
         self.population.sort(key=lambda ind: ind.objective)
         self.population[len(self.population) - len(seeded):] = [Individual.build(self.problem, p) for p in seeded]
         self.evaluations += len(seeded)

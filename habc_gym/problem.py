@@ -19,7 +19,7 @@ from scipy import ndimage
 
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.geometry import kernels
-from habc_gym.geometry.distance import ClearanceField, cells_where, component_of
+from habc_gym.geometry.distance import ClearanceField, FieldTimeout, cells_where, component_of
 from habc_gym.geometry.kernels import SAMPLE_STEP
 from habc_gym.geometry.model import Geometry
 from habc_gym.grid.gridmap import GridMap
@@ -52,11 +52,14 @@ class Problem:
         weights: objective weights (Eq. 9).
         min_clearance: a path is feasible when ``mindis >= min_clearance`` (px).
         min_segment: segments shorter than this (px) are infeasible (0: the paper's model).
+        deadline: a ``time.perf_counter()`` value (a seconds budget's search deadline) by which the
+            distance field must be ready, else :class:`NoFeasiblePath` ("none within the time
+            budget"); None: no deadline.
     """
 
     def __init__(self, grid: GridMap, start: Sequence[float], goal: Sequence[float], *,
                  weights: Weights | None = None, min_clearance: float = 1.0,
-                 min_segment: float = 0.0) -> None:
+                 min_segment: float = 0.0, deadline: float | None = None) -> None:
         if not (math.isfinite(min_clearance) and min_clearance > 0):
             raise InputError(f"min_clearance={min_clearance!r}: expected a number > 0 (px)")
         if not (math.isfinite(min_segment) and min_segment >= 0):
@@ -66,7 +69,12 @@ class Problem:
         self.min_clearance = float(min_clearance)
         self.min_segment = float(min_segment)
         built = time.perf_counter()
-        self.field = ClearanceField(grid.occupied)
+        try:
+            self.field = ClearanceField(grid.occupied, deadline)
+        except FieldTimeout:
+            raise NoFeasiblePath(
+                f"none within the time budget on {grid.source}: its distance field of {grid.height} x {grid.width} "
+                f"cells was not ready after {time.perf_counter() - built:.2f} s (a larger budget finds one)") from None
         #: Wall seconds the distance field took: what one more pass over the grid costs here. A
         #: seconds budget builds the per-problem structures (:meth:`built`) only with that much
         #: time left (:func:`habc_gym.budget.affords`).

@@ -8,6 +8,7 @@ map pixel ``(x, y)`` is padded cell ``[y + 1, x + 1]``.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 from numba import njit
@@ -69,27 +70,25 @@ def _row_pass(fr, fc, dist, n, coor, g):
 
 
 @njit(cache=True)
-def _feature_transform(obstacle):
-    """``(dist, near_y, near_x)`` of a boolean grid: for every cell its nearest obstacle cell and
-    the distance to it. The same arrays as ``scipy.ndimage.distance_transform_edt(~obstacle,
-    return_indices=True)``, bit for bit (the same separable algorithm and tie rules, pinned by
-    the tests), in a fraction of its time and memory. Serial: numba's parallel threads keep
-    spinning after a parallel loop and slowed the single-threaded planner that follows."""
-    h, w = obstacle.shape
-    near_y = np.empty((h, w), dtype=np.int32)
-    near_x = np.empty((h, w), dtype=np.int32)
-    # Along the columns first. There every feature of a line lies on it, so the line's envelope
-    # keeps them all and each cell takes the nearest obstacle of its column, the upper one on a
-    # tie: two sweeps over the rows give it, row-major (the column of each feature is the cell's
-    # own, which the row pass knows).
-    for r in range(h):
+def _columns_down(obstacle, near_y, r0, r1):
+    """Rows ``r0 .. r1 - 1`` of the column pass's first sweep (top down): each cell's nearest
+    obstacle above it in its column, or itself (-1: none). Row ``r0 - 1`` must be done."""
+    w = obstacle.shape[1]
+    for r in range(r0, r1):
         for c in range(w):
             if obstacle[r, c]:
                 near_y[r, c] = r
             else:
                 near_y[r, c] = near_y[r - 1, c] if r > 0 else -1
-    below = np.full(w, -1, dtype=np.int32)
-    for r in range(h - 1, -1, -1):
+
+
+@njit(cache=True)
+def _columns_up(obstacle, near_y, below, r0, r1):
+    """Rows ``r1 - 1`` down to ``r0`` of the column pass's second sweep: the nearest obstacle of
+    the column, the upper one on a tie; ``below`` holds each column's nearest obstacle row below
+    the rows done (-1: none) and is kept up to date."""
+    w = obstacle.shape[1]
+    for r in range(r1 - 1, r0 - 1, -1):
         for c in range(w):
             if obstacle[r, c]:
                 below[c] = r
@@ -97,10 +96,64 @@ def _feature_transform(obstacle):
             down = below[c]
             if down >= 0 and (up < 0 or down - r < r - up):
                 near_y[r, c] = down
-    dist = np.empty((h, w))
-    g = np.empty(w, dtype=np.int64)
-    for r in range(h):  # then along each row, over the columns' features, with the distances
+
+
+@njit(cache=True)
+def _rows(near_y, near_x, dist, g, r0, r1):
+    """Rows ``r0 .. r1 - 1`` of the row pass (:func:`_row_pass`), with the distances."""
+    w = near_y.shape[1]
+    for r in range(r0, r1):
         _row_pass(near_y[r], near_x[r], dist[r], w, r, g)
+
+
+@njit(cache=True)
+def _feature_transform(obstacle):
+    """``(dist, near_y, near_x)`` of a boolean grid: for every cell its nearest obstacle cell and
+    the distance to it. The same arrays as ``scipy.ndimage.distance_transform_edt(~obstacle,
+    return_indices=True)``, bit for bit (the same separable algorithm and tie rules, pinned by
+    the tests), in a fraction of its time and memory. Serial: numba's parallel threads keep
+    spinning after a parallel loop and slowed the single-threaded planner that follows.
+
+    Along the columns first. There every feature of a line lies on it, so the line's envelope
+    keeps them all and each cell takes the nearest obstacle of its column, the upper one on a
+    tie: two sweeps over the rows give it, row-major (the column of each feature is the cell's
+    own, which the row pass knows); then along each row, over the columns' features. The three
+    sweeps run a band of rows at a time in :class:`ClearanceField` under a deadline."""
+    h, w = obstacle.shape
+    near_y = np.empty((h, w), dtype=np.int32)
+    near_x = np.empty((h, w), dtype=np.int32)
+    _columns_down(obstacle, near_y, 0, h)
+    _columns_up(obstacle, near_y, np.full(w, -1, dtype=np.int32), 0, h)
+    dist = np.empty((h, w))
+    _rows(near_y, near_x, dist, np.empty(w, dtype=np.int64), 0, h)
+    return dist, near_y, near_x
+
+
+#: Under a deadline the field is computed this many cells at a time, the clock read between bands.
+FIELD_BAND_CELLS = 1_000_000
+
+
+class FieldTimeout(Exception):
+    """The clearance field was not ready by its deadline (a seconds budget too short for the map)."""
+
+
+def _banded_transform(obstacle: np.ndarray, deadline: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_feature_transform` a band of rows at a time, the clock read between bands (the same
+    arrays, bit for bit); :class:`FieldTimeout` once ``deadline`` (``time.perf_counter()``) passes."""
+    h, w = obstacle.shape
+    band = max(1, FIELD_BAND_CELLS // max(w, 1))
+    near_y = np.empty((h, w), dtype=np.int32)
+    near_x = np.empty((h, w), dtype=np.int32)
+    dist = np.empty((h, w))
+    below = np.full(w, -1, dtype=np.int32)
+    g = np.empty(w, dtype=np.int64)
+    steps = [(_columns_down, (obstacle, near_y), r0, min(r0 + band, h)) for r0 in range(0, h, band)]
+    steps += [(_columns_up, (obstacle, near_y, below), max(r1 - band, 0), r1) for r1 in range(h, 0, -band)]
+    steps += [(_rows, (near_y, near_x, dist, g), r0, min(r0 + band, h)) for r0 in range(0, h, band)]
+    for kernel, arrays, r0, r1 in steps:
+        if time.perf_counter() >= deadline:
+            raise FieldTimeout
+        kernel(*arrays, r0, r1)
     return dist, near_y, near_x
 
 
@@ -241,18 +294,25 @@ def _medial_mask(near_y, near_x, dist, gap2):
 class ClearanceField:
     """Padded occupancy, distance transform and nearest-obstacle (feature) transform of a grid.
 
+    With a ``deadline`` (``time.perf_counter()``: a seconds budget's) the transform runs a band of
+    rows at a time and raises :class:`FieldTimeout` once it passes (on a 4000 x 4000 map the field
+    alone takes about 0.4 s); without one it runs in one call.
+
     Attributes:
         occ: uint8 ``(H + 2, W + 2)``, 1 on obstacles (the ring included).
         dist: float64 ``(H + 2, W + 2)``, distance from each cell centre to the nearest obstacle centre.
         near_y, near_x: int32 ``(H + 2, W + 2)``, padded row/column of that nearest obstacle.
     """
 
-    def __init__(self, occupied: np.ndarray) -> None:
+    def __init__(self, occupied: np.ndarray, deadline: float | None = None) -> None:
         occupied = np.asarray(occupied, dtype=bool)
         h, w = occupied.shape
         padded = np.ones((h + 2, w + 2), dtype=bool)
         padded[1:-1, 1:-1] = occupied
-        self.dist, self.near_y, self.near_x = _feature_transform(padded)
+        if deadline is None:
+            self.dist, self.near_y, self.near_x = _feature_transform(padded)
+        else:
+            self.dist, self.near_y, self.near_x = _banded_transform(padded, deadline)
         self.occ = padded.view(np.uint8)
         for array in (self.occ, self.dist, self.near_y, self.near_x):
             array.setflags(write=False)

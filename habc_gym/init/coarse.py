@@ -23,7 +23,7 @@ import time
 import numpy as np
 from numba import njit
 
-from habc_gym.geometry.kernels import HALF_DIAG
+from habc_gym.geometry.kernels import HALF_DIAG, segment_clears
 from habc_gym.init._chain import unwind
 from habc_gym.problem import Problem
 
@@ -66,11 +66,13 @@ def block_clearance(clear, block):
 
 
 @njit(cache=True)
-def _block_chain(free, xs, ys, seed_cost, goal_cost, gx, gy):
+def _block_chain(free, xs, ys, seed_cost, goal_cost, gx, gy, weight=1.0):
     """The shortest chain of ``free`` blocks (A* over the centres ``(xs[col], ys[row])``, the
     Euclidean distance to ``(gx, gy)`` as the estimate) from a block of finite ``seed_cost`` to
     one of finite ``goal_cost``, both costs added at the ends: ``(k, 2)`` block rows and columns
-    from the seed end, empty when none joins them. A diagonal step needs both side blocks free."""
+    from the seed end, empty when none joins them. A diagonal step needs both side blocks free.
+    With ``weight`` above 1 the estimate counts that many times (weighted A*: a chain at most
+    ``weight`` times the shortest, found after far fewer blocks on a large open map)."""
     bh, bw = free.shape
     n = bh * bw
     best = np.full(n, np.inf)
@@ -82,7 +84,7 @@ def _block_chain(free, xs, ys, seed_cost, goal_cost, gx, gy):
             best[k] = seed_cost.flat[k]
             r = k // bw
             c = k - r * bw
-            heapq.heappush(heap, (best[k] + math.hypot(xs[c] - gx, ys[r] - gy), best[k], np.int64(k)))
+            heapq.heappush(heap, (best[k] + weight * math.hypot(xs[c] - gx, ys[r] - gy), best[k], np.int64(k)))
     goal_best = np.inf
     goal_from = np.int64(-1)
     while heap:
@@ -111,7 +113,7 @@ def _block_chain(free, xs, ys, seed_cost, goal_cost, gx, gy):
                 if nd < best[q]:
                     best[q] = nd
                     came[q] = k
-                    heapq.heappush(heap, (nd + math.hypot(xs[nc] - gx, ys[nr] - gy), nd, np.int64(q)))
+                    heapq.heappush(heap, (nd + weight * math.hypot(xs[nc] - gx, ys[nr] - gy), nd, np.int64(q)))
     if goal_from < 0:
         return np.empty((0, 2), dtype=np.int64)
     return unwind(came, goal_from, bw)
@@ -185,7 +187,25 @@ class CoarseGrid:
         self.clearance = block_clearance(problem.field.map_clearance, self.block)
         self.xs, self.ys = _centres(w, self.block), _centres(h, self.block)
 
-    def route(self, margin: float = 0.0) -> np.ndarray | None:
+    def joins(self, margin: float = 0.0) -> bool:
+        """False when the blocks free at ``margin`` cannot join the start's block to the goal's
+        (their 8-connected components differ: one pass over the blocks, no search)."""
+        from habc_gym.geometry.distance import component_of
+
+        free = np.ascontiguousarray(self.clearance >= self.problem.min_clearance + margin + HALF_DIAG)
+        (sr, sc), (gr, gc) = (tuple(v // self.block for v in self.problem.cell(p))
+                              for p in (self.problem.start, self.problem.goal))
+        near = [(r, c) for r in range(max(sr - REACH, 0), min(sr + REACH + 1, free.shape[0]))
+                for c in range(max(sc - REACH, 0), min(sc + REACH + 1, free.shape[1])) if free[r, c]]
+        if not near:
+            return False
+        own = np.zeros(free.shape, dtype=bool)
+        for r, c in near:
+            if not own[r, c]:
+                own |= component_of(free, r, c)
+        return bool(own[max(gr - REACH, 0):gr + REACH + 1, max(gc - REACH, 0):gc + REACH + 1].any())
+
+    def route(self, margin: float = 0.0, weight: float = 1.0) -> np.ndarray | None:
         """A feasible start-goal polyline through blocks every point of which clears
         ``min_clearance + margin``, pulled taut into segments that clear as much; None when the
         free blocks do not join the start to the goal (or, never for a consistent field, when
@@ -198,14 +218,14 @@ class CoarseGrid:
         ends = _end_costs(problem, goal, free, self.xs, self.ys, self.block)
         if not (np.isfinite(seeds).any() and np.isfinite(ends).any()):
             return None
-        chain = _block_chain(free, self.xs, self.ys, seeds, ends, float(goal[0]), float(goal[1]))
+        chain = _block_chain(free, self.xs, self.ys, seeds, ends, float(goal[0]), float(goal[1]), float(weight))
         if len(chain) == 0:
             return None
         points = np.vstack([start, np.column_stack([self.xs[chain[:, 1]], self.ys[chain[:, 0]]]), goal])
         path = pull_taut(problem, points, need)
         path[0] = start
         path[-1] = goal
-        if len(path) < 2 or (problem.path_clearances(path) < 0.0).any():  # a piece shorter than min_segment
+        if len(path) < 2 or (problem.path_clearances_capped(path) < 0.0).any():  # a piece shorter than min_segment
             return None
         return path
 
@@ -216,17 +236,247 @@ def coarse_routes(problem: Problem, until: float | None = None,
     it can serve, the widest first (a path equal to the one before is dropped): a wider margin
     gives a longer path of larger ``mindis``, and the search starts from all of them. Once
     ``until`` (a ``time.perf_counter()`` value) has passed with one path found, no further margin
-    is tried. The straight segment alone when it is feasible; an empty list when the coarse grid
-    does not join the start to the goal at any margin. Reads only the distance field, never
-    ``Problem.sampling_cells``."""
-    if problem.segment_check(problem.start, problem.goal) >= 0.0:
+    is tried. A margin whose free blocks do not join the start's block to the goal's (one pass
+    over the blocks) is skipped before any search. Where no margin joins them (a map dense with
+    small obstacles, whose gaps are narrower than a block), finer grids are tried at margin 0,
+    the block side shrinking by a quarter each time down to 2 px. The straight segment alone when
+    it is feasible; an empty list when no grid joins the start to the goal. The chains come from a
+    weighted A* (:data:`LEVEL_WEIGHT`: a first path in a few ms on a 4000 x 4000 map). Reads only
+    the distance field, never ``Problem.sampling_cells``."""
+    if problem.segment_clears(problem.start, problem.goal):
         return [np.array([problem.start, problem.goal], dtype=np.float64)]
     grid = CoarseGrid(problem, block)
     paths: list[np.ndarray] = []
     for margin in margins:
         if paths and until is not None and time.perf_counter() >= until:
             break
-        path = grid.route(margin)
+        path = grid.route(margin, LEVEL_WEIGHT) if grid.joins(margin) else None
         if path is not None and not (paths and np.array_equal(path, paths[-1])):
             paths.append(path)
+    side = grid.block
+    while not paths and side > 2:
+        side = max(2, min(side - 1, (3 * side) // 4))
+        finer = CoarseGrid(problem, side)
+        path = finer.route(0.0, LEVEL_WEIGHT) if finer.joins(0.0) else None
+        if path is not None:
+            paths.append(path)
     return paths
+
+
+# -- routes through the cells whose centres clear a level ------------------------------------------
+#: Heap pops per call of the cell search (a few ms), so that the clock is read between calls.
+POPS_PER_CALL = 200_000
+#: The estimate of :func:`level_route`'s search counts this many times the straight distance left:
+#: a route at most that much longer than the shortest at its level, found after far fewer cells.
+LEVEL_WEIGHT = 1.5
+
+
+@njit(cache=True)
+def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, best, came, seen, heap, state,
+                 max_pops):
+    """A slice of a weighted A* over the map cells whose centres clear ``level``: 8-connected, a
+    diagonal step exactly checked (:func:`segment_clears` at ``level``), an axis step free (the
+    nearest point of an axis-parallel unit segment to a lattice point is an end, so it clears what
+    its two centres clear). ``seen[k]`` marks the cells whose ``best``/``came`` hold values (the
+    rest of those arrays is never read: a large map's search touches a band of its memory);
+    ``heap`` holds ``(estimate, distance, cell)``; ``state`` is ``[goal distance, goal cell]``.
+    Returns 0 when ``max_pops`` pops were made, 1 when the goal side was reached, 2 when no cell
+    is left."""
+    hgt, wid = clear.shape
+    sq2 = math.sqrt(2.0)
+    pops = 0
+    while heap:
+        if pops >= max_pops:
+            return 0
+        f, d, k = heapq.heappop(heap)
+        pops += 1
+        if d > best[k]:
+            continue
+        if f >= state[0]:
+            return 1
+        r = k // wid
+        c = k - r * wid
+        for t in range(targets.shape[0]):
+            if targets[t] == k and d + target_cost[t] < state[0]:
+                state[0] = d + target_cost[t]
+                state[1] = k
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                if dr == 0 and dc == 0:
+                    continue
+                nr = r + dr
+                nc = c + dc
+                if nr < 0 or nr >= hgt or nc < 0 or nc >= wid or clear[nr, nc] < level:
+                    continue
+                q = nr * wid + nc
+                nd = d + (sq2 if dr != 0 and dc != 0 else 1.0)
+                if seen[q] and nd >= best[q]:
+                    continue
+                if dr != 0 and dc != 0 and not segment_clears(geo, float(c), float(r), float(nc), float(nr), level):
+                    continue
+                seen[q] = True
+                best[q] = nd
+                came[q] = k
+                heapq.heappush(heap, (nd + weight * math.hypot(nc - gx, nr - gy), nd, np.int64(q)))
+    return 1 if state[1] >= 0 else 2
+
+
+@njit(cache=True)
+def _seed_heap(heap, seeds, seed_cost, best, came, seen, wid, weight, gx, gy):
+    """Start :func:`_cell_search` from the ``seeds`` cells at distances ``seed_cost``."""
+    for i in range(seeds.shape[0]):
+        k = seeds[i]
+        best[k] = seed_cost[i]
+        came[k] = -1
+        seen[k] = True
+        r = k // wid
+        c = k - r * wid
+        heapq.heappush(heap, (seed_cost[i] + weight * math.hypot(c - gx, r - gy), seed_cost[i], np.int64(k)))
+
+
+def _ends(problem: Problem, point: np.ndarray, level: float) -> tuple[np.ndarray, np.ndarray]:
+    """The cells around ``point`` whose centres clear ``level`` and which a segment clearing it
+    joins to the point: their flat indices and those segments' lengths."""
+    clear = problem.field.map_clearance
+    h, w = clear.shape
+    r0, c0 = problem.cell(point)
+    cells, costs = [], []
+    for r in range(max(r0 - 1, 0), min(r0 + 2, h)):
+        for c in range(max(c0 - 1, 0), min(c0 + 2, w)):
+            centre = (float(c), float(r))
+            if clear[r, c] >= level and problem.segment_clears(point, centre, level):
+                cells.append(r * w + c)
+                costs.append(math.dist(point, centre))
+    return np.array(cells, dtype=np.int64), np.array(costs, dtype=np.float64)
+
+
+def level_route(problem: Problem, level: float, weight: float = LEVEL_WEIGHT,
+                deadline: float | None = None) -> np.ndarray | None:
+    """A feasible start-goal polyline clearing ``level`` (at least ``min_clearance``) through the
+    cells whose centres clear it (:func:`_cell_search`), pulled taut into exactly checked segments
+    that clear it too; None when those cells do not join the two ends, or once ``deadline`` (a
+    ``time.perf_counter()`` value) has passed. Deterministic (no random numbers)."""
+    import numba
+    from numba.typed import List
+
+    from habc_gym.init._chain import unwind
+
+    level = max(float(level), problem.min_clearance)
+    clear = problem.field.map_clearance
+    h, w = clear.shape
+    seeds, seed_cost = _ends(problem, problem.start, level)
+    targets, target_cost = _ends(problem, problem.goal, level)
+    if len(seeds) == 0 or len(targets) == 0:
+        return None
+    n = h * w
+    best = np.empty(n)
+    came = np.empty(n, dtype=np.int64)
+    seen = np.zeros(n, dtype=np.bool_)
+    heap = List.empty_list(numba.types.Tuple((numba.types.float64, numba.types.float64, numba.types.int64)))
+    gx, gy = float(problem.goal[0]), float(problem.goal[1])
+    _seed_heap(heap, seeds, seed_cost, best, came, seen, w, float(weight), gx, gy)
+    state = np.array([np.inf, -1.0])
+    while True:
+        if deadline is not None and time.perf_counter() >= deadline:
+            return None
+        status = _cell_search(problem.geometry.args, clear, level, float(weight), gx, gy, targets, target_cost,
+                              best, came, seen, heap, state, POPS_PER_CALL)
+        if status != 0:
+            break
+    if state[1] < 0:
+        return None
+    cells = unwind(came, int(state[1]), w)
+    points = np.vstack([problem.start, cells[:, ::-1].astype(np.float64), problem.goal])
+    path = pull_taut(problem, points, level)
+    path[0], path[-1] = problem.start, problem.goal
+    if len(path) < 2 or (problem.path_clearances_capped(path) < 0.0).any():  # a piece shorter than min_segment
+        return None
+    return path
+
+
+def levels(problem: Problem) -> list[float]:
+    """The clearances a cell centre can have between ``min_clearance`` and what the endpoints
+    clear, highest first: square roots of sums of two squares (distances between lattice points),
+    the only values the field holds."""
+    low, high = problem.min_clearance, problem.end_clearance
+    top = int(math.floor(high * high + 1e-9))
+    bottom = max(int(math.ceil(low * low - 1e-9)), 0)
+    squares = {a * a + b * b for a in range(int(math.isqrt(top)) + 1) for b in range(a, int(math.isqrt(top)) + 1)}
+    out = sorted((math.sqrt(k) for k in squares if bottom <= k <= top), reverse=True)
+    return [v for v in out if v >= low - 1e-12] or [low]
+
+
+def neck_level(problem: Problem, deadline: float | None = None) -> float | None:
+    """The highest of :func:`levels` at which the cells whose centres clear it join the start's
+    cell to the goal's (8-connected: :func:`~habc_gym.geometry.distance.component_of`), by
+    bisection; None when even ``min_clearance`` does not, or once ``deadline`` has passed."""
+    from habc_gym.geometry.distance import component_of
+
+    candidates = levels(problem)
+    clear = problem.field.map_clearance
+    (sr, sc), (gr, gc) = problem.cell(problem.start), problem.cell(problem.goal)
+
+    def joins(level: float) -> bool:
+        return bool(component_of(np.ascontiguousarray(clear >= level), sr, sc)[gr, gc])
+
+    lo, hi = 0, len(candidates) - 1  # candidates[hi] is the lowest level
+    if deadline is not None and time.perf_counter() >= deadline:
+        return None
+    if not joins(candidates[hi]):
+        return None
+    if joins(candidates[lo]):
+        return candidates[lo]
+    while hi - lo > 1:  # candidates[hi] joins, candidates[lo] does not
+        if deadline is not None and time.perf_counter() >= deadline:
+            return None
+        mid = (lo + hi) // 2
+        if joins(candidates[mid]):
+            hi = mid
+        else:
+            lo = mid
+    return candidates[hi]
+
+
+class LevelRoutes:
+    """A seed source for large maps under a seconds budget: :func:`level_route` at the highest
+    level the cells join start and goal at (:func:`neck_level`; one level lower where the exact
+    diagonals do not follow the 8-connected test), then at the levels below while ``deadline`` has
+    not passed, best route score first. On a map of :data:`~habc_gym.init.population.QUICK_CELLS`
+    cells or more the medial-axis roadmap of the corridors costs about what the distance field
+    does (and its grid route, where it does not join the ends, far more); a cell search at one
+    level costs a band of the map's cells. Serves only a ``time.perf_counter()`` deadline (a
+    seconds budget): under the other budgets, and on smaller maps, it gives no paths, so their
+    runs stay as they were.
+
+    Args:
+        count: at most this many routes (levels).
+        min_cells: the least map size it serves.
+    """
+
+    def __init__(self, count: int = 3, min_cells: int | None = None) -> None:
+        from habc_gym.init.population import QUICK_CELLS
+
+        self.count = int(count)
+        self.min_cells = QUICK_CELLS if min_cells is None else int(min_cells)
+
+    def paths(self, problem: Problem, deadline: object) -> list[np.ndarray]:
+        """Routes at the neck level and below (see the class docstring), best score first."""
+        if not isinstance(deadline, float) or problem.grid.height * problem.grid.width < self.min_cells:
+            return []
+        top = neck_level(problem, deadline)
+        if top is None:
+            return []
+        ladder = [v for v in levels(problem) if v <= top + 1e-12]
+        w = problem.weights
+        found: list[tuple[float, np.ndarray]] = []
+        for level in ladder:
+            if len(found) >= self.count or (found and time.perf_counter() >= deadline):
+                break
+            path = level_route(problem, level, deadline=deadline)
+            if path is None:
+                continue
+            metrics = problem.exact_metrics(path)
+            if metrics is not None:
+                found.append((w.length * metrics.length + w.safety / metrics.mindis, path))
+        found.sort(key=lambda item: item[0])
+        return [path for _, path in found]

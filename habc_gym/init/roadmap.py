@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import time
 import weakref
 from collections.abc import Callable
 from typing import Any
@@ -141,13 +142,115 @@ def _grid_route(geo, free, seed, seed_cost, target, target_cost):
     return np.empty((0, 2), dtype=np.int64)
 
 
-def grid_route(problem: Problem) -> np.ndarray | None:
+@njit(cache=True)
+def _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, came, heap, max_pops):
+    """:func:`_grid_route`'s search resumed for at most ``max_pops`` heap pops: the same pushes and
+    pops in the same order (so the same chain), its state (``best``, ``came``, ``heap``) kept
+    between calls. Returns the flat index of the target cell reached, -1 after ``max_pops`` pops,
+    -2 when no cell is left."""
+    hgt, wid = free.shape
+    n_t = tr_rows.shape[0]
+    sq2 = math.sqrt(2.0)
+    pops = 0
+    while heap:
+        if pops >= max_pops:
+            return -1
+        _, d, k = heapq.heappop(heap)
+        pops += 1
+        if d > best[k]:
+            continue
+        rr = k // wid
+        cc = k % wid
+        if target[rr, cc]:
+            return k
+        for dr in range(-1, 2):
+            for dc in range(-1, 2):
+                if dr == 0 and dc == 0:
+                    continue
+                nr = rr + dr
+                nc = cc + dc
+                if nr < 0 or nr >= hgt or nc < 0 or nc >= wid or not free[nr, nc]:
+                    continue
+                q = nr * wid + nc
+                step = 1.0 if dr == 0 or dc == 0 else sq2
+                nd = d + step + (target_cost[nr, nc] if target[nr, nc] else 0.0)
+                if nd >= best[q]:
+                    continue
+                if step > 1.0 and not segment_feasible(geo, float(cc), float(rr), float(nc), float(nr)):
+                    continue
+                best[q] = nd
+                came[q] = k
+                est = np.inf
+                for t in range(n_t):
+                    dy = abs(tr_rows[t] - nr)
+                    dx = abs(tr_cols[t] - nc)
+                    est = min(est, max(dx, dy) + 0.41421356237309515 * min(dx, dy))
+                heapq.heappush(heap, (nd + est, nd, np.int64(q)))
+    return -2
+
+
+@njit(cache=True)
+def _grid_route_start(seed, seed_cost, tr_rows, tr_cols, best, came, heap):
+    """Fill ``best``/``came`` and the heap as :func:`_grid_route` starts them."""
+    wid = seed.shape[1]
+    n_t = tr_rows.shape[0]
+    best[:] = np.inf
+    came[:] = -1
+    for k in range(seed.size):
+        if seed.flat[k]:
+            best[k] = seed_cost.flat[k]
+            rr = k // wid
+            cc = k % wid
+            est = np.inf
+            for t in range(n_t):
+                dy = abs(tr_rows[t] - rr)
+                dx = abs(tr_cols[t] - cc)
+                est = min(est, max(dx, dy) + 0.41421356237309515 * min(dx, dy))
+            heapq.heappush(heap, (best[k] + est, best[k], np.int64(k)))
+
+
+class RoadmapTimeout(Exception):
+    """A roadmap (or its grid route) was not done by its deadline (a seconds budget's)."""
+
+
+#: Under a deadline the grid route makes this many heap pops per call (a few ms): the clock is
+#: read between calls.
+GRID_POPS_PER_CALL = 100_000
+#: Under a deadline the roadmap checks this many node pairs per call.
+PAIRS_PER_CALL = 20_000
+
+
+def _search_in_slices(geo, free, ends, deadline: float) -> np.ndarray:
+    """:func:`_grid_route`'s chain, searched a slice at a time (:func:`_grid_route_slice`): the same
+    cells; :class:`RoadmapTimeout` once ``deadline`` (``time.perf_counter()``) passes."""
+    import numba
+    from numba.typed import List
+
+    (seed, seed_cost), (target, target_cost) = ends
+    tr_rows, tr_cols = (a.astype(np.int64) for a in np.nonzero(target))
+    n = free.size
+    best, came = np.empty(n), np.empty(n, dtype=np.int64)
+    heap = List.empty_list(numba.types.Tuple((numba.types.float64, numba.types.float64, numba.types.int64)))
+    _grid_route_start(seed, seed_cost, tr_rows, tr_cols, best, came, heap)
+    while True:
+        if time.perf_counter() >= deadline:
+            raise RoadmapTimeout
+        end = _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, came, heap,
+                                GRID_POPS_PER_CALL)
+        if end == -2:
+            return np.empty((0, 2), dtype=np.int64)
+        if end >= 0:
+            return unwind(came, end, free.shape[1])
+
+
+def grid_route(problem: Problem, deadline: float | None = None) -> np.ndarray | None:
     """A short feasible start-goal polyline that follows the cell centres clearing
     ``min_clearance`` (:func:`_grid_route`), pulled taut: from each kept vertex, the farthest
     later vertex reachable by one exactly checked segment is the next. It hugs the obstacles
     (``mindis`` about ``min_clearance``) but passes where sampling cannot (1 px corridors, 1 px
     gaps) and is close to the shortest path; None when no chain of such cells joins the two ends.
-    Deterministic (no random numbers)."""
+    Deterministic (no random numbers). With a ``deadline`` (``time.perf_counter()``) the search
+    runs a slice at a time (the same chain) and raises :class:`RoadmapTimeout` once it passes."""
     h, w = problem.grid.height, problem.grid.width
     free = np.ascontiguousarray(problem.field.map_clearance >= problem.min_clearance)
     ends = []
@@ -163,13 +266,18 @@ def grid_route(problem: Problem) -> np.ndarray | None:
         if not mask.any():
             return None
         ends.append((mask, cost))
-    cells = _grid_route(problem.geometry.args, free, ends[0][0], ends[0][1], ends[1][0], ends[1][1])
+    if deadline is None:
+        cells = _grid_route(problem.geometry.args, free, ends[0][0], ends[0][1], ends[1][0], ends[1][1])
+    else:
+        cells = _search_in_slices(problem.geometry.args, free, ends, deadline)
     if len(cells) == 0:
         return None
     points = np.vstack([problem.start, cells[:, ::-1].astype(np.float64), problem.goal])
     keep = [0]
     at = 0
     while at < len(points) - 1:
+        if deadline is not None and time.perf_counter() >= deadline:
+            raise RoadmapTimeout
         nxt = at + 1
         for j in range(at + 2, len(points)):
             if problem.segment_check(points[at], points[j]) < 0.0:
@@ -282,18 +390,19 @@ class Roadmap(Graph):
             by every run on the problem, and :class:`RoadmapRestart` charges it to each).
     """
 
-    def __init__(self, problem: Problem, spacing: float, radius: float) -> None:
+    def __init__(self, problem: Problem, spacing: float, radius: float, deadline: float | None = None) -> None:
         if not (math.isfinite(spacing) and spacing > 0):
             raise InputError(f"roadmap spacing={spacing!r}: expected a number > 0 (px)")
         if not (math.isfinite(radius) and radius > 0):
             raise InputError(f"roadmap radius={radius!r}: expected a number > 0 (px)")
         self._geo = problem.geometry.private()
+        self._deadline = deadline
         self.tally = self._geo[7]
         self.xy = np.vstack([problem.start, problem.goal, self._medial_nodes(problem, spacing)])
         edges = self._edges(problem, radius)  # may add nodes
         super().__init__(self.xy, edges, problem.start, problem.goal)
         self.connected = self.shortest(self.lengths, self.tally) is not None
-        del self._geo
+        del self._geo, self._deadline
 
     @property
     def checks(self) -> int:
@@ -321,7 +430,7 @@ class Roadmap(Graph):
         labels = self._components(pairs, len(self.xy))
         if labels[0] != labels[1]:
             with problem.geometry.charging(self.tally):  # the roadmap's own cost, charged to each user
-                route = grid_route(problem)
+                route = grid_route(problem, self._deadline)
             if route is not None:
                 pairs = np.vstack([pairs, self._add_route(problem, route, radius)])
         return np.unique(pairs, axis=0) if len(pairs) else pairs.reshape(0, 2)
@@ -349,7 +458,26 @@ class Roadmap(Graph):
     def _feasible(self, problem: Problem, pairs: np.ndarray) -> np.ndarray:
         if len(pairs) == 0:
             return np.zeros(0, dtype=bool)
-        return _feasible_pairs(self._geo, self.xy, np.ascontiguousarray(pairs))
+        pairs = np.ascontiguousarray(pairs)
+        if self._deadline is None:
+            return _feasible_pairs(self._geo, self.xy, pairs)
+        out = []
+        for k in range(0, len(pairs), PAIRS_PER_CALL):  # the same verdicts, the clock read between slices
+            if time.perf_counter() >= self._deadline:
+                raise RoadmapTimeout
+            out.append(_feasible_pairs(self._geo, self.xy, pairs[k:k + PAIRS_PER_CALL]))
+        return np.concatenate(out)
+
+
+def unfinished(problem: Problem) -> Roadmap:
+    """A roadmap of the start and the goal alone, joining nothing (what a source has when its
+    deadline cut the building short)."""
+    graph = Roadmap.__new__(Roadmap)
+    Graph.__init__(graph, np.vstack([problem.start, problem.goal]), np.empty((0, 2), dtype=np.int64),
+                   problem.start, problem.goal)
+    graph.connected = False
+    graph.tally = np.zeros(N_TALLY, dtype=np.int64)
+    return graph
 
 
 #: problem -> {(spacing, radius): Roadmap}; entries go when their problem does.
@@ -391,6 +519,7 @@ class RoadmapRestart(Configurable):
         self.deadline = deadline
         self.configure(settings)
         self._paid: set[tuple[int, float, float]] = set()  # (problem, spacing, radius) already charged
+        self._late: dict[tuple[int, float, float], Roadmap] = {}  # roadmaps the deadline cut: none here
 
     def key(self, problem: Problem) -> tuple[float, float]:
         """The roadmap's ``(spacing, radius)`` on ``problem``: what its per-problem roadmap is built and cached by."""
@@ -415,11 +544,20 @@ class RoadmapRestart(Configurable):
         source (an environment's episodes on one instance reuse it). Every source pays its
         building cost (:attr:`Roadmap.tally`) into the problem's tally once, on first use, whether
         it built the roadmap or found it built: a run's ``checks`` do not depend on which runs
-        came before it on the same problem."""
+        came before it on the same problem. Under a deadline (a seconds budget) the building
+        stops there (:class:`RoadmapTimeout`): this source then has a roadmap that joins nothing
+        (:func:`unfinished`; its draws fall back to RRT*, the corridors find none), and nothing is
+        kept for other runs."""
         key = self.key(problem)
         built = _ROADMAPS.setdefault(problem, {})
         if key not in built:
-            built[key] = Roadmap(problem, *key)
+            if (id(problem), *key) in self._late:
+                return self._late[(id(problem), *key)]
+            try:
+                built[key] = Roadmap(problem, *key, deadline=self.deadline)
+            except RoadmapTimeout:  # not done by the deadline: none for this run (nothing is kept for others)
+                self._late[(id(problem), *key)] = unfinished(problem)
+                return self._late[(id(problem), *key)]
         roadmap = built[key]
         # keyed by value, not by the Roadmap object: a deep copy of this source (the env's paired
         # reference run forks the planner) then knows what it has paid without copying roadmaps

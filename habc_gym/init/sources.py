@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from habc_gym.budget import Deadline, affords
+from habc_gym.init.coarse import LevelRoutes
 from habc_gym.init.corridor import CorridorRestart, CorridorSource
 from habc_gym.init.roadmap import RoadmapRestart
 from habc_gym.init.rrt_star import RRTStar
@@ -81,7 +82,10 @@ class Sources:
         roadmap: the medial-axis roadmap (``init_fallback: roadmap``; built before the first
             generation when restarts will use it).
         seeds: sources whose paths (:meth:`~habc_gym.operators.base.SeedSource.paths`) come first in
-            the initial population, in order, before RRT* fills the rest (none by default).
+            the initial population, in order, before RRT* fills the rest (none by default; from a
+            config with ``corridor_seeds``: the corridors, after the level routes of
+            :class:`~habc_gym.init.coarse.LevelRoutes` where ``init_coarse`` is on, which serve
+            large maps under a seconds budget only).
         restarts: the scout's restart source drawn with probability ``restart_roadmap_share``
             instead of RRT* (default: ``roadmap``).
         corridors: the corridor source built from the config (:mod:`habc_gym.init.corridor`),
@@ -109,7 +113,9 @@ class Sources:
         rrt = RRTRuns(RRTStar.from_config(config), deadline)
         roadmap = RoadmapRestart.from_config(config, fallback=rrt, deadline=deadline)
         corridors = CorridorSource.from_config(config, roadmaps=roadmap)
-        seeds = (corridors,) if corridors.corridor_seeds > 0 else ()
+        seeds: tuple[SeedSource, ...] = (corridors,) if corridors.corridor_seeds > 0 else ()
+        if seeds and getattr(config, "init_coarse", False):  # large maps under a seconds budget: the cells' levels
+            seeds = (LevelRoutes(), *seeds)
         restarts = CorridorRestart(corridors, roadmap) if corridors.restart_corridor_share > 0 else None
         return cls(rrt, roadmap, seeds, restarts, corridors)
 

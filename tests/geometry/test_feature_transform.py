@@ -84,3 +84,28 @@ def test_component_of_on_thin_masks_joins_diagonal_neighbours(shape: tuple[int, 
     assert np.array_equal(component_of(mask, 0, 0), labels == labels[0, 0])
     stair = np.eye(9, dtype=bool)  # cells touching only at corners: one 8-connected component
     assert component_of(stair, 0, 0).sum() == 9
+
+
+def test_the_banded_transform_under_a_deadline_is_the_same_and_stops_at_it(monkeypatch) -> None:
+    """Under a deadline the field is computed a band of rows at a time (the same arrays, bit for
+    bit, whatever the band); a deadline that passes makes it raise, and a Problem says "none
+    within the time budget"."""
+    import time
+
+    from habc_gym.errors import NoFeasiblePath
+    from habc_gym.geometry import distance
+    from habc_gym.grid.gridmap import GridMap
+    from habc_gym.problem import Problem
+
+    occ = np.random.default_rng(3).random((67, 45)) < 0.2
+    whole = ClearanceField(occ)
+    for band in (45, 47 * 3, 10_000):
+        monkeypatch.setattr(distance, "FIELD_BAND_CELLS", band)
+        banded = ClearanceField(occ, deadline=time.perf_counter() + 600)
+        for name in ("dist", "near_y", "near_x", "occ"):
+            np.testing.assert_array_equal(getattr(banded, name), getattr(whole, name))
+    with pytest.raises(distance.FieldTimeout):
+        ClearanceField(occ, deadline=time.perf_counter() - 1)
+    occ[:5, :5] = occ[-5:, -5:] = False
+    with pytest.raises(NoFeasiblePath, match="time budget.*distance field of 67 x 45"):
+        Problem(GridMap(occ), (2, 2), (42, 64), deadline=time.perf_counter() - 1)

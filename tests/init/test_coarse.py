@@ -181,7 +181,7 @@ def test_laziness_changes_nothing_under_a_generation_budget(dots: Problem) -> No
 
 
 def test_a_simplify_past_its_deadline_returns_the_input(random_problem) -> None:
-    planner = HABCGA(random_problem, preset("fast").replace(pop_size=6, simplify_tolerance=0.0),
+    planner = HABCGA(random_problem, preset("fast").replace(pop_size=6, simplify_tolerance=0.0, vertex_density=None),
                      Budget(generations=3), seed=2)
     path = np.asarray(planner.run().path)
     assert len(simplify(random_problem, path, 1e-6)) < len(path)

@@ -141,7 +141,7 @@ def test_fast_seeds_its_population_with_the_corridors_and_starts_from_a_polished
     assert planner.history[0]["objective"] <= min(ind.objective for ind in planner.population[:k])
     assert planner.best.mindis >= found[0].mindis - 1e-9
     result = planner.run()
-    assert result.objective <= planner.history[0]["objective"]
+    assert result.simplify["objective_before"] <= planner.history[0]["objective"]  # polished, before the thinning
     again = HABCGA(problem(), preset("fast").replace(pop_size=8), Budget(generations=3), seed=0).run()
     assert np.array_equal(again.path, result.path) and again.objective == result.objective
 

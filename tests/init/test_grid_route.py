@@ -65,3 +65,34 @@ def test_the_route_keeps_a_larger_min_clearance(maps) -> None:
     assert path is not None
     assert problem.mindis_exact(path) >= 1.5 - 1e-12
     assert math.dist(path[0], problem.start) == 0.0 and math.dist(path[-1], problem.goal) == 0.0
+
+
+@pytest.mark.parametrize(("name", "start", "goal", "optimal"), NARROW)
+def test_under_a_deadline_the_route_and_the_roadmap_are_the_same_or_none(name: str, start, goal, optimal: float,
+                                                                          monkeypatch) -> None:
+    """Under a deadline the grid route is searched a slice at a time and the roadmap's pairs are
+    checked a slice at a time: the same route, the same roadmap, the same cost tally; a deadline
+    that passes stops them (RoadmapTimeout), and a source then has a roadmap joining nothing,
+    keeping none for the next runs."""
+    import time
+
+    from habc_gym.init import RoadmapRestart
+    from habc_gym.init import roadmap as roadmap_module
+
+    problem = Problem(resolve_map(REPO_ROOT / "maps" / name), start, goal)
+    monkeypatch.setattr(roadmap_module, "GRID_POPS_PER_CALL", 777)
+    monkeypatch.setattr(roadmap_module, "PAIRS_PER_CALL", 50)
+    whole = grid_route(problem)
+    np.testing.assert_array_equal(grid_route(problem, time.perf_counter() + 600), whole)
+    with pytest.raises(roadmap_module.RoadmapTimeout):
+        grid_route(problem, time.perf_counter() - 1)
+    plain = Roadmap(problem, 10.0, 25.0)
+    late = Roadmap(problem, 10.0, 25.0, deadline=time.perf_counter() + 600)
+    np.testing.assert_array_equal(plain.edges, late.edges)
+    np.testing.assert_array_equal(plain.xy, late.xy)
+    np.testing.assert_array_equal(plain.tally, late.tally)
+    fresh = Problem(resolve_map(REPO_ROOT / "maps" / name), start, goal)
+    source = RoadmapRestart(RRTStar(), deadline=time.perf_counter() - 1)
+    cut = source.roadmap(fresh)
+    assert not cut.connected and len(cut.edges) == 0 and not source.built(fresh)
+    assert source.draw(fresh, np.random.default_rng(0)) is None
