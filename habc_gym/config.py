@@ -53,7 +53,8 @@ PLANNER_PARAMS: tuple[Param, ...] = (
               "mindis (habc_gym.operators.simplify; 0 keeps every vertex: the paper)"),
     Param("vertex_density", 0.0, default=None, open_low=True, optional=True,
           doc="after the polish, keep at most about this many vertices per px of path length, dropping first those "
-              "that cost the least f (habc_gym.operators.simplify.thin; null: every vertex the polish leaves, the paper)"),
+              "that cost the least f (habc_gym.operators.simplify.thin; null: every vertex the polish leaves, "
+              "the paper)"),
     Param("max_vertices", 2, 100_000_000, None, integer=True, optional=True,
           doc="return at most this many vertices where feasible shortcuts allow (null: no limit)"),
 )

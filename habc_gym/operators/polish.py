@@ -96,8 +96,9 @@ def raise_clearance(problem: Problem, pts: np.ndarray, sweeps: int = 30, first: 
     that falls short keeps what it gained and halves the ask; the search ends when the ask is
     below ``tol``, at the clearance of the path's endpoints (no path clears more than they do),
     after ``attempts`` attempts or after :data:`IDLE_PUSHES` in a row that gained nothing (a push
-    itself ends after :data:`PATIENCE` sweeps that did not raise the smallest clearance). Small asks move only the vertices around the bottleneck, so the
-    rest of the path stays where the search put it. Returns the pushed copy and its exact segment
+    itself ends after :data:`PATIENCE` sweeps that did not raise the smallest clearance). Small
+    asks move only the vertices around the bottleneck, so the rest of the path stays where the
+    search put it. Returns the pushed copy and its exact segment
     clearances capped at what the endpoints clear (:meth:`~habc_gym.problem.Problem.path_clearances_capped`:
     their minimum is the path's exact ``mindis``; returned as they are when a piece of the path is
     infeasible); the endpoints do not
