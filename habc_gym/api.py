@@ -137,16 +137,21 @@ def warm_up() -> None:
 
     occ = np.zeros((24, 24), dtype=bool)
     occ[4:20, 11:13] = True  # a wall between start and goal: RRT* and the roadmap both run
-    problem = Problem(GridMap(occ), (3, 12), (20, 12))
+    problem = Problem(GridMap(occ), (3, 12), (20, 12), deadline=time.perf_counter() + 60.0)  # the banded field
     for name in ("paper", "fast"):
         cfg = load_preset(name).replace(pop_size=4)
         HABCGA(problem, cfg, Budget(generations=3), seed=0).run()
     HABCGA(problem, load_preset("fast").replace(pop_size=4, init_attempts=1, rrt_iterations=1,
                                                   rrt_max_iterations=1), Budget(seconds=0.05), seed=0).run()
     from habc_gym.init.coarse import LevelRoutes, coarse_routes
-    from habc_gym.init.roadmap import grid_route
+    from habc_gym.init.roadmap import Roadmap, grid_route
 
     grid_route(problem)
-    coarse_routes(problem)
-    coarse_routes(problem, block=12)  # no margin joins there: the finer grids
-    LevelRoutes(min_cells=0).paths(problem, time.perf_counter() + 60.0)
+    Roadmap(problem, 30.0, 2.0, deadline=time.perf_counter() + 60.0)  # the sliced grid route and pair checks
+    occ = np.zeros((48, 48), dtype=bool)
+    occ[:36, 24] = True  # a wall to go round: the coarse grids' searches run
+    around = Problem(GridMap(occ), (5, 5), (42, 5))
+    coarse_routes(around)
+    coarse_routes(around, block=40)  # no margin joins there: the finer grids
+    LevelRoutes(min_cells=0).paths(around, time.perf_counter() + 60.0)
+    around.segment_check_capped(around.start, around.goal)

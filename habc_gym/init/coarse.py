@@ -239,9 +239,11 @@ def coarse_routes(problem: Problem, until: float | None = None,
     is tried. A margin whose free blocks do not join the start's block to the goal's (one pass
     over the blocks) is skipped before any search. Where no margin joins them (a map dense with
     small obstacles, whose gaps are narrower than a block), finer grids are tried at margin 0,
-    the block side shrinking by a quarter each time down to 2 px. The straight segment alone when
-    it is feasible; an empty list when no grid joins the start to the goal. The chains come from a
-    weighted A* (:data:`LEVEL_WEIGHT`: a first path in a few ms on a 4000 x 4000 map). Reads only
+    the block side shrinking by a quarter each time down to 2 px, then the cells themselves
+    (:func:`level_route` at :func:`neck_level`, else at ``min_clearance``: corridors narrower than
+    any block). The straight segment alone when it is feasible; an empty list when nothing joins
+    the start to the goal. The chains come from a
+    weighted A* (:data:`FIRST_WEIGHT`: a first path in a few ms on a 4000 x 4000 map). Reads only
     the distance field, never ``Problem.sampling_cells``."""
     if problem.segment_clears(problem.start, problem.goal):
         return [np.array([problem.start, problem.goal], dtype=np.float64)]
@@ -250,14 +252,21 @@ def coarse_routes(problem: Problem, until: float | None = None,
     for margin in margins:
         if paths and until is not None and time.perf_counter() >= until:
             break
-        path = grid.route(margin, LEVEL_WEIGHT) if grid.joins(margin) else None
+        path = grid.route(margin, FIRST_WEIGHT) if grid.joins(margin) else None
         if path is not None and not (paths and np.array_equal(path, paths[-1])):
             paths.append(path)
     side = grid.block
     while not paths and side > 2:
         side = max(2, min(side - 1, (3 * side) // 4))
         finer = CoarseGrid(problem, side)
-        path = finer.route(0.0, LEVEL_WEIGHT) if finer.joins(0.0) else None
+        path = finer.route(0.0, FIRST_WEIGHT) if finer.joins(0.0) else None
+        if path is not None:
+            paths.append(path)
+    if not paths:  # corridors narrower than any block (a maze): the cells themselves, at the neck
+        level = neck_level(problem)
+        path = None if level is None else level_route(problem, level, FIRST_WEIGHT)
+        if path is None and level is not None and level > problem.min_clearance:
+            path = level_route(problem, problem.min_clearance, FIRST_WEIGHT)
         if path is not None:
             paths.append(path)
     return paths
@@ -266,40 +275,98 @@ def coarse_routes(problem: Problem, until: float | None = None,
 # -- routes through the cells whose centres clear a level ------------------------------------------
 #: Heap pops per call of the cell search (a few ms), so that the clock is read between calls.
 POPS_PER_CALL = 200_000
+#: The first room of :func:`level_route`'s heap arrays (doubled whenever full).
+HEAP_START = 1 << 16
 #: The estimate of :func:`level_route`'s search counts this many times the straight distance left:
 #: a route at most that much longer than the shortest at its level, found after far fewer cells.
-LEVEL_WEIGHT = 1.5
+LEVEL_WEIGHT = 1.2
+#: The coarse grids' chains (:func:`coarse_routes`) count theirs this many times: a first path as
+#: soon as possible (on a 4000 x 4000 map dense with small obstacles 10 ms instead of 60).
+FIRST_WEIGHT = 1.5
+
+
+@njit(cache=True, inline="always")
+def _heap_push(keys, cells, size, key, cell):
+    """Push ``(key, cell)`` onto the binary min-heap held by ``keys[:size]``, ``cells[:size]``;
+    returns the new size (the arrays must have room)."""
+    i = size
+    while i > 0:
+        up = (i - 1) >> 1
+        if keys[up] <= key:
+            break
+        keys[i] = keys[up]
+        cells[i] = cells[up]
+        i = up
+    keys[i] = key
+    cells[i] = cell
+    return size + 1
+
+
+@njit(cache=True, inline="always")
+def _heap_pop(keys, cells, size):
+    """The cell of least key of the heap ``keys[:size]``, ``cells[:size]`` (removed; size - 1 left)."""
+    top = cells[0]
+    size -= 1
+    key = keys[size]
+    cell = cells[size]
+    i = 0
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and keys[child + 1] < keys[child]:
+            child += 1
+        if keys[child] >= key:
+            break
+        keys[i] = keys[child]
+        cells[i] = cells[child]
+        i = child
+    if size > 0:
+        keys[i] = key
+        cells[i] = cell
+    return top
 
 
 @njit(cache=True)
-def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, best, came, seen, heap, state,
+def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, best, came, seen, keys, cells, state,
                  max_pops):
     """A slice of a weighted A* over the map cells whose centres clear ``level``: 8-connected, a
     diagonal step exactly checked (:func:`segment_clears` at ``level``), an axis step free (the
     nearest point of an axis-parallel unit segment to a lattice point is an end, so it clears what
-    its two centres clear). ``seen[k]`` marks the cells whose ``best``/``came`` hold values (the
-    rest of those arrays is never read: a large map's search touches a band of its memory);
-    ``heap`` holds ``(estimate, distance, cell)``; ``state`` is ``[goal distance, goal cell]``.
-    Returns 0 when ``max_pops`` pops were made, 1 when the goal side was reached, 2 when no cell
-    is left."""
+    its two centres clear). ``seen[k]`` is 1 for the cells whose ``best``/``came`` hold values
+    and 2 once a cell is expanded (the rest of those arrays is never read: a large map's search
+    touches a band of its memory); an expanded cell is never opened again (with ``weight`` above
+    1 the estimate is not consistent, and re-expanding cost ten times the search on an indoor
+    map; the route stays within ``weight`` times the shortest), and the first goal-side cell
+    expanded ends the search. The open cells wait in a binary heap on two arrays (``keys``,
+    ``cells``: estimate and cell, stale entries skipped when popped; heapq over numba's typed
+    list, which a resumable search needs, cost a few microseconds a push). ``state`` is ``[goal
+    distance, goal cell, heap size]``. Returns 0 when ``max_pops`` pops were made, 1 when the goal
+    side was reached, 2 when no cell is left, 3 when the heap arrays are full (the caller grows
+    them and calls again)."""
     hgt, wid = clear.shape
     sq2 = math.sqrt(2.0)
+    size = np.int64(state[2])
     pops = 0
-    while heap:
-        if pops >= max_pops:
-            return 0
-        f, d, k = heapq.heappop(heap)
+    while size > 0:
+        if pops >= max_pops or size + 8 > keys.shape[0]:
+            state[2] = size
+            return 0 if pops >= max_pops else 3
+        k = _heap_pop(keys, cells, size)
+        size -= 1
         pops += 1
-        if d > best[k]:
+        if seen[k] == 2:
             continue
-        if f >= state[0]:
-            return 1
+        seen[k] = 2
+        d = best[k]
         r = k // wid
         c = k - r * wid
         for t in range(targets.shape[0]):
-            if targets[t] == k and d + target_cost[t] < state[0]:
+            if targets[t] == k:  # the first goal-side cell expanded ends the search
                 state[0] = d + target_cost[t]
                 state[1] = k
+                state[2] = size
+                return 1
         for dr in range(-1, 2):
             for dc in range(-1, 2):
                 if dr == 0 and dc == 0:
@@ -310,28 +377,31 @@ def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, best, 
                     continue
                 q = nr * wid + nc
                 nd = d + (sq2 if dr != 0 and dc != 0 else 1.0)
-                if seen[q] and nd >= best[q]:
+                if seen[q] == 2 or (seen[q] == 1 and nd >= best[q]):
                     continue
                 if dr != 0 and dc != 0 and not segment_clears(geo, float(c), float(r), float(nc), float(nr), level):
                     continue
-                seen[q] = True
+                seen[q] = 1
                 best[q] = nd
                 came[q] = k
-                heapq.heappush(heap, (nd + weight * math.hypot(nc - gx, nr - gy), nd, np.int64(q)))
-    return 1 if state[1] >= 0 else 2
+                size = _heap_push(keys, cells, size, nd + weight * math.hypot(nc - gx, nr - gy), q)
+    state[2] = size
+    return 2
 
 
 @njit(cache=True)
-def _seed_heap(heap, seeds, seed_cost, best, came, seen, wid, weight, gx, gy):
+def _seed_heap(keys, cells, state, seeds, seed_cost, best, came, seen, wid, weight, gx, gy):
     """Start :func:`_cell_search` from the ``seeds`` cells at distances ``seed_cost``."""
+    size = np.int64(state[2])
     for i in range(seeds.shape[0]):
         k = seeds[i]
         best[k] = seed_cost[i]
         came[k] = -1
-        seen[k] = True
+        seen[k] = 1
         r = k // wid
         c = k - r * wid
-        heapq.heappush(heap, (seed_cost[i] + weight * math.hypot(c - gx, r - gy), seed_cost[i], np.int64(k)))
+        size = _heap_push(keys, cells, size, seed_cost[i] + weight * math.hypot(c - gx, r - gy), k)
+    state[2] = size
 
 
 def _ends(problem: Problem, point: np.ndarray, level: float) -> tuple[np.ndarray, np.ndarray]:
@@ -356,9 +426,6 @@ def level_route(problem: Problem, level: float, weight: float = LEVEL_WEIGHT,
     cells whose centres clear it (:func:`_cell_search`), pulled taut into exactly checked segments
     that clear it too; None when those cells do not join the two ends, or once ``deadline`` (a
     ``time.perf_counter()`` value) has passed. Deterministic (no random numbers)."""
-    import numba
-    from numba.typed import List
-
     from habc_gym.init._chain import unwind
 
     level = max(float(level), problem.min_clearance)
@@ -371,17 +438,19 @@ def level_route(problem: Problem, level: float, weight: float = LEVEL_WEIGHT,
     n = h * w
     best = np.empty(n)
     came = np.empty(n, dtype=np.int64)
-    seen = np.zeros(n, dtype=np.bool_)
-    heap = List.empty_list(numba.types.Tuple((numba.types.float64, numba.types.float64, numba.types.int64)))
+    seen = np.zeros(n, dtype=np.uint8)
+    keys, cells = np.empty(HEAP_START), np.empty(HEAP_START, dtype=np.int64)
     gx, gy = float(problem.goal[0]), float(problem.goal[1])
-    _seed_heap(heap, seeds, seed_cost, best, came, seen, w, float(weight), gx, gy)
-    state = np.array([np.inf, -1.0])
+    state = np.array([np.inf, -1.0, 0.0])
+    _seed_heap(keys, cells, state, seeds, seed_cost, best, came, seen, w, float(weight), gx, gy)
     while True:
         if deadline is not None and time.perf_counter() >= deadline:
             return None
         status = _cell_search(problem.geometry.args, clear, level, float(weight), gx, gy, targets, target_cost,
-                              best, came, seen, heap, state, POPS_PER_CALL)
-        if status != 0:
+                              best, came, seen, keys, cells, state, POPS_PER_CALL)
+        if status == 3:  # the heap's arrays are full: twice as long, the entries kept
+            keys, cells = np.concatenate([keys, np.empty_like(keys)]), np.concatenate([cells, np.empty_like(cells)])
+        elif status != 0:
             break
     if state[1] < 0:
         return None
@@ -437,15 +506,23 @@ def neck_level(problem: Problem, deadline: float | None = None) -> float | None:
     return candidates[hi]
 
 
+#: :class:`LevelRoutes` serves maps of this many cells or more (2000 x 2000).
+LEVEL_CELLS = 4_000_000
+#: The routes of :class:`LevelRoutes` are at least this factor of clearance apart (the shortest
+#: route at a level just below the last one is most often the same corridor).
+LEVEL_RATIO = 0.85
+
+
 class LevelRoutes:
     """A seed source for large maps under a seconds budget: :func:`level_route` at the highest
     level the cells join start and goal at (:func:`neck_level`; one level lower where the exact
-    diagonals do not follow the 8-connected test), then at the levels below while ``deadline`` has
-    not passed, best route score first. On a map of :data:`~habc_gym.init.population.QUICK_CELLS`
-    cells or more the medial-axis roadmap of the corridors costs about what the distance field
-    does (and its grid route, where it does not join the ends, far more); a cell search at one
-    level costs a band of the map's cells. Serves only a ``time.perf_counter()`` deadline (a
-    seconds budget): under the other budgets, and on smaller maps, it gives no paths, so their
+    diagonals do not follow the 8-connected test), then at levels :data:`LEVEL_RATIO` below each
+    other while ``deadline`` has not passed, best route score first. On a map of
+    :data:`LEVEL_CELLS` cells or more the medial-axis roadmap of the corridors costs more than the
+    distance field (on a 4000 x 4000 map dense with small obstacles 1.3 s, where the field takes
+    0.4 and a cell search at one level 0.1); on smaller maps the corridors (shorter routes that
+    clear a little less) come first and are cheap. Serves only a ``time.perf_counter()`` deadline
+    (a seconds budget): under the other budgets, and on smaller maps, it gives no paths, so their
     runs stay as they were.
 
     Args:
@@ -453,11 +530,9 @@ class LevelRoutes:
         min_cells: the least map size it serves.
     """
 
-    def __init__(self, count: int = 3, min_cells: int | None = None) -> None:
-        from habc_gym.init.population import QUICK_CELLS
-
+    def __init__(self, count: int = 3, min_cells: int = LEVEL_CELLS) -> None:
         self.count = int(count)
-        self.min_cells = QUICK_CELLS if min_cells is None else int(min_cells)
+        self.min_cells = int(min_cells)
 
     def paths(self, problem: Problem, deadline: object) -> list[np.ndarray]:
         """Routes at the neck level and below (see the class docstring), best score first."""
@@ -469,14 +544,18 @@ class LevelRoutes:
         ladder = [v for v in levels(problem) if v <= top + 1e-12]
         w = problem.weights
         found: list[tuple[float, np.ndarray]] = []
+        below = math.inf  # the next route's level is at most this (a rung LEVEL_RATIO down)
         for level in ladder:
             if len(found) >= self.count or (found and time.perf_counter() >= deadline):
                 break
+            if level > below:
+                continue
             path = level_route(problem, level, deadline=deadline)
             if path is None:
                 continue
             metrics = problem.exact_metrics(path)
             if metrics is not None:
                 found.append((w.length * metrics.length + w.safety / metrics.mindis, path))
+                below = LEVEL_RATIO * level
         found.sort(key=lambda item: item[0])
         return [path for _, path in found]

@@ -64,6 +64,9 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     (else the population is filled as after the soft deadline). Smaller maps, where the arrays
     cost a few ms, are left as they were.
 
+    Where RRT* and ``fallback`` find none and ``deadline`` has not passed, the ``quick`` paths are
+    the last resort (a maze whose roadmap the deadline cut short).
+
     ``seeded`` (paths of the planner's seed sources, at most ``size``, such as the corridors of
     :mod:`habc_gym.init.corridor`) come first and count as paths found: RRT* adds the rest, and
     the deadlines treat them as it treats paths of its own.
@@ -117,6 +120,8 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
                 while len(paths) < size:
                     paths.append(fallback(problem, rng))
                 return paths, rrt
+            if not paths and quick is not None and deadline is not None and time.perf_counter() < deadline:
+                paths = quick(problem, time.perf_counter())[:size]  # a seconds budget's last resort
             if paths:  # seeds prove the goal reachable: the search diversifies their copies
                 return _fill(problem, paths, size, rng, None, math.inf), rrt
             raise NoFeasiblePath(

@@ -142,26 +142,88 @@ def _grid_route(geo, free, seed, seed_cost, target, target_cost):
     return np.empty((0, 2), dtype=np.int64)
 
 
+@njit(cache=True, inline="always")
+def _less(h, i, f, d, k):
+    """Tuple order of heap entry ``i`` against ``(f, d, k)``: ``h[i] < (f, d, k)``."""
+    if h[i, 0] != f:
+        return h[i, 0] < f
+    if h[i, 1] != d:
+        return h[i, 1] < d
+    return h[i, 2] < k
+
+
 @njit(cache=True)
-def _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, came, heap, max_pops):
+def _sift_down(h, start, pos):
+    """CPython's ``heapq._siftdown`` on the ``(f, d, k)`` rows of ``h``."""
+    f, d, k = h[pos, 0], h[pos, 1], h[pos, 2]
+    while pos > start:
+        parent = (pos - 1) >> 1
+        if not (f < h[parent, 0] or (f == h[parent, 0] and (d < h[parent, 1] or (d == h[parent, 1]
+                                                                                  and k < h[parent, 2])))):
+            break
+        h[pos] = h[parent]
+        pos = parent
+    h[pos, 0], h[pos, 1], h[pos, 2] = f, d, k
+
+
+@njit(cache=True)
+def _array_push(h, size, f, d, k):
+    """``heapq.heappush`` onto the rows ``h[:size]``; the new size."""
+    h[size, 0], h[size, 1], h[size, 2] = f, d, k
+    _sift_down(h, 0, size)
+    return size + 1
+
+
+@njit(cache=True)
+def _array_pop(h, size):
+    """``heapq.heappop`` from the rows ``h[:size]`` (CPython's sift-up to a leaf, then down);
+    the popped ``(f, d, k)``."""
+    f, d, k = h[size - 1, 0], h[size - 1, 1], h[size - 1, 2]
+    size -= 1
+    if size == 0:
+        return f, d, k
+    rf, rd, rk = h[0, 0], h[0, 1], h[0, 2]
+    h[0, 0], h[0, 1], h[0, 2] = f, d, k
+    pos = 0
+    child = 1
+    while child < size:
+        right = child + 1
+        if right < size and not _less(h, child, h[right, 0], h[right, 1], h[right, 2]):
+            child = right
+        h[pos] = h[child]
+        pos = child
+        child = 2 * pos + 1
+    h[pos, 0], h[pos, 1], h[pos, 2] = f, d, k
+    _sift_down(h, 0, pos)
+    return rf, rd, rk
+
+
+@njit(cache=True)
+def _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, came, h, state, max_pops):
     """:func:`_grid_route`'s search resumed for at most ``max_pops`` heap pops: the same pushes and
-    pops in the same order (so the same chain), its state (``best``, ``came``, ``heap``) kept
-    between calls. Returns the flat index of the target cell reached, -1 after ``max_pops`` pops,
-    -2 when no cell is left."""
+    pops in the same order (``heapq``'s algorithm on the ``(f, d, k)`` rows of ``h``, its size in
+    ``state[0]``), so the same chain, its state (``best``, ``came``, ``h``) kept between calls.
+    Returns the flat index of the target cell reached, -1 after ``max_pops`` pops, -2 when no cell
+    is left, -3 when ``h`` is full (the caller grows it and calls again)."""
     hgt, wid = free.shape
     n_t = tr_rows.shape[0]
     sq2 = math.sqrt(2.0)
+    size = state[0]
     pops = 0
-    while heap:
-        if pops >= max_pops:
-            return -1
-        _, d, k = heapq.heappop(heap)
+    while size > 0:
+        if pops >= max_pops or size + 8 > h.shape[0]:
+            state[0] = size
+            return -1 if pops >= max_pops else -3
+        _, d, kf = _array_pop(h, size)
+        size -= 1
+        k = np.int64(kf)
         pops += 1
         if d > best[k]:
             continue
         rr = k // wid
         cc = k % wid
         if target[rr, cc]:
+            state[0] = size
             return k
         for dr in range(-1, 2):
             for dc in range(-1, 2):
@@ -185,17 +247,19 @@ def _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, ca
                     dy = abs(tr_rows[t] - nr)
                     dx = abs(tr_cols[t] - nc)
                     est = min(est, max(dx, dy) + 0.41421356237309515 * min(dx, dy))
-                heapq.heappush(heap, (nd + est, nd, np.int64(q)))
+                size = _array_push(h, size, nd + est, nd, float(q))
+    state[0] = size
     return -2
 
 
 @njit(cache=True)
-def _grid_route_start(seed, seed_cost, tr_rows, tr_cols, best, came, heap):
-    """Fill ``best``/``came`` and the heap as :func:`_grid_route` starts them."""
+def _grid_route_start(seed, seed_cost, tr_rows, tr_cols, best, came, h, state):
+    """Fill ``best``/``came`` and the heap rows as :func:`_grid_route` starts them."""
     wid = seed.shape[1]
     n_t = tr_rows.shape[0]
     best[:] = np.inf
     came[:] = -1
+    size = state[0]
     for k in range(seed.size):
         if seed.flat[k]:
             best[k] = seed_cost.flat[k]
@@ -206,7 +270,15 @@ def _grid_route_start(seed, seed_cost, tr_rows, tr_cols, best, came, heap):
                 dy = abs(tr_rows[t] - rr)
                 dx = abs(tr_cols[t] - cc)
                 est = min(est, max(dx, dy) + 0.41421356237309515 * min(dx, dy))
-            heapq.heappush(heap, (best[k] + est, best[k], np.int64(k)))
+            if size + 1 > h.shape[0]:
+                return -3
+            size = _array_push(h, size, best[k] + est, best[k], float(k))
+    state[0] = size
+    return 0
+
+
+#: Under a deadline a roadmap is begun only with this many times the distance field's seconds left.
+ROADMAP_FIELDS = 3.0
 
 
 class RoadmapTimeout(Exception):
@@ -223,23 +295,22 @@ PAIRS_PER_CALL = 20_000
 def _search_in_slices(geo, free, ends, deadline: float) -> np.ndarray:
     """:func:`_grid_route`'s chain, searched a slice at a time (:func:`_grid_route_slice`): the same
     cells; :class:`RoadmapTimeout` once ``deadline`` (``time.perf_counter()``) passes."""
-    import numba
-    from numba.typed import List
-
     (seed, seed_cost), (target, target_cost) = ends
     tr_rows, tr_cols = (a.astype(np.int64) for a in np.nonzero(target))
     n = free.size
     best, came = np.empty(n), np.empty(n, dtype=np.int64)
-    heap = List.empty_list(numba.types.Tuple((numba.types.float64, numba.types.float64, numba.types.int64)))
-    _grid_route_start(seed, seed_cost, tr_rows, tr_cols, best, came, heap)
+    heap, state = np.empty((max(int(seed.sum()) + 8, 1 << 14), 3)), np.zeros(1, dtype=np.int64)
+    _grid_route_start(seed, seed_cost, tr_rows, tr_cols, best, came, heap, state)
     while True:
         if time.perf_counter() >= deadline:
             raise RoadmapTimeout
-        end = _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, came, heap,
+        end = _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, came, heap, state,
                                 GRID_POPS_PER_CALL)
-        if end == -2:
+        if end == -3:  # the heap rows are full: twice as many, the entries kept
+            heap = np.concatenate([heap, np.empty_like(heap)])
+        elif end == -2:
             return np.empty((0, 2), dtype=np.int64)
-        if end >= 0:
+        elif end >= 0:
             return unwind(came, end, free.shape[1])
 
 
@@ -534,10 +605,12 @@ class RoadmapRestart(Configurable):
 
     def affordable(self, problem: Problem) -> bool:
         """True when a draw may run: without a deadline, once the roadmap is built, or while more
-        time is left before the deadline than the problem's distance field took
-        (:func:`~habc_gym.budget.affords`); else a draw returns None (a restart then keeps its
-        path; the initial population repeats its paths)."""
-        return self.deadline is None or self.built(problem) or affords(self.deadline, problem.field_seconds)
+        time is left before the deadline than :data:`ROADMAP_FIELDS` times what the problem's
+        distance field took (:func:`~habc_gym.budget.affords`: the medial axis, its cells, the
+        node selection and the pair checks are each a pass over the grid or more); else a draw
+        returns None (a restart then keeps its path; the initial population repeats its paths)."""
+        return (self.deadline is None or self.built(problem)
+                or affords(self.deadline, ROADMAP_FIELDS * problem.field_seconds))
 
     def roadmap(self, problem: Problem) -> Roadmap:
         """The roadmap of ``problem``, built once per problem and settings and shared by every

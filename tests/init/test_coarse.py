@@ -72,11 +72,19 @@ def test_a_straight_segment_is_the_whole_answer_on_an_empty_map() -> None:
     assert np.array_equal(path, [problem.start, problem.goal])
 
 
-def test_a_passage_narrower_than_a_block_gives_no_coarse_path(gap40, make_problem) -> None:
+def test_a_passage_narrower_than_a_block_gives_the_cells_route(gap40, make_problem, checker) -> None:
+    """No block passes a 1 px gap; the cells clearing min_clearance do (level_route), and a wall
+    without a gap gives nothing."""
     wall = gap40.copy()
     wall[26:31, 20] = True  # only the 1 px gap is left
     problem = make_problem(wall, (5.0, 20.0), (35.0, 20.0))
-    assert coarse_routes(problem) == []
+    assert all(not CoarseGrid(problem, b).joins(0.0) for b in (2, 3))
+    (path,) = coarse_routes(problem)
+    report = checker.check(wall, {"start": [5.0, 20.0], "goal": [35.0, 20.0], "path": path.tolist()})
+    assert report["feasible"] and report["mindis"] == pytest.approx(1.0)
+    shut = wall.copy()
+    shut[10, 20] = True
+    assert coarse_routes(make_problem(shut, (5.0, 20.0), (35.0, 20.0))) == []
 
 
 def test_pull_taut_keeps_the_ends_and_checks_every_segment(dots: Problem) -> None:
@@ -188,3 +196,32 @@ def test_a_simplify_past_its_deadline_returns_the_input(random_problem) -> None:
     assert np.array_equal(simplify(random_problem, path, 1e-6, deadline=time.perf_counter() - 1.0), path)
     assert np.array_equal(simplify(random_problem, path, 1e-6, deadline=time.perf_counter() + 600.0),
                           simplify(random_problem, path, 1e-6))
+
+
+def test_level_routes_clear_their_level_and_the_neck_is_the_highest_joined(make_problem, checker) -> None:
+    """A route through the cells clearing a level clears it (checked by the independent checker);
+    the neck level is the highest at which such cells join start and goal; LevelRoutes serve
+    seconds budgets on large maps alone."""
+    import time
+
+    from habc_gym.init.coarse import LevelRoutes, level_route, levels, neck_level
+
+    occ = np.zeros((60, 80), dtype=bool)
+    occ[:, 40] = True
+    occ[10:13, 40] = False  # a 3 px door (its middle clears 2 px)
+    occ[40:45, 40] = False  # a 5 px door (3 px)
+    problem = make_problem(occ, (10.0, 30.0), (70.0, 30.0))
+    assert levels(problem)[0] == pytest.approx(problem.end_clearance)
+    top = neck_level(problem)
+    assert top == pytest.approx(3.0)
+    for level in (top, 2.0, 1.0):
+        path = level_route(problem, level)
+        report = checker.check(occ, {"start": [10.0, 30.0], "goal": [70.0, 30.0], "path": path.tolist()})
+        assert report["feasible"] and report["mindis"] >= level - 1e-9
+    assert level_route(problem, 3.2) is None
+    far = time.perf_counter() + 60.0
+    assert LevelRoutes().paths(problem, far) == []  # a small map: the corridors serve it
+    assert LevelRoutes(min_cells=0).paths(problem, None) == []  # no seconds budget: none
+    routes = LevelRoutes(min_cells=0).paths(problem, far)
+    clear = [problem.exact_metrics(p).mindis for p in routes]
+    assert len(routes) == 3 and max(clear) >= 3.0 - 1e-9 and all(m >= 1.0 for m in clear)
