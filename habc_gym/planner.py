@@ -299,13 +299,18 @@ class HABCGA:
 
     def _join_seeds(self) -> None:
         """The seed sources' paths deferred by :meth:`initialise` on a large map: they replace the
-        worst paths of the population, and the best of them is polished."""
+        worst paths of the population, and the best of them is polished. Where they give none in
+        time (a budget too short for the roadmap), the population's best path (the coarse first
+        path) is polished at once instead: its polish goes on at the end (:class:`PolishJob`), so a
+        short budget still returns a polished route, not the coarse grid's corners."""
         self._deferred = False
         deadline = self._until(JOIN_SHARE)
         if passed(deadline):
             return
         seeded = self.sources.seed_paths(self.problem, self.config.pop_size, deadline)
         if not seeded:
+            if self.config.polish and self.best is not None and self._early is None:
+                self._take(self._polish_early([np.array(self.best.points)], JOIN_SHARE))
             return
         early = self._polish_early(seeded, JOIN_SHARE)
         self.population.sort(key=lambda ind: ind.objective)

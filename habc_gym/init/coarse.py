@@ -230,7 +230,7 @@ class CoarseGrid:
         return path
 
 
-def coarse_routes(problem: Problem, until: float | None = None,
+def coarse_routes(problem: Problem, until: float | None = None, deadline: float | None = None,
                   margins: tuple[float, ...] = MARGINS, block: int | None = None) -> list[np.ndarray]:
     """Feasible start-goal polylines from the coarse grid (:class:`CoarseGrid`), one per margin
     it can serve, the widest first (a path equal to the one before is dropped): a wider margin
@@ -242,31 +242,35 @@ def coarse_routes(problem: Problem, until: float | None = None,
     the block side shrinking by a quarter each time down to 2 px, then the cells themselves
     (:func:`level_route` at :func:`neck_level`, else at ``min_clearance``: corridors narrower than
     any block). The straight segment alone when it is feasible; an empty list when nothing joins
-    the start to the goal. The chains come from a
+    the start to the goal, or where ``deadline`` (a ``time.perf_counter()`` value) passed first
+    (no grid or cell search starts after it; a cell search stops at it). The chains come from a
     weighted A* (:data:`FIRST_WEIGHT`: a first path in a few ms on a 4000 x 4000 map). Reads only
     the distance field, never ``Problem.sampling_cells``."""
     if problem.segment_clears(problem.start, problem.goal):
         return [np.array([problem.start, problem.goal], dtype=np.float64)]
+    def late() -> bool:
+        return deadline is not None and time.perf_counter() >= deadline
+
     grid = CoarseGrid(problem, block)
     paths: list[np.ndarray] = []
     for margin in margins:
-        if paths and until is not None and time.perf_counter() >= until:
+        if (paths and until is not None and time.perf_counter() >= until) or late():
             break
         path = grid.route(margin, FIRST_WEIGHT) if grid.joins(margin) else None
         if path is not None and not (paths and np.array_equal(path, paths[-1])):
             paths.append(path)
     side = grid.block
-    while not paths and side > 2:
+    while not paths and side > 2 and not late():
         side = max(2, min(side - 1, (3 * side) // 4))
         finer = CoarseGrid(problem, side)
         path = finer.route(0.0, FIRST_WEIGHT) if finer.joins(0.0) else None
         if path is not None:
             paths.append(path)
-    if not paths:  # corridors narrower than any block (a maze): the cells themselves, at the neck
-        level = neck_level(problem)
-        path = None if level is None else level_route(problem, level, FIRST_WEIGHT)
+    if not paths and not late():  # corridors narrower than any block (a maze): the cells, at the neck
+        level = neck_level(problem, deadline)
+        path = None if level is None else level_route(problem, level, FIRST_WEIGHT, deadline)
         if path is None and level is not None and level > problem.min_clearance:
-            path = level_route(problem, problem.min_clearance, FIRST_WEIGHT)
+            path = level_route(problem, problem.min_clearance, FIRST_WEIGHT, deadline)
         if path is not None:
             paths.append(path)
     return paths

@@ -16,8 +16,9 @@ from habc_gym.operators.base import PathSource
 from habc_gym.problem import Problem
 
 #: Something that draws a few paths for a problem at once, no random numbers, drawing no more
-#: once a ``time.perf_counter()`` value has passed with one found: ``coarse_routes``.
-QuickPaths = Callable[[Problem, "float | None"], "list[np.ndarray]"]
+#: once a ``time.perf_counter()`` value has passed with one found, and none after a second one
+#: (the hard deadline): ``coarse_routes``.
+QuickPaths = Callable[[Problem, "float | None", "float | None"], "list[np.ndarray]"]
 #: Maps of at least this many cells (1000 x 1000) start a seconds-budget population from the
 #: ``quick`` paths whenever they are given (:func:`grow_population`); the 512 x 512 maps never do
 #: while their per-problem arrays are affordable.
@@ -86,10 +87,10 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
     if quick is not None and deadline is not None and size > 0 and not paths and not rrt.ready(problem) \
             and (large or not affords(soft, problem.field_seconds)) and time.perf_counter() < deadline:
         if large:  # the first path as soon as possible: one route (the widest margin), copied
-            paths = quick(problem, time.perf_counter())[:size]
+            paths = quick(problem, time.perf_counter(), deadline)[:size]
             if paths:
                 return _fill(problem, paths, size, rng, None, deadline), rrt
-        paths = quick(problem, soft)[:size]
+        paths = quick(problem, soft, deadline)[:size]
     if not paths:
         problem.require_reachable()
     failures = 0
@@ -121,7 +122,7 @@ def grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.Ge
                     paths.append(fallback(problem, rng))
                 return paths, rrt
             if not paths and quick is not None and deadline is not None and time.perf_counter() < deadline:
-                paths = quick(problem, time.perf_counter())[:size]  # a seconds budget's last resort
+                paths = quick(problem, time.perf_counter(), deadline)[:size]  # a seconds budget's last resort
             if paths:  # seeds prove the goal reachable: the search diversifies their copies
                 return _fill(problem, paths, size, rng, None, math.inf), rrt
             raise NoFeasiblePath(
