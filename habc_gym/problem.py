@@ -136,8 +136,11 @@ class Problem:
 
     @cached_property
     def end_clearance(self) -> float:
-        """The lesser clearance of the start and the goal: no start-goal path clears more."""
-        return min(self.clearance(self.start), self.clearance(self.goal))
+        """The lesser clearance of the start and the goal: no start-goal path clears more. Measured
+        once per problem on a tally of its own (no run's checks depend on which run asked first)."""
+        geo = self.geometry.private()
+        return min(float(kernels.segment_mindis_exact(geo, float(p[0]), float(p[1]), float(p[0]), float(p[1])))
+                   for p in (self.start, self.goal))
 
     def path_clearances_capped(self, path: np.ndarray, cap: float | None = None) -> np.ndarray:
         """:meth:`path_clearances` with each clearance capped at ``cap`` (default
