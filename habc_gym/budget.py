@@ -103,9 +103,10 @@ class Budget:
 #: the paths found); with none found yet, RRT* keeps trying until :data:`SEARCH_SHARE`.
 INIT_SHARE = 0.4
 #: On a large map under a seconds budget (a million cells or more), the seed sources wait for the
-#: first path (:data:`~habc_gym.init.population.QUICK_CELLS`): they, and the early polish of their
-#: best path, then run until this share of the budget (the distance field alone may have taken
-#: :data:`INIT_SHARE` of it).
+#: first path (:data:`~habc_gym.init.population.QUICK_CELLS`): they then run until this share of
+#: the budget (the distance field alone may have taken :data:`INIT_SHARE` of it), and the early
+#: polish of their best path until :data:`SEARCH_SHARE` at most (a generation of the search on
+#: such a map gains less than the polish of its chosen route; what the polish leaves goes on at the end).
 JOIN_SHARE = 0.7
 #: The share of a seconds budget by which the search stops (no generation starts that would end
 #: after it, by the last generation's duration): the rest belongs to the polish and the result.

@@ -310,9 +310,9 @@ class HABCGA:
         seeded = self.sources.seed_paths(self.problem, self.config.pop_size, deadline)
         if not seeded:
             if self.config.polish and self.best is not None and self._early is None:
-                self._take(self._polish_early([np.array(self.best.points)], JOIN_SHARE))
+                self._take(self._polish_early([np.array(self.best.points)], SEARCH_SHARE))
             return
-        early = self._polish_early(seeded, JOIN_SHARE)
+        early = self._polish_early(seeded, SEARCH_SHARE)
         self.population.sort(key=lambda ind: ind.objective)
         self.population[len(self.population) - len(seeded):] = [Individual.build(self.problem, p) for p in seeded]
         self.evaluations += len(seeded)
@@ -345,7 +345,8 @@ class HABCGA:
             for ind in self.population:
                 ind.reference = ind.objective
             epsilon = self.budget.fraction(self.generation + 1, self.evaluations, self.seconds, self.checks)
-            ctx = PhaseContext(self.problem, self.rng, epsilon=epsilon, pop_size=self.config.pop_size)
+            ctx = PhaseContext(self.problem, self.rng, epsilon=epsilon, pop_size=self.config.pop_size,
+                               deadline=self.clock.at(SEARCH_SHARE))
             for phase in self.phases:
                 phase.set_per_generation(self._params)
             pop = self.employed(self.population, ctx)

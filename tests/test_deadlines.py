@@ -147,3 +147,19 @@ def test_past_the_polish_deadline_the_vertex_reduction_is_skipped(random_problem
         assert len(result.path) <= max(2, math.ceil(result.length)) or \
             len(result.path) < result.simplify["vertices_before"]
     assert random_problem.path_feasible(np.asarray(result.path))
+
+
+def test_past_its_deadline_the_onlooker_leaves_the_paths_as_they_are(random_problem) -> None:
+    """A generation that reaches the search's deadline (a long shortcut on a large map) stops
+    refining: the onlooker keeps the paths it has not reached, draws nothing and charges nothing."""
+    from habc_gym.phases import ObjectiveGuidedOnlooker, PhaseContext
+
+    planner = HABCGA(random_problem, preset("fast").replace(pop_size=6), Budget(generations=2), seed=4)
+    planner.initialise()
+    pop = list(planner.population)
+    rng = np.random.default_rng(0)
+    ctx = PhaseContext(random_problem, rng, epsilon=0.5, pop_size=6, deadline=time.perf_counter() - 1.0)
+    out = ObjectiveGuidedOnlooker(onlooker_greedy=0.5)(pop, ctx)
+    assert all(a is b for a, b in zip(out, pop, strict=True))
+    assert ctx.evaluations == 0 and not ctx.stats
+    assert rng.random() == np.random.default_rng(0).random()  # no draw was made

@@ -495,10 +495,10 @@ def neck_level(problem: Problem, deadline: float | None = None) -> float | None:
     lo, hi = 0, len(candidates) - 1  # candidates[hi] is the lowest level
     if deadline is not None and time.perf_counter() >= deadline:
         return None
+    if joins(candidates[lo]):  # often: what the endpoints clear (one pass over the grid)
+        return candidates[lo]
     if not joins(candidates[hi]):
         return None
-    if joins(candidates[lo]):
-        return candidates[lo]
     while hi - lo > 1:  # candidates[hi] joins, candidates[lo] does not
         if deadline is not None and time.perf_counter() >= deadline:
             return None

@@ -8,6 +8,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from habc_gym.budget import Deadline
 from habc_gym.individual import Individual
 from habc_gym.params import Configurable, Param
 from habc_gym.problem import Problem
@@ -24,6 +25,9 @@ class PhaseContext:
         epsilon: fraction of the budget used, for the dynamic elite selection.
         evaluations: objective evaluations spent in this generation (phases add to it).
         stats: attempts and successes of each operator in this generation.
+        deadline: a seconds budget's search deadline (:data:`~habc_gym.budget.Deadline`; None
+            under the other budgets): past it the onlooker leaves the paths it has not reached
+            as they are (one length shortcut of a long path on a large map costs tens of ms).
     """
 
     problem: Problem
@@ -32,6 +36,7 @@ class PhaseContext:
     pop_size: int
     evaluations: int = 0
     stats: Counter = field(default_factory=Counter)
+    deadline: Deadline = None
 
     def record(self, operator: str, success: bool) -> None:
         """Count one attempt of ``operator`` and whether it succeeded."""

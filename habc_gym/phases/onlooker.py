@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from habc_gym.budget import passed
 from habc_gym.individual import Individual
 from habc_gym.operators.base import Refiner
 from habc_gym.operators.metric import LengthShortcut, SafetyPush, SmoothnessCut
@@ -26,7 +27,8 @@ GREEDY = Param("onlooker_greedy", 0.0, 1.0, 1.0, per_generation=True,
 class ObjectiveGuidedOnlooker(Phase):
     """For each path, apply the operator of the metric where it is worst relative to the population
     (argmax of the normalised values; ``onlooker_metric="literal"`` takes the printed argmin) and keep the
-    result only if ``f`` improves.
+    result only if ``f`` improves. Past the context's deadline (a seconds budget's) the paths not
+    reached yet are kept as they are.
 
     ``onlooker_greedy`` (an extended per-generation knob; 1 in the paper) is the probability that a
     path gets the operator of its worst metric; otherwise a uniformly drawn metric's operator.
@@ -58,6 +60,9 @@ class ObjectiveGuidedOnlooker(Phase):
         greedy = self.onlooker_greedy
         out: list[Individual] = []
         for ind, which in zip(pop, choice, strict=True):
+            if ctx.deadline is not None and passed(ctx.deadline):  # a seconds budget's search is over
+                out.append(ind)
+                continue
             if greedy < 1.0 and ctx.rng.random() >= greedy:
                 which = ctx.rng.integers(3)
             op = self.refiners[int(which)]
