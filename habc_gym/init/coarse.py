@@ -19,6 +19,7 @@ from __future__ import annotations
 import heapq
 import math
 import time
+import weakref
 
 import numpy as np
 from numba import njit
@@ -241,13 +242,20 @@ def coarse_routes(problem: Problem, until: float | None = None, deadline: float 
     small obstacles, whose gaps are narrower than a block), finer grids are tried at margin 0,
     the block side shrinking by a quarter each time down to 2 px, then the cells themselves
     (:func:`level_route` at :func:`neck_level`, else at ``min_clearance``: corridors narrower than
-    any block). The straight segment alone when it is feasible; an empty list when nothing joins
+    any block). On a map of :data:`LEVEL_CELLS` cells or more the route at the neck level comes
+    first (:func:`neck_route`: on a 4000 x 4000 map about what the blocks cost, and the widest
+    route). The straight segment alone when it is feasible; an empty list when nothing joins
     the start to the goal, or where ``deadline`` (a ``time.perf_counter()`` value) passed first
     (no grid or cell search starts after it; a cell search stops at it). The chains come from a
     weighted A* (:data:`FIRST_WEIGHT`: a first path in a few ms on a 4000 x 4000 map). Reads only
     the distance field, never ``Problem.sampling_cells``."""
     if problem.segment_clears(problem.start, problem.goal):
         return [np.array([problem.start, problem.goal], dtype=np.float64)]
+    if block is None and problem.grid.height * problem.grid.width >= LEVEL_CELLS:
+        neck = neck_route(problem, deadline)  # the widest route: about what the blocks cost here
+        if neck is not None and neck[1] is not None:
+            return [neck[1]]
+
     def late() -> bool:
         return deadline is not None and time.perf_counter() >= deadline
 
@@ -542,19 +550,27 @@ class LevelRoutes:
         """Routes at the neck level and below (see the class docstring), best score first."""
         if not isinstance(deadline, float) or problem.grid.height * problem.grid.width < self.min_cells:
             return []
-        top = neck_level(problem, deadline)
-        if top is None:
+        neck = neck_route(problem, deadline)
+        if neck is None:
             return []
-        ladder = [v for v in levels(problem) if v <= top + 1e-12]
+        top, first, took = neck
         w = problem.weights
         found: list[tuple[float, np.ndarray]] = []
         below = math.inf  # the next route's level is at most this (a rung LEVEL_RATIO down)
-        for level in ladder:
-            if len(found) >= self.count or (found and time.perf_counter() >= deadline):
+        if first is not None:
+            metrics = problem.exact_metrics(first)
+            if metrics is not None:
+                found.append((w.length * metrics.length + w.safety / metrics.mindis, first))
+                below = LEVEL_RATIO * top
+        for level in (v for v in levels(problem) if v < top - 1e-12):
+            # another rung only with room for two more such searches: its own and the polish's
+            if len(found) >= self.count or (found and deadline - time.perf_counter() < 2.0 * took):
                 break
             if level > below:
                 continue
+            t0 = time.perf_counter()
             path = level_route(problem, level, deadline=deadline)
+            took = max(took, time.perf_counter() - t0)
             if path is None:
                 continue
             metrics = problem.exact_metrics(path)
@@ -563,3 +579,32 @@ class LevelRoutes:
                 below = LEVEL_RATIO * level
         found.sort(key=lambda item: item[0])
         return [path for _, path in found]
+
+
+#: problem -> (its neck level, the route there or None, the seconds they took); kept with the problem.
+_NECKS: weakref.WeakKeyDictionary[Problem, tuple[float, np.ndarray | None, float]] = weakref.WeakKeyDictionary()
+
+
+def neck_route(problem: Problem, deadline: float | None = None) -> tuple[float, np.ndarray | None, float] | None:
+    """:func:`neck_level`, the route at it (:func:`level_route` with :data:`FIRST_WEIGHT`; at a
+    lower level where the exact diagonals do not follow the 8-connected test) and the seconds they
+    took, computed once per problem (the first path of a large map and the first of its level
+    routes); None where no level joins start and goal, or where ``deadline`` passed first (then
+    nothing is kept)."""
+    if problem in _NECKS:
+        return _NECKS[problem]
+    t0 = time.perf_counter()
+    top = neck_level(problem, deadline)
+    if top is None:
+        return None
+    path = None
+    for level in (v for v in levels(problem) if v <= top + 1e-12):
+        path = level_route(problem, level, FIRST_WEIGHT, deadline)
+        if path is not None:
+            top = level
+            break
+        if deadline is not None and time.perf_counter() >= deadline:
+            return None
+    _NECKS[problem] = (top, path, time.perf_counter() - t0)
+    return _NECKS[problem]
+
