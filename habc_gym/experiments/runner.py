@@ -249,7 +249,8 @@ def run_experiment(config: ExperimentConfig, out: str | Path, *, workers: int | 
         if config.budget.seconds is not None and (n_workers > 1 or backend == "ray"):
             print(f"note: a wall-clock budget with {n_workers} parallel workers ({backend}): timings are noisy; "
                   "--workers 1 is the paper's setting", file=log)
-        extra = {"config_sha256": config_digest(resolved), "backend": backend, "workers": n_workers, "host": platform.node()}
+        extra = {"config_sha256": config_digest(resolved), "backend": backend, "workers": n_workers,
+                 "host": platform.node()}
         bar = _bar(len(config.runs), before, progress, log)
         try:
             for record in stream:

@@ -6,4 +6,5 @@ from habc_gym.init.roadmap import Roadmap, RoadmapRestart
 from habc_gym.init.rrt_star import RRTStar
 from habc_gym.init.sources import RRTRuns, Sources
 
-__all__ = ["RRTRuns", "RRTStar", "Roadmap", "RoadmapRestart", "Sources", "best_of", "best_of_counted", "grow_population"]
+__all__ = ["RRTRuns", "RRTStar", "Roadmap", "RoadmapRestart", "Sources", "best_of", "best_of_counted",
+           "grow_population"]
