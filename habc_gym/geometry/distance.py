@@ -8,6 +8,7 @@ map pixel ``(x, y)`` is padded cell ``[y + 1, x + 1]``.
 from __future__ import annotations
 
 import math
+import os
 import time
 
 import numpy as np
@@ -69,27 +70,26 @@ def _row_pass(fr, fc, dist, n, coor, g):
         dist[ii] = math.sqrt(delta1)
 
 
-@njit(cache=True)
-def _columns_down(obstacle, near_y, r0, r1):
-    """Rows ``r0 .. r1 - 1`` of the column pass's first sweep (top down): each cell's nearest
-    obstacle above it in its column, or itself (-1: none). Row ``r0 - 1`` must be done."""
-    w = obstacle.shape[1]
+@njit(cache=True, nogil=True)
+def _columns_down(obstacle, near_y, r0, r1, c0, c1):
+    """Rows ``r0 .. r1 - 1``, columns ``c0 .. c1 - 1``, of the column pass's first sweep (top
+    down): each cell's nearest obstacle above it in its column, or itself (-1: none). Row ``r0 - 1``
+    must be done."""
     for r in range(r0, r1):
-        for c in range(w):
+        for c in range(c0, c1):
             if obstacle[r, c]:
                 near_y[r, c] = r
             else:
                 near_y[r, c] = near_y[r - 1, c] if r > 0 else -1
 
 
-@njit(cache=True)
-def _columns_up(obstacle, near_y, below, r0, r1):
-    """Rows ``r1 - 1`` down to ``r0`` of the column pass's second sweep: the nearest obstacle of
-    the column, the upper one on a tie; ``below`` holds each column's nearest obstacle row below
-    the rows done (-1: none) and is kept up to date."""
-    w = obstacle.shape[1]
+@njit(cache=True, nogil=True)
+def _columns_up(obstacle, near_y, below, r0, r1, c0, c1):
+    """Rows ``r1 - 1`` down to ``r0``, columns ``c0 .. c1 - 1``, of the column pass's second sweep:
+    the nearest obstacle of the column, the upper one on a tie; ``below`` holds each column's
+    nearest obstacle row below the rows done (-1: none) and is kept up to date."""
     for r in range(r1 - 1, r0 - 1, -1):
-        for c in range(w):
+        for c in range(c0, c1):
             if obstacle[r, c]:
                 below[c] = r
             up = near_y[r, c]
@@ -98,7 +98,7 @@ def _columns_up(obstacle, near_y, below, r0, r1):
                 near_y[r, c] = down
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _rows(near_y, near_x, dist, g, r0, r1):
     """Rows ``r0 .. r1 - 1`` of the row pass (:func:`_row_pass`), with the distances."""
     w = near_y.shape[1]
@@ -122,8 +122,8 @@ def _feature_transform(obstacle):
     h, w = obstacle.shape
     near_y = np.empty((h, w), dtype=np.int32)
     near_x = np.empty((h, w), dtype=np.int32)
-    _columns_down(obstacle, near_y, 0, h)
-    _columns_up(obstacle, near_y, np.full(w, -1, dtype=np.int32), 0, h)
+    _columns_down(obstacle, near_y, 0, h, 0, w)
+    _columns_up(obstacle, near_y, np.full(w, -1, dtype=np.int32), 0, h, 0, w)
     dist = np.empty((h, w))
     _rows(near_y, near_x, dist, np.empty(w, dtype=np.int64), 0, h)
     return dist, near_y, near_x
@@ -131,6 +131,10 @@ def _feature_transform(obstacle):
 
 #: Under a deadline the field is computed this many cells at a time, the clock read between bands.
 FIELD_BAND_CELLS = 1_000_000
+#: Under a deadline the field's bands run on this many threads at most (the machine's cores
+#: permitting): its kernels release the GIL, the columns of the first pass and the rows of the
+#: second are independent, and a 4000 x 4000 field is most of a one-second budget.
+FIELD_THREADS = 2
 
 
 class FieldTimeout(Exception):
@@ -138,22 +142,53 @@ class FieldTimeout(Exception):
 
 
 def _banded_transform(obstacle: np.ndarray, deadline: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`_feature_transform` a band of rows at a time, the clock read between bands (the same
-    arrays, bit for bit); :class:`FieldTimeout` once ``deadline`` (``time.perf_counter()``) passes."""
+    """:func:`_feature_transform` a band of rows at a time, the clock read between bands, on up to
+    :data:`FIELD_THREADS` threads (each its own columns in the column pass, its own rows in the row
+    pass: the same arrays, bit for bit); :class:`FieldTimeout` once ``deadline``
+    (``time.perf_counter()``) passes."""
+    from concurrent.futures import ThreadPoolExecutor
+
     h, w = obstacle.shape
-    band = max(1, FIELD_BAND_CELLS // max(w, 1))
+    workers = max(1, min(FIELD_THREADS, os.cpu_count() or 1, w, h))
+    band = max(1, FIELD_BAND_CELLS // max(w // workers, 1))
     near_y = np.empty((h, w), dtype=np.int32)
     near_x = np.empty((h, w), dtype=np.int32)
     dist = np.empty((h, w))
     below = np.full(w, -1, dtype=np.int32)
-    g = np.empty(w, dtype=np.int64)
-    steps = [(_columns_down, (obstacle, near_y), r0, min(r0 + band, h)) for r0 in range(0, h, band)]
-    steps += [(_columns_up, (obstacle, near_y, below), max(r1 - band, 0), r1) for r1 in range(h, 0, -band)]
-    steps += [(_rows, (near_y, near_x, dist, g), r0, min(r0 + band, h)) for r0 in range(0, h, band)]
-    for kernel, arrays, r0, r1 in steps:
-        if time.perf_counter() >= deadline:
-            raise FieldTimeout
-        kernel(*arrays, r0, r1)
+    cuts = [w * k // workers for k in range(workers + 1)]
+    late = []
+
+    def columns(c0: int, c1: int) -> None:
+        for r0 in range(0, h, band):
+            if late or time.perf_counter() >= deadline:
+                late.append(True)
+                return
+            _columns_down(obstacle, near_y, r0, min(r0 + band, h), c0, c1)
+        for r1 in range(h, 0, -band):
+            if late or time.perf_counter() >= deadline:
+                late.append(True)
+                return
+            _columns_up(obstacle, near_y, below, max(r1 - band, 0), r1, c0, c1)
+
+    def rows(k: int) -> None:
+        g = np.empty(w, dtype=np.int64)
+        for r0 in range(k * band, h, workers * band):
+            if late or time.perf_counter() >= deadline:
+                late.append(True)
+                return
+            _rows(near_y, near_x, dist, g, r0, min(r0 + band, h))
+
+    if workers == 1:
+        columns(0, w)
+        if not late:
+            rows(0)
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            list(pool.map(columns, cuts[:-1], cuts[1:]))
+            if not late:
+                list(pool.map(rows, range(workers)))
+    if late:
+        raise FieldTimeout
     return dist, near_y, near_x
 
 

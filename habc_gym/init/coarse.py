@@ -448,8 +448,10 @@ def level_route(problem: Problem, level: float, weight: float = LEVEL_WEIGHT,
     if len(seeds) == 0 or len(targets) == 0:
         return None
     n = h * w
-    best = np.empty(n)
-    came = np.empty(n, dtype=np.int64)
+    # float32 distances and int32 links (a route's length to 1e-3 is plenty for its choice): the
+    # pages a search touches on a 16 M-cell map are the first call's dearest part
+    best = np.empty(n, dtype=np.float32)
+    came = np.empty(n, dtype=np.int32 if n < 2**31 else np.int64)
     seen = np.zeros(n, dtype=np.uint8)
     keys, cells = np.empty(HEAP_START), np.empty(HEAP_START, dtype=np.int64)
     gx, gy = float(problem.goal[0]), float(problem.goal[1])
