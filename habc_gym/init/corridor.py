@@ -41,6 +41,7 @@ from scipy.spatial import cKDTree
 from habc_gym.budget import Deadline, passed
 from habc_gym.geometry.kernels import HALF_DIAG, length_and_smoothness
 from habc_gym.init.coarse import pull_taut
+from habc_gym.init.population import QUICK_CELLS
 from habc_gym.init.roadmap import Graph, Roadmap, RoadmapRestart, _feasible_pairs
 from habc_gym.operators.polish import raise_clearance, resample
 from habc_gym.params import Configurable, Param
@@ -289,7 +290,10 @@ class CorridorSource(Configurable):
         problem, whose budgets may differ."""
         built = _CORRIDORS.setdefault(problem, {})
         key = self._key(problem)
-        roadmap = self.roadmaps.roadmap(problem)
+        # on a large map (its seeds wait for the first path) the roadmap is dear: one not done by
+        # the seeds' deadline would take the time their polish needs
+        large = problem.grid.height * problem.grid.width >= QUICK_CELLS
+        roadmap = self.roadmaps.roadmap(problem, deadline if large else None)
         if key not in built:
             tally = np.zeros_like(problem.geometry.tally)
             found: Corridors | None = None

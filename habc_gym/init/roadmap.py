@@ -612,7 +612,7 @@ class RoadmapRestart(Configurable):
         return (self.deadline is None or self.built(problem)
                 or affords(self.deadline, ROADMAP_FIELDS * problem.field_seconds))
 
-    def roadmap(self, problem: Problem) -> Roadmap:
+    def roadmap(self, problem: Problem, deadline: object = None) -> Roadmap:
         """The roadmap of ``problem``, built once per problem and settings and shared by every
         source (an environment's episodes on one instance reuse it). Every source pays its
         building cost (:attr:`Roadmap.tally`) into the problem's tally once, on first use, whether
@@ -620,14 +620,19 @@ class RoadmapRestart(Configurable):
         came before it on the same problem. Under a deadline (a seconds budget) the building
         stops there (:class:`RoadmapTimeout`): this source then has a roadmap that joins nothing
         (:func:`unfinished`; its draws fall back to RRT*, the corridors find none), and nothing is
-        kept for other runs."""
+        kept for other runs. ``deadline``: an earlier time (a ``time.perf_counter()`` value) by
+        which this building must end (the seed sources' own, under a seconds budget; other kinds
+        of deadline are ignored here)."""
         key = self.key(problem)
         built = _ROADMAPS.setdefault(problem, {})
         if key not in built:
             if (id(problem), *key) in self._late:
                 return self._late[(id(problem), *key)]
+            until = self.deadline
+            if isinstance(deadline, float) and until is not None:
+                until = min(until, deadline)
             try:
-                built[key] = Roadmap(problem, *key, deadline=self.deadline)
+                built[key] = Roadmap(problem, *key, deadline=until)
             except RoadmapTimeout:  # not done by the deadline: none for this run (nothing is kept for others)
                 self._late[(id(problem), *key)] = unfinished(problem)
                 return self._late[(id(problem), *key)]
