@@ -340,22 +340,23 @@ def _heap_pop(keys, cells, size):
 
 
 @njit(cache=True)
-def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, best, came, seen, keys, cells, state,
+def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, best, seen, keys, cells, state,
                  max_pops):
     """A slice of a weighted A* over the map cells whose centres clear ``level``: 8-connected, a
     diagonal step exactly checked (:func:`segment_clears` at ``level``), an axis step free (the
     nearest point of an axis-parallel unit segment to a lattice point is an end, so it clears what
-    its two centres clear). ``seen[k]`` is 1 for the cells whose ``best``/``came`` hold values
-    and 2 once a cell is expanded (the rest of those arrays is never read: a large map's search
-    touches a band of its memory); an expanded cell is never opened again (with ``weight`` above
-    1 the estimate is not consistent, and re-expanding cost ten times the search on an indoor
-    map; the route stays within ``weight`` times the shortest), and the first goal-side cell
-    expanded ends the search. The open cells wait in a binary heap on two arrays (``keys``,
-    ``cells``: estimate and cell, stale entries skipped when popped; heapq over numba's typed
-    list, which a resumable search needs, cost a few microseconds a push). ``state`` is ``[goal
-    distance, goal cell, heap size]``. Returns 0 when ``max_pops`` pops were made, 1 when the goal
-    side was reached, 2 when no cell is left, 3 when the heap arrays are full (the caller grows
-    them and calls again)."""
+    its two centres clear). ``seen[k]`` is 0 for a cell not reached, else the step that reached it
+    (``3 * (dr + 1) + (dc + 1) + 1``; 5 at a seed), plus 16 once it is expanded: one byte a cell,
+    with ``best`` (float32) the only other array the search writes, and only where it goes (a large
+    map's first search pays for every page it touches). An expanded cell is never opened again
+    (with ``weight`` above 1 the estimate is not consistent, and re-expanding cost ten times the
+    search on an indoor map; the route stays within ``weight`` times the shortest), and the first
+    goal-side cell expanded ends the search. The open cells wait in a binary heap on two arrays
+    (``keys``, ``cells``: estimate and cell, stale entries skipped when popped; heapq over numba's
+    typed list, which a resumable search needs, cost a few microseconds a push). ``state`` is
+    ``[goal distance, goal cell, heap size]``. Returns 0 when ``max_pops`` pops were made, 1 when
+    the goal side was reached, 2 when no cell is left, 3 when the heap arrays are full (the caller
+    grows them and calls again)."""
     hgt, wid = clear.shape
     sq2 = math.sqrt(2.0)
     size = np.int64(state[2])
@@ -367,10 +368,10 @@ def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, best, 
         k = _heap_pop(keys, cells, size)
         size -= 1
         pops += 1
-        if seen[k] == 2:
+        if seen[k] >= 16:
             continue
-        seen[k] = 2
-        d = best[k]
+        seen[k] |= 16
+        d = float(best[k])
         r = k // wid
         c = k - r * wid
         for t in range(targets.shape[0]):
@@ -388,32 +389,52 @@ def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, best, 
                 if nr < 0 or nr >= hgt or nc < 0 or nc >= wid or clear[nr, nc] < level:
                     continue
                 q = nr * wid + nc
+                mark = seen[q]
                 nd = d + (sq2 if dr != 0 and dc != 0 else 1.0)
-                if seen[q] == 2 or (seen[q] == 1 and nd >= best[q]):
+                if mark >= 16 or (mark != 0 and nd >= best[q]):
                     continue
                 if dr != 0 and dc != 0 and not segment_clears(geo, float(c), float(r), float(nc), float(nr), level):
                     continue
-                seen[q] = 1
+                seen[q] = 3 * (dr + 1) + (dc + 1) + 1
                 best[q] = nd
-                came[q] = k
                 size = _heap_push(keys, cells, size, nd + weight * math.hypot(nc - gx, nr - gy), q)
     state[2] = size
     return 2
 
 
 @njit(cache=True)
-def _seed_heap(keys, cells, state, seeds, seed_cost, best, came, seen, wid, weight, gx, gy):
+def _seed_heap(keys, cells, state, seeds, seed_cost, best, seen, wid, weight, gx, gy):
     """Start :func:`_cell_search` from the ``seeds`` cells at distances ``seed_cost``."""
     size = np.int64(state[2])
     for i in range(seeds.shape[0]):
         k = seeds[i]
         best[k] = seed_cost[i]
-        came[k] = -1
-        seen[k] = 1
+        seen[k] = 5
         r = k // wid
         c = k - r * wid
         size = _heap_push(keys, cells, size, seed_cost[i] + weight * math.hypot(c - gx, r - gy), k)
     state[2] = size
+
+
+@njit(cache=True)
+def _unwind_steps(seen, end, wid):
+    """The ``(row, col)`` cells from the search's seed to ``end``, seed first, following the steps
+    :func:`_cell_search` marked in ``seen``."""
+    length = 1
+    k = end
+    while (seen[k] & 15) != 5:
+        code = (seen[k] & 15) - 1
+        k -= (code // 3 - 1) * wid + (code % 3 - 1)
+        length += 1
+    out = np.empty((length, 2), dtype=np.int64)
+    k = end
+    for i in range(length - 1, -1, -1):
+        out[i, 0] = k // wid
+        out[i, 1] = k - (k // wid) * wid
+        code = (seen[k] & 15) - 1
+        if code != 4:
+            k -= (code // 3 - 1) * wid + (code % 3 - 1)
+    return out
 
 
 def _ends(problem: Problem, point: np.ndarray, level: float) -> tuple[np.ndarray, np.ndarray]:
@@ -438,8 +459,6 @@ def level_route(problem: Problem, level: float, weight: float = LEVEL_WEIGHT,
     cells whose centres clear it (:func:`_cell_search`), pulled taut into exactly checked segments
     that clear it too; None when those cells do not join the two ends, or once ``deadline`` (a
     ``time.perf_counter()`` value) has passed. Deterministic (no random numbers)."""
-    from habc_gym.init._chain import unwind
-
     level = max(float(level), problem.min_clearance)
     clear = problem.field.map_clearance
     h, w = clear.shape
@@ -448,28 +467,27 @@ def level_route(problem: Problem, level: float, weight: float = LEVEL_WEIGHT,
     if len(seeds) == 0 or len(targets) == 0:
         return None
     n = h * w
-    # float32 distances and int32 links (a route's length to 1e-3 is plenty for its choice): the
-    # pages a search touches on a 16 M-cell map are the first call's dearest part
+    # float32 distances (a route's length to 1e-3 is plenty for its choice) and one byte of state:
+    # the pages a search touches on a 16 M-cell map are the first call's dearest part
     best = np.empty(n, dtype=np.float32)
-    came = np.empty(n, dtype=np.int32 if n < 2**31 else np.int64)
     seen = np.zeros(n, dtype=np.uint8)
     keys, cells = np.empty(HEAP_START), np.empty(HEAP_START, dtype=np.int64)
     gx, gy = float(problem.goal[0]), float(problem.goal[1])
     state = np.array([np.inf, -1.0, 0.0])
-    _seed_heap(keys, cells, state, seeds, seed_cost, best, came, seen, w, float(weight), gx, gy)
+    _seed_heap(keys, cells, state, seeds, seed_cost, best, seen, w, float(weight), gx, gy)
     while True:
         if deadline is not None and time.perf_counter() >= deadline:
             return None
         status = _cell_search(problem.geometry.args, clear, level, float(weight), gx, gy, targets, target_cost,
-                              best, came, seen, keys, cells, state, POPS_PER_CALL)
+                              best, seen, keys, cells, state, POPS_PER_CALL)
         if status == 3:  # the heap's arrays are full: twice as long, the entries kept
             keys, cells = np.concatenate([keys, np.empty_like(keys)]), np.concatenate([cells, np.empty_like(cells)])
         elif status != 0:
             break
     if state[1] < 0:
         return None
-    cells = unwind(came, int(state[1]), w)
-    points = np.vstack([problem.start, cells[:, ::-1].astype(np.float64), problem.goal])
+    chain = _unwind_steps(seen, int(state[1]), w)
+    points = np.vstack([problem.start, chain[:, ::-1].astype(np.float64), problem.goal])
     path = pull_taut(problem, points, level)
     path[0], path[-1] = problem.start, problem.goal
     if len(path) < 2 or (problem.path_clearances_capped(path) < 0.0).any():  # a piece shorter than min_segment
