@@ -340,6 +340,8 @@ class HABCGA:
         if self._deferred:  # charged to the run, but not timed as this generation's length (has_next)
             with self.meter.counting():
                 self._join_seeds()
+            if self.clock.left(SEARCH_SHARE) <= 0:  # the seeds and their polish took the search's time
+                return Counter()
         t0 = time.perf_counter()
         with self.meter.counting():
             for ind in self.population:
