@@ -548,8 +548,10 @@ LEVEL_RATIO = 0.85
 class LevelRoutes:
     """A seed source for large maps under a seconds budget: :func:`level_route` at the highest
     level the cells join start and goal at (:func:`neck_level`; one level lower where the exact
-    diagonals do not follow the 8-connected test), then at levels :data:`LEVEL_RATIO` below each
-    other while ``deadline`` has not passed, best route score first. On a map of
+    diagonals do not follow the 8-connected test; the first path's route there, found with
+    :data:`FIRST_WEIGHT`, and again with :data:`LEVEL_WEIGHT`, shorter), then at levels
+    :data:`LEVEL_RATIO` below each other, each with room for two more such searches before
+    ``deadline``, best route score first. On a map of
     :data:`LEVEL_CELLS` cells or more the medial-axis roadmap of the corridors costs more than the
     distance field (on a 4000 x 4000 map dense with small obstacles 1.3 s, where the field takes
     0.4 and a cell search at one level 0.1); on smaller maps the corridors (shorter routes that
@@ -563,7 +565,7 @@ class LevelRoutes:
     """
 
     def __init__(self, count: int = 3, min_cells: int = LEVEL_CELLS) -> None:
-        self.count = int(count)
+        self.count = int(count)  # levels, the neck's two routes counting as one
         self.min_cells = int(min_cells)
 
     def paths(self, problem: Problem, deadline: object) -> list[np.ndarray]:
@@ -582,9 +584,17 @@ class LevelRoutes:
             if metrics is not None:
                 found.append((w.length * metrics.length + w.safety / metrics.mindis, first))
                 below = LEVEL_RATIO * top
+            # the neck's route again with the closer estimate (a shorter route at the same level)
+            if LEVEL_WEIGHT < FIRST_WEIGHT and deadline - time.perf_counter() >= 2.0 * took:
+                t0 = time.perf_counter()
+                path = level_route(problem, top, deadline=deadline)
+                took = max(took, time.perf_counter() - t0)
+                metrics = None if path is None else problem.exact_metrics(path)
+                if metrics is not None:
+                    found.append((w.length * metrics.length + w.safety / metrics.mindis, path))
         for level in (v for v in levels(problem) if v < top - 1e-12):
             # another rung only with room for two more such searches: its own and the polish's
-            if len(found) >= self.count or (found and deadline - time.perf_counter() < 2.0 * took):
+            if len(found) > self.count or (found and deadline - time.perf_counter() < 2.0 * took):
                 break
             if level > below:
                 continue

@@ -224,4 +224,4 @@ def test_level_routes_clear_their_level_and_the_neck_is_the_highest_joined(make_
     assert LevelRoutes(min_cells=0).paths(problem, None) == []  # no seconds budget: none
     routes = LevelRoutes(min_cells=0).paths(problem, far)
     clear = [problem.exact_metrics(p).mindis for p in routes]
-    assert len(routes) == 3 and max(clear) >= 3.0 - 1e-9 and all(m >= 1.0 for m in clear)
+    assert 3 <= len(routes) <= 4 and max(clear) >= 3.0 - 1e-9 and all(m >= 1.0 for m in clear)
