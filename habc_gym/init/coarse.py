@@ -242,20 +242,15 @@ def coarse_routes(problem: Problem, until: float | None = None, deadline: float 
     small obstacles, whose gaps are narrower than a block), finer grids are tried at margin 0,
     the block side shrinking by a quarter each time down to 2 px, then the cells themselves
     (:func:`level_route` at :func:`neck_level`, else at ``min_clearance``: corridors narrower than
-    any block). On a map of :data:`LEVEL_CELLS` cells or more the route at the neck level comes
-    first (:func:`neck_route`: on a 4000 x 4000 map about what the blocks cost, and the widest
-    route). The straight segment alone when it is feasible; an empty list when nothing joins
+    any block). On a map of :data:`LEVEL_CELLS` cells or more where no margin joins them, the
+    route at the neck level comes before the finer grids (:func:`neck_route`: on a 4000 x 4000 map
+    dense with small obstacles less than they cost, and the widest route). The straight segment alone when it is feasible; an empty list when nothing joins
     the start to the goal, or where ``deadline`` (a ``time.perf_counter()`` value) passed first
     (no grid or cell search starts after it; a cell search stops at it). The chains come from a
     weighted A* (:data:`FIRST_WEIGHT`: a first path in a few ms on a 4000 x 4000 map). Reads only
     the distance field, never ``Problem.sampling_cells``."""
     if problem.segment_clears(problem.start, problem.goal):
         return [np.array([problem.start, problem.goal], dtype=np.float64)]
-    if block is None and problem.grid.height * problem.grid.width >= LEVEL_CELLS:
-        neck = neck_route(problem, deadline)  # the widest route: about what the blocks cost here
-        if neck is not None and neck[1] is not None:
-            return [neck[1]]
-
     def late() -> bool:
         return deadline is not None and time.perf_counter() >= deadline
 
@@ -267,6 +262,10 @@ def coarse_routes(problem: Problem, until: float | None = None, deadline: float 
         path = grid.route(margin, FIRST_WEIGHT) if grid.joins(margin) else None
         if path is not None and not (paths and np.array_equal(path, paths[-1])):
             paths.append(path)
+    if not paths and block is None and problem.grid.height * problem.grid.width >= LEVEL_CELLS and not late():
+        neck = neck_route(problem, deadline)  # the widest route: less than the finer grids cost here
+        if neck is not None and neck[1] is not None:
+            return [neck[1]]
     side = grid.block
     while not paths and side > 2 and not late():
         side = max(2, min(side - 1, (3 * side) // 4))
