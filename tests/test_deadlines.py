@@ -163,3 +163,33 @@ def test_past_its_deadline_the_onlooker_leaves_the_paths_as_they_are(random_prob
     assert all(a is b for a, b in zip(out, pop, strict=True))
     assert ctx.evaluations == 0 and not ctx.stats
     assert rng.random() == np.random.default_rng(0).random()  # no draw was made
+
+
+def test_a_polish_cut_by_deadlines_and_resumed_goes_on_from_where_it_stood(random_problem) -> None:
+    """The polish is a job (PolishJob): cut by deadlines and advanced again it goes on from where it
+    stood (a cut widening or relaxation starts its pushes or sweeps again from the path it left),
+    its best never worse than before the cut, feasible, done in the end and about as good as an
+    uncut polish."""
+    z = _polish_input(random_problem)
+    whole, _ = BandPolish()(random_problem, z, None)
+    for cut in (40, 150, 600):
+        job = BandPolish().start(random_problem, z)
+        calls = [0]
+
+        def soon(cut: int = cut) -> bool:  # a checks-budget-like deadline: passes after `cut` looks
+            calls[0] += 1
+            return calls[0] > cut
+
+        job.advance(soon)
+        assert job.best.objective <= z.objective
+        assert random_problem.path_feasible(np.array(job.best.points))
+        best = job.best.objective
+        for _ in range(10_000):
+            if job.done:
+                break
+            calls[0] = 0
+            job.advance(soon)
+            assert job.best.objective <= best
+            best = job.best.objective
+        assert job.done and random_problem.path_feasible(np.array(job.best.points))
+        assert job.best.objective <= 1.01 * whole.objective
