@@ -176,7 +176,7 @@ def test_a_polish_cut_by_deadlines_and_resumed_goes_on_from_where_it_stood(rando
         job = BandPolish().start(random_problem, z)
         calls = [0]
 
-        def soon(cut: int = cut) -> bool:  # a checks-budget-like deadline: passes after `cut` looks
+        def soon(cut: int = cut, calls: list[int] = calls) -> bool:  # passes after `cut` looks
             calls[0] += 1
             return calls[0] > cut
 

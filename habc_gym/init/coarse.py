@@ -244,9 +244,10 @@ def coarse_routes(problem: Problem, until: float | None = None, deadline: float 
     (:func:`level_route` at :func:`neck_level`, else at ``min_clearance``: corridors narrower than
     any block). On a map of :data:`LEVEL_CELLS` cells or more where no margin joins them, the
     route at the neck level comes before the finer grids (:func:`neck_route`: on a 4000 x 4000 map
-    dense with small obstacles less than they cost, and the widest route). The straight segment alone when it is feasible; an empty list when nothing joins
-    the start to the goal, or where ``deadline`` (a ``time.perf_counter()`` value) passed first
-    (no grid or cell search starts after it; a cell search stops at it). The chains come from a
+    dense with small obstacles less than they cost, and the widest route). The straight segment
+    alone when it is feasible; an empty list when nothing joins the start to the goal, or where
+    ``deadline`` (a ``time.perf_counter()`` value) passed first (no grid or cell search starts
+    after it; a cell search stops at it). The chains come from a
     weighted A* (:data:`FIRST_WEIGHT`: a first path in a few ms on a 4000 x 4000 map). Reads only
     the distance field, never ``Problem.sampling_cells``."""
     if problem.segment_clears(problem.start, problem.goal):
