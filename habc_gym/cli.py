@@ -19,7 +19,7 @@ from typing import Any, NoReturn
 
 import yaml
 
-from habc_gym.defaults import CARDLESS_POLICY_PRESET, ENTRIES, PLAN_PRESET
+from habc_gym.defaults import CARDLESS_POLICY_PRESET, ENTRIES, MIN_CLEARANCE, PLAN_PRESET
 from habc_gym.errors import HabcError, InputError, NoFeasiblePath
 from habc_gym.grid.gridmap import GridMap
 
@@ -113,7 +113,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", type=Path, help="YAML file of planner settings (overrides the preset)")
     p.add_argument("--set", dest="overrides", action="append", type=key_value, default=[], metavar="KEY=VALUE",
                    help="override one planner setting, e.g. --set pop_size=30 (repeatable)")
-    p.add_argument("--min-clearance", type=_positive_float, help="robot radius in px (default 1)")
+    p.add_argument("--min-clearance", type=_positive_float, help=f"robot radius in px (default {MIN_CLEARANCE:g})")
     p.add_argument("--unknown", choices=("occupied", "free"), default="occupied",
                    help="how unknown cells of ROS maps count (default occupied)")
     p.add_argument("--max-vertices", type=_vertex_count, metavar="N",
@@ -122,6 +122,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, help="write the result JSON here")
     p.add_argument("--figure", type=Path,
                    help=f"write a picture of the path here ({', '.join(FIGURE_SUFFIXES)})")
+    p.add_argument("--certify", action="store_true",
+                   help="after the run (outside its budget) compute the lower bound of f (habc-gym bound's) and "
+                        "add lower_bound and gap = f / lower_bound - 1 to the result and the output line")
     p.add_argument("--quiet", action="store_true", help="print nothing on success (no progress line either)")
     p.add_argument("--policy", default="paper", metavar="paper|learned|PATH.zip",
                    help="policy of the per-generation knobs: paper (the preset's fixed settings, default), "
@@ -130,10 +133,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bound", help="lower bounds of f on a map or built-in instances (corridor and w1 L* + w2 / C*)")
     b.add_argument("map", nargs="?", help="map file (as for plan)")
-    b.add_argument("--instance", nargs="+", metavar="NAME", help="built-in instances, or 'all'")
+    b.add_argument("--instance", nargs="+", metavar="NAME", help="built-in instances, or 'paper' (all 24)")
     b.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"), help="start pixel")
     b.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"), help="goal pixel")
-    b.add_argument("--min-clearance", type=_positive_float, default=1.0, help="robot radius in px (default 1)")
+    b.add_argument("--min-clearance", type=_positive_float, default=MIN_CLEARANCE,
+                   help=f"robot radius in px (default {MIN_CLEARANCE:g})")
     b.add_argument("--unknown", choices=("occupied", "free"), default="occupied",
                    help="how unknown cells of ROS maps count (default occupied)")
     b.add_argument("--json", action="store_true", help="print one JSON object per line")
@@ -153,8 +157,7 @@ _RL_COMMANDS = {
 
 def _plan(args: argparse.Namespace) -> int:
     from habc_gym.api import plan
-    from habc_gym.config import PlannerConfig
-    from habc_gym.defaults import run_settings
+    from habc_gym.config import PlannerConfig, check_keys
 
     if args.instance is None and args.map is None:
         raise InputError("plan: expected a MAP file or --instance NAME")
@@ -172,8 +175,8 @@ def _plan(args: argparse.Namespace) -> int:
         overrides["min_clearance"] = args.min_clearance
     if args.max_vertices is not None:
         overrides["max_vertices"] = args.max_vertices
-    config = run_settings("plan", preset=args.preset, policy=args.policy, overrides=overrides,
-                          config=PlannerConfig.from_yaml(args.config) if args.config else None).config
+    check_keys(overrides)  # a planner setting each: plan() takes them as keywords and resolves them once
+    config = PlannerConfig.from_yaml(args.config) if args.config else None
     grid = _grid_for(args)
     if args.scen is not None:
         args.start, args.goal = _scenario(args.scen, args.scen_index, grid, Path(args.map).name)
@@ -187,10 +190,10 @@ def _plan(args: argparse.Namespace) -> int:
             resolve_policy(args.policy)
     progress = None if args.quiet or not _is_terminal(sys.stderr) else Progress(sys.stderr)
     try:
-        result = plan(grid, args.start, args.goal, instance=args.instance, config=config,
+        result = plan(grid, args.start, args.goal, instance=args.instance, preset=args.preset, config=config,
                       generations=args.generations, evaluations=args.evaluations, seconds=args.seconds,
                       checks=args.checks, seed=args.seed, unknown=args.unknown, policy=args.policy,
-                      callback=progress)
+                      callback=progress, certify=args.certify, **overrides)
     except NoFeasiblePath as exc:
         if args.out is not None:
             _write_json(args.out, {"feasible": False, "reason": str(exc), "map": args.map, "instance": args.instance,
@@ -223,7 +226,10 @@ def _plan(args: argparse.Namespace) -> int:
                  f"{result.polish['vertices_before']} vertices)")
               + ("" if result.simplify is None else
                  f" (simplified from f={result.simplify['objective_before']:.4f}, "
-                 f"{result.simplify['vertices_before']} vertices)"))
+                 f"{result.simplify['vertices_before']} vertices)")
+              + ("" if result.certificate is None else
+                 f" lower_bound={result.certificate['lower_bound']:.4f} gap={100 * result.certificate['gap']:.2f}% "
+                 f"(bound in {result.certificate['seconds']:.2f} s)"))
     return EXIT_OK
 
 
@@ -362,17 +368,17 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
 def _bound(args: argparse.Namespace) -> int:
     from habc_gym.bound import lower_bound
     from habc_gym.grid.io import resolve_map
-    from habc_gym.instances import INSTANCE_NAMES, get_instance, instance_grid
+    from habc_gym.instances import INSTANCE_SETS, PAPER_SET, get_instance, instance_grid
     from habc_gym.problem import Problem
 
     if (args.map is None) == (args.instance is None):
-        raise InputError("bound: expected a MAP file with --start X Y --goal X Y, or --instance NAME ... | all")
+        raise InputError("bound: expected a MAP file with --start X Y --goal X Y, or --instance NAME ... | paper")
     if args.map is not None:
         if args.start is None or args.goal is None:
             raise InputError("bound: expected --start X Y and --goal X Y with a MAP file")
         jobs = [(args.map, resolve_map(args.map, args.unknown), args.start, args.goal)]
     else:
-        names = list(INSTANCE_NAMES) if args.instance == ["all"] else args.instance
+        names = list(INSTANCE_SETS[PAPER_SET]) if args.instance == [PAPER_SET] else args.instance
         jobs = []
         for name in names:
             inst = get_instance(name)
@@ -385,7 +391,8 @@ def _bound(args: argparse.Namespace) -> int:
             print(json.dumps({"name": str(label), **b.to_dict()}))
         else:
             print(f"{label}: bound={b.objective:.4f} (L={b.corridor_length:.2f} C={b.corridor_clearance:.3f}) "
-                  f"simple={b.simple:.4f} L*={b.length:.2f} C*={b.clearance:.3f} searches={b.searches}")
+                  f"simple={b.simple:.4f} L*={b.length:.2f} C*={b.clearance:.3f} (cells {b.grid_clearance:.3f}) "
+                  f"searches={b.searches}" + ("" if b.complete else " (work cap reached)"))
     return EXIT_OK
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from habc_gym.bound import lower_bound
+from habc_gym.bound import cell_values, lower_bound
 from habc_gym.cli import main
 from habc_gym.geometry.grid_paths import STRETCH16, distances16, geodesic16, geodesic16_level, widest_level
 from habc_gym.individual import Individual
@@ -91,7 +91,8 @@ def test_a_door_caps_the_clearance(maps) -> None:
     prob = maps.make_problem_fn(occ, maps.GAP_START, maps.GAP_GOAL)
     b = lower_bound(prob)
     # the best path through the gap clears 3 px (wall pixels at rows 25 and 31)
-    assert 3.0 <= b.clearance <= 3.0 + math.sqrt(0.5) + 1e-9
+    assert b.clearance == 3.0
+    assert b.grid_clearance == pytest.approx(3.0 + math.sqrt(0.5))
     assert b.length > math.dist(maps.GAP_START, maps.GAP_GOAL)  # it must bend to the gap
 
 
@@ -193,7 +194,8 @@ def test_corridor_bound_equals_the_simple_one_where_the_ladder_cannot_help(maps)
     occ[maps.GAP_ONE_Y, maps.GAP_WALL_X] = True
     row = sum(maps.GAP_FIVE_ROWS) / 2
     b = lower_bound(maps.make_problem_fn(occ, (5.0, row), (35.0, row)))
-    assert b.clearance == pytest.approx(3.0 + math.sqrt(0.5))
+    assert b.clearance == 3.0  # the jambs at rows 25 and 31: exactly 3 px
+    assert b.grid_clearance == pytest.approx(3.0 + math.sqrt(0.5))  # the cell centres' cap
     assert b.objective == b.simple
 
 
@@ -206,17 +208,19 @@ def test_corridor_bound_on_a_narrow_gap_against_a_wide_detour(maps) -> None:
     b = lower_bound(prob)
     # the simple bound takes the gap's length and the opening's clearance
     assert b.length == pytest.approx(80.0)
-    assert b.clearance == pytest.approx(15.0 + HALF_DIAG)
-    # independently: L(m) is constant for m in (v_j + 0.707, v_(j+1) + 0.707] between the distinct
-    # centre clearances v_j, so inf over m of w1 L(m) + w2 / m is taken at the right ends
-    centre = prob.field.map_clearance
-    values = np.unique(centre[centre >= prob.min_clearance - HALF_DIAG])
-    values = values[values - 1e-9 <= b.clearance - HALF_DIAG]
-    grids = _independent_lengths(centre, values, prob.cell(prob.start), prob.cell(prob.goal))
+    assert b.clearance == 15.5  # the opening's jambs at rows 49 and 80
+    assert b.grid_clearance == pytest.approx(15.0 + HALF_DIAG)
+    # independently: over the cells' values (their largest clearance), L(m) is constant for m in
+    # (v_j, v_(j+1)] between distinct values v_j, so inf over m of w1 L(m) + w2 / m is taken at
+    # the right ends (and at C* itself)
+    cells = cell_values(prob, b.clearance)
+    assert (cells <= prob.field.map_clearance + HALF_DIAG).all() and (cells >= prob.field.map_clearance).all()
+    values = np.unique(cells[cells >= prob.min_clearance])
+    values = np.append(values[values < b.clearance], b.clearance)
+    grids = _independent_lengths(cells, values, prob.cell(prob.start), prob.cell(prob.goal))
     w1, w2 = prob.weights.length, prob.weights.safety
     exact, coarse = math.inf, math.inf
-    for v, grid in zip(values, grids, strict=True):
-        m = min(v + HALF_DIAG, b.clearance)
+    for m, grid in zip(values, grids, strict=True):
         length = max(80.0, grid / STRETCH16)  # the endpoints sit on cell centres
         exact = min(exact, w1 * length + w2 / m)
         coarse = min(coarse, w1 * length + w2 / (LADDER_RATIO * m))
@@ -258,7 +262,6 @@ def test_cli_bound_prints_both_bounds(capsys) -> None:
 def test_corridor_bound_is_the_least_term_over_its_whole_ladder(kind, maps) -> None:
     """Every level searched (no range left out, no neck used) gives the same minimum, to the tolerance."""
     from habc_gym.bound import TOLERANCE
-    from habc_gym.geometry.kernels import HALF_DIAG
 
     if kind == "random60":
         prob = maps.make_problem_fn(maps.random_map(), maps.RANDOM_START, maps.RANDOM_GOAL)
@@ -278,10 +281,83 @@ def test_corridor_bound_is_the_least_term_over_its_whole_ladder(kind, maps) -> N
         straight = math.dist(prob.start, prob.goal)
         offsets = math.dist(prob.start, s_cell[::-1]) + math.dist(prob.goal, g_cell[::-1])
         terms = []
+        cells = cell_values(prob, b.clearance)
         for c, up in zip(ladder, ladder[1:], strict=False):
-            grid_length, _ = geodesic16_level(prob.field.map_clearance, c - HALF_DIAG, s_cell, g_cell)
+            grid_length, _ = geodesic16_level(cells, c, s_cell, g_cell)
             length = max(straight, grid_length / STRETCH16 - offsets)
             terms.append(prob.weights.length * length + prob.weights.safety / up)
         assert (1 - TOLERANCE) * min(terms) - 1e-12 <= b.objective <= min(terms) + 1e-12
         assert lower_bound(prob, ratio=ratio, tolerance=0.0).objective == pytest.approx(min(terms), rel=1e-12)
         assert b.searches < len(terms) or len(terms) <= 3
+
+
+# -- the certificate ------------------------------------------------------------------------------
+def test_plan_certify_adds_the_lower_bound_and_the_gap(maps) -> None:
+    from habc_gym import plan
+    from habc_gym.errors import InputError
+
+    occ = maps.gap_map()
+    plain = plan(occ, maps.GAP_START, maps.GAP_GOAL, generations=5, seed=1)
+    assert plain.certificate is None and plain.lower_bound is None and plain.to_dict()["gap"] is None
+    result = plan(occ, maps.GAP_START, maps.GAP_GOAL, generations=5, seed=1, certify=True)
+    expected = lower_bound(maps.make_problem_fn(occ, maps.GAP_START, maps.GAP_GOAL)).objective
+    assert result.lower_bound == expected <= result.objective
+    assert result.gap == pytest.approx(result.objective / expected - 1.0, rel=1e-12) and result.gap >= 0
+    assert result.certificate["seconds"] > 0 and result.certificate["bound"]["objective"] == expected
+    # the same run otherwise: certifying comes after it and outside its budget
+    assert result.objective == plain.objective and np.array_equal(result.path, plain.path)
+    data = result.to_dict()
+    assert data["lower_bound"] == expected and data["gap"] == result.gap
+    with pytest.raises(InputError, match="certify"):
+        plan(occ, maps.GAP_START, maps.GAP_GOAL, generations=5, certify="yes")
+
+
+def test_cli_plan_certify_prints_and_writes_the_gap(tmp_path, capsys) -> None:
+    import json
+
+    out = tmp_path / "result.json"
+    assert main(["plan", "--instance", "D_SD", "--generations", "3", "--certify", "--out", str(out)]) == 0
+    line = capsys.readouterr().out
+    data = json.loads(out.read_text())
+    assert data["lower_bound"] <= data["objective"]
+    assert data["gap"] == pytest.approx(data["objective"] / data["lower_bound"] - 1.0, rel=1e-12)
+    assert f"lower_bound={data['lower_bound']:.4f}" in line and f"gap={100 * data['gap']:.2f}%" in line
+    assert main(["plan", "--instance", "D_SD", "--generations", "3", "--out", str(out)]) == 0
+    assert json.loads(out.read_text())["lower_bound"] is None
+
+
+def test_cli_bound_prints_the_exact_neck_beside_the_cells(tmp_path, capsys) -> None:
+    import json
+
+    occ = np.zeros((41, 61), dtype=bool)
+    occ[:, 30] = True
+    occ[20, 30] = False  # a 1 px door
+    file = tmp_path / "door.npy"
+    np.save(file, occ)
+    assert main(["bound", str(file), "--start", "10", "20", "--goal", "50", "20", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["clearance"] == 1.0 and out["grid_clearance"] == pytest.approx(1.0 + math.sqrt(0.5))
+    assert main(["bound", str(file), "--start", "10", "20", "--goal", "50", "20"]) == 0
+    assert "C*=1.000 (cells 1.707)" in capsys.readouterr().out
+
+
+def test_a_capped_search_gives_a_lower_but_valid_bound(maps) -> None:
+    from habc_gym.geometry.grid_paths import search16
+
+    prob = maps.make_problem_fn(_narrow_gap_or_wide_detour(), (20.0, 20.0), (100.0, 20.0))
+    full = lower_bound(prob)
+    assert full.complete
+    capped = lower_bound(prob, work=0.01)  # about 100 expanded cells in all
+    assert not capped.complete and capped.expanded <= 0.01 * 90 * 120 + 1
+    assert capped.objective <= full.objective
+    for z in maps.population_fn(prob, 4, seed=2):
+        assert z.objective >= capped.objective
+    # a search cut short reports a key of its frontier: never above the shortest length
+    cells = cell_values(prob, full.clearance)
+    s_cell, g_cell = prob.cell(prob.start), prob.cell(prob.goal)
+    exact, _, used, done = search16(cells, 2.5, s_cell, g_cell)
+    assert done and used > 50
+    for limit in (1, 10, 50, used - 1):
+        cut, neck, spent, finished = search16(cells, 2.5, s_cell, g_cell, limit=limit)
+        assert not finished and spent == limit and neck == -math.inf
+        assert cut <= exact

@@ -7,9 +7,8 @@ spaces (``spaces``), the observation features (``features``), the ``instances`` 
 
 from __future__ import annotations
 
-import copy
 import math
-from bisect import bisect_right
+import warnings
 from collections.abc import Mapping
 from typing import Any, SupportsFloat
 
@@ -17,13 +16,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.error import ResetNeeded
 
-from habc_gym.budget import EPISODE_GENERATIONS, Budget
 from habc_gym.budget import KINDS as BUDGET_KINDS
+from habc_gym.budget import Budget
 from habc_gym.config import PlannerConfig
-from habc_gym.defaults import PAPER_PRESET, run_settings
+from habc_gym.defaults import run_settings
 from habc_gym.envs.cache import PreparedProblem, prepare, prepare_once
 from habc_gym.envs.control import action_knobs, action_to_settings, settings_to_action
 from habc_gym.envs.features import population_features
+from habc_gym.envs.paired import PairedBaseline, budget_used
 from habc_gym.envs.spaces import (
     INSTANCE_FEATURES,
     POPULATION_FEATURES,
@@ -35,13 +35,17 @@ from habc_gym.envs.targets import GENERATED, GeneratedSpec, Target, repo_target,
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.planner import HABCGA
 
-__all__ = ["POLICY_MODES", "GENERATED_ATTEMPTS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv",
+__all__ = ["CONTROLLERS", "GENERATED_ATTEMPTS", "RATE_SMOOTHING", "REWARDS", "HABCGAEnv",
            "budget_used"]
 
 REWARDS = ("improvement", "log_improvement", "final", "paired")
 """Valid reward names."""
-POLICY_MODES = (None, "paper")
-"""Valid ``policy`` values: None (the agent's actions) or ``"paper"`` (fixed preset settings)."""
+CONTROLLERS = ("agent", "preset")
+"""Valid ``controller`` values: ``"agent"`` (the agent's actions set the knobs) or ``"preset"`` (the
+settings of ``preset`` and ``config`` throughout; actions are checked, then ignored)."""
+_FORMER_CONTROLLERS = {None: "agent", "paper": "preset"}
+"""The deprecated ``policy=`` argument's values and the ``controller`` each stands for."""
+_NOT_GIVEN: Any = object()
 RATE_SMOOTHING = 0.3
 """Weight of the newest generation in the exponentially smoothed operator rates."""
 RENDER_MODES = ("rgb_array",)
@@ -54,10 +58,22 @@ _N_INST = len(INSTANCE_FEATURES)
 _OPERATORS = ("crossover", "mutation", "onlooker", "restart")
 
 
-def budget_used(planner: HABCGA) -> float:
-    """Fraction of its budget the planner has used, in [0, 1] (the budget's own measure: the
-    observation's ``budget_used`` and the time axis of the paired reward)."""
-    return planner.budget.fraction(planner.generation, planner.evaluations, planner.seconds, planner.checks)
+def _former_controller(policy: Any, controller: str) -> str:
+    """The ``controller`` of the deprecated ``policy=`` argument (``None``: ``"agent"``, ``"paper"``:
+    ``"preset"``), with a ``FutureWarning``.
+
+    Raises:
+        InputError: another value, or a ``controller`` that says otherwise.
+    """
+    if not (policy is None or isinstance(policy, str)) or policy not in _FORMER_CONTROLLERS:
+        raise InputError(f"policy={policy!r}: expected controller='agent' or controller='preset' (policy= is "
+                         "the former spelling, of None or 'paper')")
+    meant = _FORMER_CONTROLLERS[policy]
+    if controller != "agent" and controller != meant:
+        raise InputError(f"policy={policy!r} and controller={controller!r} disagree: expected controller alone")
+    warnings.warn(f"HABCGA-v0: policy={policy!r} is deprecated, use controller={meant!r}", FutureWarning,
+                  stacklevel=3)
+    return meant
 
 
 class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
@@ -73,8 +89,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     ``onlooker_greedy``; with ``"full"`` also ``restart_roadmap_share`` and ``restart_candidates``)
     that makes the best path's objective ``f`` (paper Eq. 9) fall fast.
 
-    With ``policy="paper"`` actions are checked but ignored and the preset's settings are
-    applied, so ``gym.make("HABCGA-v0", instances=["B_MD"], generations=50, policy="paper")``
+    With ``controller="preset"`` actions are checked but ignored and the preset's settings are
+    applied, so ``gym.make("HABCGA-v0", instances=["B_MD"], generations=50, controller="preset")``
     with ``reset(seed=s)`` reproduces ``habc_gym.plan(instance="B_MD", preset="paper", generations=50,
     seed=s)`` and ``habc-gym plan --instance B_MD --preset paper --generations 50 --seed s`` exactly
     (best path and objective).
@@ -154,16 +170,16 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     the planner ranks by; never increasing), so each of their rewards is ``>= 0``.
 
     ``reward="paired"``: relative to the paper policy on the same episode. ``reset`` also plays
-    the episode under ``policy="paper"`` (the settings of ``preset`` and ``config``): a fork of
+    the episode under ``controller="preset"`` (the settings of ``preset`` and ``config``): a fork of
     the freshly initialised planner (same problem object, same initial population, same generator
-    state, so exactly the run an env with ``policy="paper"`` makes with this seed), run to the
+    state, so exactly the run an env with ``controller="preset"`` makes with this seed), run to the
     budget, recording its best ``f`` against the budget used (``budget_used``, the budget's own
     measure). With ``f_paper(b)`` that best at budget ``b`` (a step function: its value at the last
     record at or below ``b``), ``b_t`` the agent's budget used after step ``t`` and
     ``Phi_t = log(f_paper(b_t) / f_agent_t)``, the reward is ``Phi_t - Phi_{t-1}``. ``Phi_0 = 0``
     (same initial population), so the return telescopes to ``log(f_paper_final / f_agent_final)``:
     positive exactly when the agent beat the paper policy on this very map and seed. Under
-    ``policy="paper"`` every reward is exactly 0. Pairing removes what the map and the initial
+    ``controller="preset"`` every reward is exactly 0. Pairing removes what the map and the initial
     population contribute to the return (most of its variance across episodes), leaving the
     policy's effect; the cost is a second planner run per episode, made at ``reset`` (about
     doubling an episode's time; the RRT* population is not built twice). The agent's own episode
@@ -225,18 +241,22 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     ## Arguments
 
     ```python
-    gym.make("HABCGA-v0", instances=None, generations=100, action_set="basic", reward="improvement",
-             policy=None, preset="paper", config=None, render_mode=None, render_size=None,
+    gym.make("HABCGA-v0", instances=None, generations=None, action_set="basic", reward="improvement",
+             controller="agent", preset=None, config=None, render_mode=None, render_size=None,
              generated=None, budget=None)
     ```
 
+    ``generations``, ``budget`` and ``preset`` left out take the env's defaults from
+    ``habc_gym.defaults`` (entry ``"env"``: 100 generations, preset ``paper``; the table in
+    ``docs/defaults.md``); the registered id adds none of its own.
+
     - `instances`: None (the 24 paper instances, ``A_MD`` ... ``F_VA``); a split name of
-      ``configs/splits.yml`` (``"train"``, ``"test"``, ``"all"``) or one instance name; or a list of
+      ``configs/splits.yml`` (``"train"``, ``"test"``; ``"paper"``: all 24) or one instance name; or a list of
       instance names, ``{"map": path, "start": (x, y), "goal": (x, y), "name": optional}`` dicts or
       ``(map, start, goal)`` tuples (``map`` may also be a ``GridMap`` or a boolean array; such maps
       break ``spec.to_json()``). ``"generated"`` (alone or as a list entry) adds fresh generated
       maps; a list may also name splits (``["train", "generated"]``).
-    - `generations`: generation budget of an episode (integer >= 1), unless `budget` is given.
+    - `generations`: generation budget of an episode (integer >= 1; default 100), unless `budget` is given.
     - `budget`: None (``generations``), a ``Budget`` or a dict of one kind: ``{"checks": N}`` (the
       deterministic cost budget: weighted segment checks, which track time), ``{"generations": N}``,
       ``{"evaluations": N}`` or ``{"seconds": s}`` (not reproducible). The episode ends between
@@ -244,9 +264,10 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     - `action_set`: ``"basic"`` (``p_c``, ``p_m``, ``stag_max``) or ``"extended"`` (adds ``elite_power``,
       ``onlooker_greedy``) or ``"full"`` (every tunable: adds ``restart_roadmap_share``, ``restart_candidates``).
     - `reward`: ``"improvement"``, ``"log_improvement"``, ``"final"`` or ``"paired"``.
-    - `policy`: None (apply the agent's actions) or ``"paper"`` (apply the settings of
-      ``preset`` and ``config``, which for the default preset are the paper's).
-    - `preset`: planner preset name (``configs/planner/<name>.yml``).
+    - `controller`: ``"agent"`` (apply the agent's actions) or ``"preset"`` (apply the settings of
+      ``preset`` and ``config``, which for the default preset are the paper's). The former
+      spelling ``policy=None`` / ``policy="paper"`` still works, with a ``FutureWarning``.
+    - `preset`: planner preset name (``configs/planner/<name>.yml``; default ``paper``).
     - `config`: a dict of ``PlannerConfig`` overrides (``{"pop_size": 30}``), or a ``PlannerConfig``.
     - `render_mode`: None or ``"rgb_array"`` (map, population, best path, start and goal).
     - `render_size`: side of the rendered frame in pixels (None: the map's size).
@@ -268,23 +289,27 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 10}
 
-    def __init__(self, instances: Any = None, generations: int = EPISODE_GENERATIONS, action_set: str = "basic",
-                 reward: str = "improvement", policy: str | None = None, preset: str = PAPER_PRESET,
+    def __init__(self, instances: Any = None, generations: int | None = None, action_set: str = "basic",
+                 reward: str = "improvement", controller: str = "agent", preset: str | None = None,
                  config: Mapping[str, Any] | PlannerConfig | None = None, render_mode: str | None = None,
                  render_size: int | None = None, generated: Mapping[str, Any] | None = None,
-                 budget: Mapping[str, Any] | Budget | None = None) -> None:
+                 budget: Mapping[str, Any] | Budget | None = None, policy: Any = _NOT_GIVEN) -> None:
         """Check the arguments (see Arguments above) and load in-memory and file maps.
 
         Raises:
             InputError: a bad argument (one-line message).
             MapError: a map file cannot be read.
         """
-        if isinstance(generations, bool) or not isinstance(generations, (int, np.integer)) or generations < 1:
+        if generations is not None and (isinstance(generations, bool) or not isinstance(generations, (int, np.integer))
+                                        or generations < 1):
             raise InputError(f"generations={generations!r}: expected an integer >= 1")
         if not isinstance(reward, str) or reward not in REWARDS:
             raise InputError(f"reward={reward!r}: expected one of {', '.join(REWARDS)}")
-        if policy not in POLICY_MODES:
-            raise InputError(f"policy={policy!r}: expected None (the agent's actions) or 'paper'")
+        if policy is not _NOT_GIVEN:
+            controller = _former_controller(policy, controller)
+        if not isinstance(controller, str) or controller not in CONTROLLERS:
+            raise InputError(f"controller={controller!r}: expected 'agent' (the agent's actions) or 'preset' "
+                             "(the preset's settings)")
         if render_mode is not None and render_mode not in RENDER_MODES:
             raise InputError(f"render_mode={render_mode!r}: expected None or one of {', '.join(RENDER_MODES)}")
         if render_size is not None and (isinstance(render_size, bool) or not isinstance(render_size, int)
@@ -292,25 +317,30 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             raise InputError(f"render_size={render_size!r}: expected None or an integer >= 16 (pixels)")
         if config is not None and not isinstance(config, (PlannerConfig, Mapping)):
             raise InputError(f"config={config!r}: expected None, a dict of planner settings or a PlannerConfig")
-        self.config = run_settings("env", preset=preset, config=config if isinstance(config, PlannerConfig) else None,
-                                   overrides=config if isinstance(config, Mapping) else None).config
-        self.generations = int(generations)
         if budget is None:
-            self.budget = Budget(generations=self.generations)
+            given = None if generations is None else Budget(generations=int(generations))
         elif isinstance(budget, Budget):
-            self.budget = budget
+            given = budget
         elif isinstance(budget, Mapping):
             unknown = sorted(set(budget) - set(BUDGET_KINDS))
             if unknown:
                 raise InputError(f"budget: unknown key {unknown[0]!r}, expected one of {', '.join(BUDGET_KINDS)}")
-            self.budget = Budget(**dict(budget))
+            given = Budget(**dict(budget))
         else:
             raise InputError(f"budget={budget!r}: expected None, a dict such as {{'checks': 2000000}} or a Budget")
+        run = run_settings("env", preset=preset, config=config if isinstance(config, PlannerConfig) else None,
+                           overrides=config if isinstance(config, Mapping) else None, budget=given)
+        assert run.budget is not None
+        self.config: PlannerConfig = run.config
+        self.budget: Budget = run.budget
+        #: the preset the settings start from (the default's when none is named)
+        self.preset: str = run.preset
+        #: the generation budget of an episode (None under another kind of budget)
+        self.generations: int | None = int(generations) if generations is not None else self.budget.generations
         self.action_set = action_set
         self.action_knobs = action_knobs(action_set)
         self.reward_name = reward
-        self.policy = policy
-        self.preset = preset
+        self.controller = controller
         self.render_mode = render_mode
         self.render_size = render_size
         if reward == "paired" and not self.budget.deterministic:
@@ -362,8 +392,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_applied: dict[str, float] = {}
         self._settings: dict[str, float] = {}
         self._done = False
-        self._paper_used: list[float] = []
-        self._paper_best: list[float] = []
+        self._paired: PairedBaseline | None = None
         self._phi = 0.0
         #: the best path's points array and its tuple for the info, built once per best path
         self._best_path: tuple[np.ndarray | None, tuple] = (None, ())
@@ -444,7 +473,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_applied = self._applied()
         self._last_action = settings_to_action(self.action_knobs, self._last_applied).astype(np.float64)
         if self.reward_name == "paired":
-            self._run_paper(planner)
+            self._paired = PairedBaseline(planner)
             self._phi = 0.0  # the same initial population (also when it spent the whole budget)
         info = self._get_info()
         info["skipped"] = tuple(skipped)
@@ -464,39 +493,11 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
                 skipped.append(name)
         raise NoFeasiblePath(f"no initial population on {GENERATED_ATTEMPTS} generated maps: {', '.join(skipped)}")
 
-    # -- the paired reward -------------------------------------------------------------------------
-    def _run_paper(self, planner: HABCGA) -> None:
-        """Play the paper policy on this episode: a fork of the freshly initialised planner (the
-        same problem object, population and generator state, so the same initial population and
-        the same draws as an env with ``policy="paper"`` and this seed) run to the budget with
-        the config's settings; record its best f against the budget used. Like an episode, it runs
-        at least one generation, also when the initialisation alone spent the budget."""
-        shadow = copy.deepcopy(planner, {id(planner.problem): planner.problem})
-        assert shadow.best is not None
-        used, best = [budget_used(shadow)], [shadow.best.objective]
-        while True:  # at least one generation, as an episode has at least one step
-            shadow.step()
-            used.append(budget_used(shadow))
-            best.append(shadow.best.objective)
-            if not shadow.has_next():
-                break
-        self._paper_used, self._paper_best = used, best
-
-    def _paper_at(self, used: float) -> float:
-        """The paper policy's best f once it had used ``used`` of the budget (a step function)."""
-        return self._paper_best[max(0, bisect_right(self._paper_used, used) - 1)]
-
-    def _potential(self, planner: HABCGA) -> float:
-        """``log(f_paper(b) / f_agent)`` at the agent's budget used ``b``."""
-        assert planner.best is not None
-        return (math.log(max(self._paper_at(budget_used(planner)), 1e-300))
-                - math.log(max(planner.best.objective, 1e-300)))
-
     def _applied(self) -> dict[str, float]:
         return {p.name: self._settings[p.name] for p in self.action_knobs}
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]:
-        """Apply the action's settings (ignored with ``policy="paper"``) and run one generation.
+        """Apply the action's settings (ignored with ``controller="preset"``) and run one generation.
 
         Raises:
             habc_gym.errors.ActionError: the action is malformed or out of range.
@@ -508,7 +509,7 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         if self._done:
             raise ResetNeeded("HABCGA-v0: the episode is over (budget spent): call reset()")
         settings = action_to_settings(self.action_knobs, action)
-        stats = planner.step() if self.policy == "paper" else planner.step(**settings)
+        stats = planner.step() if self.controller == "preset" else planner.step(**settings)
         self._settings = planner.generation_settings
         applied = self._applied()
         if applied != self._last_applied:
@@ -532,7 +533,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
         elif self.reward_name == "log_improvement":
             reward = math.log(max(previous, 1e-300)) - math.log(max(current, 1e-300))
         elif self.reward_name == "paired":
-            phi = self._potential(planner)
+            assert self._paired is not None
+            phi = self._paired.potential(planner)
             reward, self._phi = phi - self._phi, phi
         else:
             reward = (self._best_hist[0] - current) / self._scale if terminated else 0.0
@@ -587,9 +589,9 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
             "vertices": int(best.points.shape[0]),
             "settings": dict(self._settings),
         }
-        if self._paper_best:
-            info["paper_objective"] = self._paper_at(budget_used(planner))
-            info["paper_final"] = self._paper_best[-1]
+        if self._paired is not None:
+            info["paper_objective"] = self._paired.best_at(budget_used(planner))
+            info["paper_final"] = self._paired.final
         return info
 
     def _path_tuple(self, points: np.ndarray) -> tuple:
