@@ -57,6 +57,9 @@ PLANNER_PARAMS: tuple[Param, ...] = (
           doc="after the polish, keep at most about this many vertices per px of path length, dropping first those "
               "that cost the least f (habc_gym.operators.simplify.thin; null: every vertex the polish leaves, "
               "the paper)"),
+    Param("vertex_max_rise", 0.0, default=1e-3,
+          doc="the most the vertex density may raise f, as a share of it: where reaching the density would cost "
+              "more, the path keeps more vertices (a corner's turn shared among many; 1 px passages)"),
     Param("max_vertices", 2, 100_000_000, None, integer=True, optional=True,
           doc="return at most this many vertices where feasible shortcuts allow (null: no limit)"),
 )

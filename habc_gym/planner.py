@@ -449,7 +449,7 @@ class HABCGA:
                 room = self.budget.checks is None or self.checks + polished < POLISH_SHARE * self.budget.checks
                 if cfg.vertex_density is not None:  # always: the path a controller can follow
                     path = thin(self.problem, path, cfg.vertex_density, cfg.simplify_tolerance,
-                                deadline=self.clock.at(SIMPLIFY_SHARE))
+                                deadline=self.clock.at(SIMPLIFY_SHARE), max_rise=cfg.vertex_max_rise)
                 elif room and self.clock.left(POLISH_SHARE) > 0:  # a polish that used its whole share leaves no time
                     path = simplify(self.problem, path, cfg.simplify_tolerance,
                                     deadline=self.clock.at(SIMPLIFY_SHARE))
@@ -457,6 +457,7 @@ class HABCGA:
                     path = reduce_vertices(self.problem, path, cfg.max_vertices)
             record = {"objective_before": best.objective, "vertices_before": len(best.points),
                       "tolerance": cfg.simplify_tolerance, "vertex_density": cfg.vertex_density,
+                      "vertex_max_rise": cfg.vertex_max_rise,
                       "max_vertices": cfg.max_vertices,
                       "checks": spent.checks, "seconds": time.perf_counter() - t0}
             self._simplified = (best, path, record)

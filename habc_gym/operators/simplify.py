@@ -219,10 +219,10 @@ def reduce_vertices(problem: Problem, path: np.ndarray, max_vertices: int) -> np
 
 
 #: :func:`thin`'s caps on ``f`` above the input's ``f``, as shares of it: the first, then this
-#: factor apart (a pass each, while the path has more vertices than its density allows), up to the
-#: last; between the last two the cap is then bisected this many times. The density is the aim;
-#: where no cap up to the last reaches it, the path keeps more vertices.
-THIN_FIRST, THIN_RATIO, THIN_LAST, THIN_BISECTIONS = 1e-5, 1.5, 0.05, 4
+#: factor apart (a pass each, while the path has more vertices than its density allows), up to
+#: ``max_rise`` (default the last); between the last two the cap is then bisected this many times.
+#: The density is the aim; where no cap up to ``max_rise`` reaches it, the path keeps more vertices.
+THIN_FIRST, THIN_RATIO, THIN_LAST, THIN_BISECTIONS = 1e-5, 1.5, 1e-3, 4
 #: The share of a cap that a shortcut may spend on the safety term (a chord dipping inside the
 #: band's clearance): the rest is left for the turns it makes sharper.
 THIN_DIP = 0.25
@@ -232,7 +232,7 @@ THIN_CHEAP = 1e-3
 
 
 def thin(problem: Problem, path: np.ndarray, density: float, floor: float = 0.0,
-         deadline: Deadline = None) -> np.ndarray:
+         deadline: Deadline = None, max_rise: float = THIN_LAST) -> np.ndarray:
     """``path`` with at most about ``density`` vertices per px of its length (start and goal at
     least) and ``f`` rising as little as that needs: what a robot controller, a ROS ``Path``
     message or a plot can take from a polished path that shares its turns among thousands of
@@ -243,15 +243,17 @@ def thin(problem: Problem, path: np.ndarray, density: float, floor: float = 0.0,
     ``f``: the input's ``f`` plus ``floor`` first (the vertices that cost next to nothing,
     ``simplify_tolerance``; every new segment then clears the input's ``mindis``), then, while more
     than ``density`` vertices per px remain, under caps from :data:`THIN_FIRST` of ``f`` up,
-    :data:`THIN_RATIO` apart, to :data:`THIN_LAST`, each on the path the last pass left; the cap of
+    :data:`THIN_RATIO` apart, to ``max_rise`` of ``f``, each on the path the last pass left; the cap of
     the pass that reaches the density is then bisected against the one before (on the path that one
     left), and the least that still reaches it wins. Those passes may shorten a segment to less
     than the input's ``mindis`` (never below ``min_clearance``) where the cap has room for it: a
     chord across a band that hugs a corner at its clearance dips a hair inside it, and the turns
     it saves are worth more, at most :data:`THIN_DIP` of the cap. Where no cap up to
-    :data:`THIN_LAST` reaches the density (a band pinned at ``min_clearance`` in 1 px passages,
-    whose vertices no chord can skip), the path of the last cap up to :data:`THIN_CHEAP` of ``f``
-    is returned. The passes towards the density always run (after the first, on paths of about
+    ``max_rise`` reaches the density (a band pinned at ``min_clearance`` in 1 px passages, whose
+    vertices no chord can skip; a corner whose turn is shared among more vertices than the density
+    allows, since a polyline whose largest turn is theta and whose turns add up to T has at least
+    T / theta vertices), the path of the last cap up to ``min(max_rise, THIN_CHEAP)`` of ``f`` is
+    returned. The passes towards the density always run (after the first, on paths of about
 the density's count); a ``deadline`` (:data:`~habc_gym.budget.Deadline`) only stops the bisection.
 
     Guarantees (checked exactly, else the input comes back): feasible, the same endpoints, exact
@@ -297,14 +299,14 @@ the density's count); a ``deadline`` (:data:`~habc_gym.budget.Deadline`) only st
     # about theta / n each, so thinning to the target raises the largest turn to about that
     turning = float(kernels.turn_angles(pts).sum()) if len(pts) > 2 else 0.0
     guess = 0.5 * w.smoothness * (turning / target - before.smoothness)
-    rise, last, base = min(max(THIN_FIRST * f0, guess), THIN_LAST * f0), top, None
+    rise, last, base = min(max(THIN_FIRST * f0, guess), max_rise * f0), top, None
     cheap = (pts, clear, top)  # the fewest vertices at a rise of at most THIN_CHEAP of f
-    while len(pts) > target and rise <= THIN_LAST * f0 * (1 + 1e-9):
+    while len(pts) > target and rise <= max_rise * f0 * (1 + 1e-9):
         if rise > floor:
             base = (pts, clear, last)
             pts, clear = drop(pts, clear, rise, dip(rise), target)
             top, last = max(top, rise), rise
-            if rise <= THIN_CHEAP * f0:
+            if rise <= min(max_rise, THIN_CHEAP) * f0:
                 cheap = (pts, clear, top)
         rise *= THIN_RATIO
     if len(pts) > target:  # the density is out of reach (a band pinned at min_clearance): no dear half-way

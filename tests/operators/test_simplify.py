@@ -199,17 +199,22 @@ def test_hypothesis_thin_keeps_every_promise(seed, density, per_px, maps, checke
 
 def test_thin_reaches_the_density_on_a_densely_polished_path(maps) -> None:
     """A polished path sharing its turns among ten or more vertices per px comes down to about one
-    per px, and ``f`` rises by less than the largest turn would have to (its turning over the count)."""
+    per px when ``f`` may rise enough, by less than the largest turn would have to (its turning over
+    the count); under the default ``max_rise`` (0.1 % of ``f``) it never rises more, and keeps at
+    least as many vertices."""
     from habc_gym.geometry import kernels
-    from habc_gym.operators.simplify import thin
+    from habc_gym.operators.simplify import THIN_LAST, thin
 
     occ = maps.random_map(seed=2, density=0.04)
     prob, paths = polished_paths(maps, occ, seed=2)
     dense = max(paths, key=lambda p: len(p) / prob.evaluate(p).length)
     before = prob.evaluate(dense)
     assert len(dense) > 3 * before.length
-    out = thin(prob, dense, 1.0, floor=1e-6)
+    out = thin(prob, dense, 1.0, floor=1e-6, max_rise=0.05)
     after = prob.evaluate(out)
     assert len(out) <= math.ceil(before.length) + 1
     turning = float(kernels.turn_angles(dense).sum())
     assert after.objective - before.objective <= 2.0 * turning / len(out)
+    default = thin(prob, dense, 1.0, floor=1e-6)
+    assert THIN_LAST == 1e-3 and len(out) <= len(default) < len(dense)
+    assert prob.evaluate(default).objective <= before.objective * (1 + THIN_LAST) + 1e-9
