@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from habc_gym._checks import is_integer
-from habc_gym.budget import Budget
+from habc_gym.budget import SEARCH_SHARE, Budget, Clock
 from habc_gym.config import PlannerConfig
 from habc_gym.config import preset as load_preset
 from habc_gym.defaults import is_learned, run_settings
@@ -131,7 +131,7 @@ def plan(map: str | os.PathLike | GridMap | np.ndarray | None = None, start: Seq
                                            min_segment=cfg.min_segment))
         return result
     problem = Problem(grid, start, goal, weights=cfg.weights, min_clearance=cfg.min_clearance,
-                      min_segment=cfg.min_segment)
+                      min_segment=cfg.min_segment, deadline=Clock(budget, started).at(SEARCH_SHARE))
     result = HABCGA(problem, cfg, budget, seed=seed, callback=callback, started=started).run()
     result.instance = name
     if certify:
@@ -163,14 +163,21 @@ def warm_up() -> None:
 
     occ = np.zeros((24, 24), dtype=bool)
     occ[4:20, 11:13] = True  # a wall between start and goal: RRT* and the roadmap both run
-    problem = Problem(GridMap(occ), (3, 12), (20, 12))
+    problem = Problem(GridMap(occ), (3, 12), (20, 12), deadline=time.perf_counter() + 60.0)  # the banded field
     for name in ("paper", "fast"):
         cfg = load_preset(name).replace(pop_size=4)
         HABCGA(problem, cfg, Budget(generations=3), seed=0).run()
     HABCGA(problem, load_preset("fast").replace(pop_size=4, init_attempts=1, rrt_iterations=1,
                                                   rrt_max_iterations=1), Budget(seconds=0.05), seed=0).run()
-    from habc_gym.init.coarse import coarse_routes
-    from habc_gym.init.roadmap import grid_route
+    from habc_gym.init.coarse import LevelRoutes, coarse_routes
+    from habc_gym.init.roadmap import Roadmap, grid_route
 
     grid_route(problem)
-    coarse_routes(problem)
+    Roadmap(problem, 30.0, 2.0, deadline=time.perf_counter() + 60.0)  # the sliced grid route and pair checks
+    occ = np.zeros((48, 48), dtype=bool)
+    occ[:36, 24] = True  # a wall to go round: the coarse grids' searches run
+    around = Problem(GridMap(occ), (5, 5), (42, 5))
+    coarse_routes(around)
+    coarse_routes(around, block=40)  # no margin joins there: the finer grids
+    LevelRoutes(min_cells=0).paths(around, time.perf_counter() + 60.0)
+    around.segment_check_capped(around.start, around.goal)

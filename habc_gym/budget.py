@@ -102,15 +102,23 @@ class Budget:
 #: RRT* paths once it holds at least one (the rest is filled from the roadmap, or with copies of
 #: the paths found); with none found yet, RRT* keeps trying until :data:`SEARCH_SHARE`.
 INIT_SHARE = 0.4
+#: On a large map under a seconds budget (a million cells or more), the seed sources wait for the
+#: first path (:data:`~habc_gym.init.population.QUICK_CELLS`): they then run until this share of
+#: the budget (the distance field alone may have taken :data:`INIT_SHARE` of it), and the early
+#: polish of their best path until :data:`SEARCH_SHARE` at most (a generation of the search on
+#: such a map gains less than the polish of its chosen route; what the polish leaves goes on at the end).
+JOIN_SHARE = 0.7
 #: The share of a seconds budget by which the search stops (no generation starts that would end
 #: after it, by the last generation's duration): the rest belongs to the polish and the result.
 SEARCH_SHARE = 0.85
 #: The share by which the final polish stops (checked between its kernel calls, which are kept
 #: short under a deadline); the vertex reduction and the exact evaluation of the returned path follow.
-POLISH_SHARE = 0.92
-#: The share after which the vertex reduction (``simplify_tolerance``) starts no further pass (it
-#: starts at all only when the polish ended before :data:`POLISH_SHARE`); the exact evaluation of
-#: the returned path follows.
+POLISH_SHARE = 0.90
+#: The share after which the vertex reduction starts no further pass: ``simplify_tolerance`` alone
+#: starts at all only when the polish ended before :data:`POLISH_SHARE`; ``vertex_density`` always
+#: makes its first pass towards the density (one exact check per vertex of the polished path), so
+#: that the returned path has the vertices a controller can follow. The exact evaluation of the
+#: returned path follows.
 SIMPLIFY_SHARE = 0.95
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from habc_gym.budget import (
     INIT_SHARE,
+    JOIN_SHARE,
     POLISH_SHARE,
     RUN_GENERATIONS,
     SEARCH_SHARE,
@@ -40,8 +41,8 @@ from habc_gym.init.population import QUICK_CELLS
 from habc_gym.operators.base import Crossover, Mutation, Refiner, Selection
 from habc_gym.operators.metric import LengthShortcut, SafetyPush, SmoothnessCut
 from habc_gym.operators.mutation import ObstacleAwareMutation
-from habc_gym.operators.polish import BandPolish, polish_returned, route_score
-from habc_gym.operators.simplify import reduce_vertices, simplify
+from habc_gym.operators.polish import BandPolish, PolishJob, polish_returned, route_score
+from habc_gym.operators.simplify import reduce_vertices, simplify, thin
 from habc_gym.params import Param
 from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOnlooker, Phase, PhaseContext
 from habc_gym.problem import Problem
@@ -182,6 +183,9 @@ class HABCGA:
         self.last_stats: Counter = Counter()
         self.history: list[dict[str, float]] = []
         self.best_route: Individual | None = None
+        #: the early polish of the best seed (its job and the copy of its result that became the
+        #: best): the final polish resumes it where a deadline cut it short
+        self._early: tuple[PolishJob, Individual] | None = None
         self._polished: tuple[Individual, Individual | None, Individual, dict[str, Any]] | None = None
         self._simplified: tuple[Individual, np.ndarray, dict[str, Any]] | None = None
         # on a large map under a seconds budget the seed sources (the corridors, whose roadmap costs
@@ -269,7 +273,7 @@ class HABCGA:
             return None
         return self.meter.reaching(share * self.budget.checks)
 
-    def _polish_early(self, seeded: list[np.ndarray]) -> Individual | None:
+    def _polish_early(self, seeded: list[np.ndarray], share: float = INIT_SHARE) -> Individual | None:
         """The seed path of best route score (a corridor, :mod:`habc_gym.init.corridor`) polished at
         once, so that a good polished path exists from the start and the search improves on it
         (None without seeds or without ``polish``). Its evaluations and checks are the run's; it
@@ -278,10 +282,13 @@ class HABCGA:
         if not (seeded and self.config.polish):
             return None
         seed = min((Individual.build(self.problem, p) for p in seeded), key=partial(route_score, self.problem))
-        out, evals = self.polisher.until(self._until(INIT_SHARE))(self.problem, seed, None)
-        self.evaluations += len(seeded) + evals
-        self.problem.geometry.charge(T_EVALS, len(seeded) + evals)
-        return out.copy()
+        job = self.polisher.start(self.problem, seed)
+        job.advance(self._until(share))
+        self.evaluations += len(seeded) + job.evaluations
+        self.problem.geometry.charge(T_EVALS, len(seeded) + job.evaluations)
+        out = job.best.copy()
+        self._early = (job, out)
+        return out
 
     def _take(self, early: Individual | None) -> None:
         """The early-polished seed becomes the best path when it beats the best so far (the final
@@ -292,15 +299,20 @@ class HABCGA:
 
     def _join_seeds(self) -> None:
         """The seed sources' paths deferred by :meth:`initialise` on a large map: they replace the
-        worst paths of the population, and the best of them is polished."""
+        worst paths of the population, and the best of them is polished. Where they give none in
+        time (a budget too short for the roadmap), the population's best path (the coarse first
+        path) is polished at once instead: its polish goes on at the end (:class:`PolishJob`), so a
+        short budget still returns a polished route, not the coarse grid's corners."""
         self._deferred = False
-        deadline = self._until(INIT_SHARE)
+        deadline = self._until(JOIN_SHARE)
         if passed(deadline):
             return
         seeded = self.sources.seed_paths(self.problem, self.config.pop_size, deadline)
         if not seeded:
+            if self.config.polish and self.best is not None and self._early is None:
+                self._take(self._polish_early([np.array(self.best.points)], SEARCH_SHARE))
             return
-        early = self._polish_early(seeded)
+        early = self._polish_early(seeded, SEARCH_SHARE)
         self.population.sort(key=lambda ind: ind.objective)
         self.population[len(self.population) - len(seeded):] = [Individual.build(self.problem, p) for p in seeded]
         self.evaluations += len(seeded)
@@ -328,12 +340,15 @@ class HABCGA:
         if self._deferred:  # charged to the run, but not timed as this generation's length (has_next)
             with self.meter.counting():
                 self._join_seeds()
+            if self.clock.left(SEARCH_SHARE) <= 0:  # the seeds and their polish took the search's time
+                return Counter()
         t0 = time.perf_counter()
         with self.meter.counting():
             for ind in self.population:
                 ind.reference = ind.objective
             epsilon = self.budget.fraction(self.generation + 1, self.evaluations, self.seconds, self.checks)
-            ctx = PhaseContext(self.problem, self.rng, epsilon=epsilon, pop_size=self.config.pop_size)
+            ctx = PhaseContext(self.problem, self.rng, epsilon=epsilon, pop_size=self.config.pop_size,
+                               deadline=self.clock.at(SEARCH_SHARE))
             for phase in self.phases:
                 phase.set_per_generation(self._params)
             pop = self.employed(self.population, ctx)
@@ -390,7 +405,7 @@ class HABCGA:
         assert self.best is not None
         best, polish = self._polish()
         path, simplified = self._simplify(best, polish["checks"] if polish is not None else 0)
-        exact = self.problem.evaluate(path, exact=True)
+        exact = self.problem.exact_metrics(path)
         assert exact is not None, "the planner's best path must be feasible"
         return PlanResult(
             start=(float(self.problem.start[0]), float(self.problem.start[1])),
@@ -425,20 +440,25 @@ class HABCGA:
         :data:`~habc_gym.budget.SIMPLIFY_SHARE`; under a checks budget it starts only while the
         search and the polish (``polished`` checks) have spent less than that share."""
         cfg = self.config
-        if cfg.simplify_tolerance <= 0.0 and cfg.max_vertices is None:
+        if cfg.simplify_tolerance <= 0.0 and cfg.max_vertices is None and cfg.vertex_density is None:
             return np.array(best.points), None
         if self._simplified is None or self._simplified[0] is not best:
             t0 = time.perf_counter()
             with self.meter.apart() as spent:
                 path = np.array(best.points)
                 room = self.budget.checks is None or self.checks + polished < POLISH_SHARE * self.budget.checks
-                if room and self.clock.left(POLISH_SHARE) > 0:  # a polish that used its whole share leaves no time
+                if cfg.vertex_density is not None:  # always: the path a controller can follow
+                    path = thin(self.problem, path, cfg.vertex_density, cfg.simplify_tolerance,
+                                deadline=self.clock.at(SIMPLIFY_SHARE), max_rise=cfg.vertex_max_rise)
+                elif room and self.clock.left(POLISH_SHARE) > 0:  # a polish that used its whole share leaves no time
                     path = simplify(self.problem, path, cfg.simplify_tolerance,
                                     deadline=self.clock.at(SIMPLIFY_SHARE))
                 if cfg.max_vertices is not None:
                     path = reduce_vertices(self.problem, path, cfg.max_vertices)
             record = {"objective_before": best.objective, "vertices_before": len(best.points),
-                      "tolerance": cfg.simplify_tolerance, "max_vertices": cfg.max_vertices,
+                      "tolerance": cfg.simplify_tolerance, "vertex_density": cfg.vertex_density,
+                      "vertex_max_rise": cfg.vertex_max_rise,
+                      "max_vertices": cfg.max_vertices,
                       "checks": spent.checks, "seconds": time.perf_counter() - t0}
             self._simplified = (best, path, record)
         return self._simplified[1].copy(), dict(self._simplified[2])
@@ -451,8 +471,11 @@ class HABCGA:
         if self._polished is None or self._polished[0] is not self.best or self._polished[1] is not self.best_route:
             t0 = time.perf_counter()
             with self.meter.apart() as spent:
+                resume = None
+                if self._early is not None and self._early[1] is self.best and not self._early[0].done:
+                    resume = self._early[0]  # the early polish, cut short: resumed, not begun again
                 new, source, evals = polish_returned(self.problem, self.best, self.best_route, self.polisher,
-                                                     deadline=self._until(POLISH_SHARE))
+                                                     deadline=self._until(POLISH_SHARE), resume=resume)
                 self.problem.geometry.charge(T_EVALS, evals)
             record = {"objective_before": self.best.objective, "vertices_before": len(self.best.points),
                       "polished": source, "evaluations": evals, "checks": spent.checks,

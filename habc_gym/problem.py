@@ -19,7 +19,7 @@ from scipy import ndimage
 
 from habc_gym.errors import InputError, NoFeasiblePath
 from habc_gym.geometry import kernels
-from habc_gym.geometry.distance import ClearanceField, cells_where, component_of
+from habc_gym.geometry.distance import ClearanceField, FieldTimeout, cells_where, component_of
 from habc_gym.geometry.kernels import SAMPLE_STEP
 from habc_gym.geometry.model import Geometry
 from habc_gym.grid.gridmap import GridMap
@@ -58,11 +58,14 @@ class Problem:
         weights: objective weights (Eq. 9).
         min_clearance: a path is feasible when ``mindis >= min_clearance`` (px).
         min_segment: segments shorter than this (px) are infeasible (0: the paper's model).
+        deadline: a ``time.perf_counter()`` value (a seconds budget's search deadline) by which the
+            distance field must be ready, else :class:`NoFeasiblePath` ("none within the time
+            budget"); None: no deadline.
     """
 
     def __init__(self, grid: GridMap, start: Sequence[float], goal: Sequence[float], *,
                  weights: Weights | None = None, min_clearance: float = MIN_CLEARANCE,
-                 min_segment: float = 0.0) -> None:
+                 min_segment: float = 0.0, deadline: float | None = None) -> None:
         if not (math.isfinite(min_clearance) and min_clearance > 0):
             raise InputError(f"min_clearance={min_clearance!r}: expected a number > 0 (px)")
         if not (math.isfinite(min_segment) and min_segment >= 0):
@@ -72,7 +75,12 @@ class Problem:
         self.min_clearance = float(min_clearance)
         self.min_segment = float(min_segment)
         built = time.perf_counter()
-        self.field = ClearanceField(grid.occupied)
+        try:
+            self.field = ClearanceField(grid.occupied, deadline)
+        except FieldTimeout:
+            raise NoFeasiblePath(
+                f"none within the time budget on {grid.source}: its distance field of {grid.height} x {grid.width} "
+                f"cells was not ready after {time.perf_counter() - built:.2f} s (a larger budget finds one)") from None
         #: Wall seconds the distance field took: what one more pass over the grid costs here. A
         #: seconds budget builds the per-problem structures (:meth:`built`) only with that much
         #: time left (:func:`habc_gym.budget.affords`).
@@ -122,6 +130,31 @@ class Problem:
         """Per-segment clearance of a polyline ``(n, 2)``; -1 marks infeasible segments."""
         return self.geometry.path_clearances(path)
 
+    def segment_clears(self, a: Sequence[float], b: Sequence[float], need: float = 0.0) -> bool:
+        """True when segment a-b is feasible and clears ``need`` (``segment_check(a, b, need) >= 0``),
+        measured no further than ``need``: cheap where the segment clears far more (open space)."""
+        return self.geometry.segment_clears(a, b, need)
+
+    def segment_check_capped(self, a: Sequence[float], b: Sequence[float], need: float = 0.0,
+                             cap: float | None = None) -> float:
+        """:meth:`segment_check` with the clearance capped at ``cap`` (default :attr:`end_clearance`)."""
+        return self.geometry.segment_check_capped(a, b, need, self.end_clearance if cap is None else cap)
+
+    @cached_property
+    def end_clearance(self) -> float:
+        """The lesser clearance of the start and the goal: no start-goal path clears more. Measured
+        once per problem on a tally of its own (no run's checks depend on which run asked first)."""
+        geo = self.geometry.private()
+        return min(float(kernels.segment_mindis_exact(geo, float(p[0]), float(p[1]), float(p[0]), float(p[1])))
+                   for p in (self.start, self.goal))
+
+    def path_clearances_capped(self, path: np.ndarray, cap: float | None = None) -> np.ndarray:
+        """:meth:`path_clearances` with each clearance capped at ``cap`` (default
+        :attr:`end_clearance`, which loses nothing of a start-goal path's ``mindis``); -1 marks
+        infeasible segments. A segment in open space then costs a few lookups, not a scan of
+        every cell within its clearance."""
+        return self.geometry.path_clearances_capped(path, self.end_clearance if cap is None else cap)
+
     def path_mindis(self, path: np.ndarray, stop: float = 0.0) -> float:
         """Exact ``mindis`` of a polyline (the minimum of :meth:`path_clearances`), -1.0 when it is
         infeasible; with ``stop > 0`` it may return early with a value below ``stop`` once the path
@@ -155,6 +188,17 @@ class Problem:
             return None
         mindis = self.mindis_exact(path) if exact else float(clear.min())
         return self.metrics(path, mindis)
+
+    def exact_metrics(self, path: np.ndarray) -> Metrics | None:
+        """The exact metrics of a path (the same numbers as ``evaluate(path, exact=True)``), or None
+        when it is infeasible. ``mindis`` comes from one walk whose radius is the smallest
+        clearance so far (:meth:`path_mindis`), so a long polished path in open space costs a few
+        lookups per segment, not a scan of every cell within each segment's clearance."""
+        path = np.ascontiguousarray(path, dtype=np.float64)
+        if path.ndim != 2 or path.shape[0] < 2:
+            return None
+        mindis = self.path_mindis(path)
+        return None if mindis < 0.0 else self.metrics(path, mindis)
 
     # -- reachability ---------------------------------------------------------------------------
     def cell(self, p: np.ndarray) -> tuple[int, int]:

@@ -3,6 +3,7 @@ under generation budgets. No test asserts a speed: each checks what a deadline m
 
 from __future__ import annotations
 
+import math
 import time
 from pathlib import Path
 
@@ -123,9 +124,13 @@ def test_scout_restarts_stop_at_the_search_deadline_given_to_the_source(random_p
     assert untimed.sources.rrt.deadline is None and untimed.sources.roadmap.deadline is None
 
 
-def test_past_the_polish_deadline_the_vertex_reduction_is_skipped(random_problem) -> None:
+@pytest.mark.parametrize("density", [None, 1.0])
+def test_past_the_polish_deadline_the_vertex_reduction_is_skipped(random_problem, density) -> None:
+    """Past every deadline ``simplify_tolerance`` makes no pass; ``vertex_density`` still thins the
+    path towards its density (the returned path stays one a controller can follow)."""
     def planner() -> HABCGA:
-        p = HABCGA(random_problem, preset("fast").replace(pop_size=6), Budget(seconds=600.0), seed=5)
+        p = HABCGA(random_problem, preset("fast").replace(pop_size=6, vertex_density=density),
+                   Budget(seconds=600.0), seed=5)
         p.initialise()
         for _ in range(3):
             p.step()
@@ -136,5 +141,55 @@ def test_past_the_polish_deadline_the_vertex_reduction_is_skipped(random_problem
     late = planner()
     late.clock.started -= 1e4  # every deadline has passed: no polish sweep, no reduction pass
     result = late.result()
-    assert len(result.path) == result.simplify["vertices_before"]
+    if density is None:
+        assert len(result.path) == result.simplify["vertices_before"]
+    else:
+        assert len(result.path) <= max(2, math.ceil(result.length)) or \
+            len(result.path) < result.simplify["vertices_before"]
     assert random_problem.path_feasible(np.asarray(result.path))
+
+
+def test_past_its_deadline_the_onlooker_leaves_the_paths_as_they_are(random_problem) -> None:
+    """A generation that reaches the search's deadline (a long shortcut on a large map) stops
+    refining: the onlooker keeps the paths it has not reached, draws nothing and charges nothing."""
+    from habc_gym.phases import ObjectiveGuidedOnlooker, PhaseContext
+
+    planner = HABCGA(random_problem, preset("fast").replace(pop_size=6), Budget(generations=2), seed=4)
+    planner.initialise()
+    pop = list(planner.population)
+    rng = np.random.default_rng(0)
+    ctx = PhaseContext(random_problem, rng, epsilon=0.5, pop_size=6, deadline=time.perf_counter() - 1.0)
+    out = ObjectiveGuidedOnlooker(onlooker_greedy=0.5)(pop, ctx)
+    assert all(a is b for a, b in zip(out, pop, strict=True))
+    assert ctx.evaluations == 0 and not ctx.stats
+    assert rng.random() == np.random.default_rng(0).random()  # no draw was made
+
+
+def test_a_polish_cut_by_deadlines_and_resumed_goes_on_from_where_it_stood(random_problem) -> None:
+    """The polish is a job (PolishJob): cut by deadlines and advanced again it goes on from where it
+    stood (a cut widening or relaxation starts its pushes or sweeps again from the path it left),
+    its best never worse than before the cut, feasible, done in the end and about as good as an
+    uncut polish."""
+    z = _polish_input(random_problem)
+    whole, _ = BandPolish()(random_problem, z, None)
+    for cut in (40, 150, 600):
+        job = BandPolish().start(random_problem, z)
+        calls = [0]
+
+        def soon(cut: int = cut, calls: list[int] = calls) -> bool:  # passes after `cut` looks
+            calls[0] += 1
+            return calls[0] > cut
+
+        job.advance(soon)
+        assert job.best.objective <= z.objective
+        assert random_problem.path_feasible(np.array(job.best.points))
+        best = job.best.objective
+        for _ in range(10_000):
+            if job.done:
+                break
+            calls[0] = 0
+            job.advance(soon)
+            assert job.best.objective <= best
+            best = job.best.objective
+        assert job.done and random_problem.path_feasible(np.array(job.best.points))
+        assert job.best.objective <= 1.01 * whole.objective

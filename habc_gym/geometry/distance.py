@@ -8,6 +8,8 @@ map pixel ``(x, y)`` is padded cell ``[y + 1, x + 1]``.
 from __future__ import annotations
 
 import math
+import os
+import time
 
 import numpy as np
 from numba import njit
@@ -68,39 +70,125 @@ def _row_pass(fr, fc, dist, n, coor, g):
         dist[ii] = math.sqrt(delta1)
 
 
-@njit(cache=True)
-def _feature_transform(obstacle):
-    """``(dist, near_y, near_x)`` of a boolean grid: for every cell its nearest obstacle cell and
-    the distance to it. The same arrays as ``scipy.ndimage.distance_transform_edt(~obstacle,
-    return_indices=True)``, bit for bit (the same separable algorithm and tie rules, pinned by
-    the tests), in a fraction of its time and memory. Serial: numba's parallel threads keep
-    spinning after a parallel loop and slowed the single-threaded planner that follows."""
-    h, w = obstacle.shape
-    near_y = np.empty((h, w), dtype=np.int32)
-    near_x = np.empty((h, w), dtype=np.int32)
-    # Along the columns first. There every feature of a line lies on it, so the line's envelope
-    # keeps them all and each cell takes the nearest obstacle of its column, the upper one on a
-    # tie: two sweeps over the rows give it, row-major (the column of each feature is the cell's
-    # own, which the row pass knows).
-    for r in range(h):
-        for c in range(w):
+@njit(cache=True, nogil=True)
+def _columns_down(obstacle, near_y, r0, r1, c0, c1):
+    """Rows ``r0 .. r1 - 1``, columns ``c0 .. c1 - 1``, of the column pass's first sweep (top
+    down): each cell's nearest obstacle above it in its column, or itself (-1: none). Row ``r0 - 1``
+    must be done."""
+    for r in range(r0, r1):
+        for c in range(c0, c1):
             if obstacle[r, c]:
                 near_y[r, c] = r
             else:
                 near_y[r, c] = near_y[r - 1, c] if r > 0 else -1
-    below = np.full(w, -1, dtype=np.int32)
-    for r in range(h - 1, -1, -1):
-        for c in range(w):
+
+
+@njit(cache=True, nogil=True)
+def _columns_up(obstacle, near_y, below, r0, r1, c0, c1):
+    """Rows ``r1 - 1`` down to ``r0``, columns ``c0 .. c1 - 1``, of the column pass's second sweep:
+    the nearest obstacle of the column, the upper one on a tie; ``below`` holds each column's
+    nearest obstacle row below the rows done (-1: none) and is kept up to date."""
+    for r in range(r1 - 1, r0 - 1, -1):
+        for c in range(c0, c1):
             if obstacle[r, c]:
                 below[c] = r
             up = near_y[r, c]
             down = below[c]
             if down >= 0 and (up < 0 or down - r < r - up):
                 near_y[r, c] = down
-    dist = np.empty((h, w))
-    g = np.empty(w, dtype=np.int64)
-    for r in range(h):  # then along each row, over the columns' features, with the distances
+
+
+@njit(cache=True, nogil=True)
+def _rows(near_y, near_x, dist, g, r0, r1):
+    """Rows ``r0 .. r1 - 1`` of the row pass (:func:`_row_pass`), with the distances."""
+    w = near_y.shape[1]
+    for r in range(r0, r1):
         _row_pass(near_y[r], near_x[r], dist[r], w, r, g)
+
+
+@njit(cache=True)
+def _feature_transform(obstacle):
+    """``(dist, near_y, near_x)`` of a boolean grid: for every cell its nearest obstacle cell and
+    the distance to it. The same arrays as ``scipy.ndimage.distance_transform_edt(~obstacle,
+    return_indices=True)``, bit for bit (the same separable algorithm and tie rules, pinned by
+    the tests), in a fraction of its time and memory. Serial: numba's parallel threads keep
+    spinning after a parallel loop and slowed the single-threaded planner that follows.
+
+    Along the columns first. There every feature of a line lies on it, so the line's envelope
+    keeps them all and each cell takes the nearest obstacle of its column, the upper one on a
+    tie: two sweeps over the rows give it, row-major (the column of each feature is the cell's
+    own, which the row pass knows); then along each row, over the columns' features. The three
+    sweeps run a band of rows at a time in :class:`ClearanceField` under a deadline."""
+    h, w = obstacle.shape
+    near_y = np.empty((h, w), dtype=np.int32)
+    near_x = np.empty((h, w), dtype=np.int32)
+    _columns_down(obstacle, near_y, 0, h, 0, w)
+    _columns_up(obstacle, near_y, np.full(w, -1, dtype=np.int32), 0, h, 0, w)
+    dist = np.empty((h, w))
+    _rows(near_y, near_x, dist, np.empty(w, dtype=np.int64), 0, h)
+    return dist, near_y, near_x
+
+
+#: Under a deadline the field is computed this many cells at a time, the clock read between bands.
+FIELD_BAND_CELLS = 1_000_000
+#: Under a deadline the field's bands run on this many threads at most (the machine's cores
+#: permitting): its kernels release the GIL, the columns of the first pass and the rows of the
+#: second are independent, and a 4000 x 4000 field is most of a one-second budget.
+FIELD_THREADS = 2
+
+
+class FieldTimeout(Exception):
+    """The clearance field was not ready by its deadline (a seconds budget too short for the map)."""
+
+
+def _banded_transform(obstacle: np.ndarray, deadline: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_feature_transform` a band of rows at a time, the clock read between bands, on up to
+    :data:`FIELD_THREADS` threads (each its own columns in the column pass, its own rows in the row
+    pass: the same arrays, bit for bit); :class:`FieldTimeout` once ``deadline``
+    (``time.perf_counter()``) passes."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    h, w = obstacle.shape
+    workers = max(1, min(FIELD_THREADS, os.cpu_count() or 1, w, h))
+    band = max(1, FIELD_BAND_CELLS // max(w // workers, 1))
+    near_y = np.empty((h, w), dtype=np.int32)
+    near_x = np.empty((h, w), dtype=np.int32)
+    dist = np.empty((h, w))
+    below = np.full(w, -1, dtype=np.int32)
+    cuts = [w * k // workers for k in range(workers + 1)]
+    late = []
+
+    def columns(c0: int, c1: int) -> None:
+        for r0 in range(0, h, band):
+            if late or time.perf_counter() >= deadline:
+                late.append(True)
+                return
+            _columns_down(obstacle, near_y, r0, min(r0 + band, h), c0, c1)
+        for r1 in range(h, 0, -band):
+            if late or time.perf_counter() >= deadline:
+                late.append(True)
+                return
+            _columns_up(obstacle, near_y, below, max(r1 - band, 0), r1, c0, c1)
+
+    def rows(k: int) -> None:
+        g = np.empty(w, dtype=np.int64)
+        for r0 in range(k * band, h, workers * band):
+            if late or time.perf_counter() >= deadline:
+                late.append(True)
+                return
+            _rows(near_y, near_x, dist, g, r0, min(r0 + band, h))
+
+    if workers == 1:
+        columns(0, w)
+        if not late:
+            rows(0)
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            list(pool.map(columns, cuts[:-1], cuts[1:]))
+            if not late:
+                list(pool.map(rows, range(workers)))
+    if late:
+        raise FieldTimeout
     return dist, near_y, near_x
 
 
@@ -241,18 +329,25 @@ def _medial_mask(near_y, near_x, dist, gap2):
 class ClearanceField:
     """Padded occupancy, distance transform and nearest-obstacle (feature) transform of a grid.
 
+    With a ``deadline`` (``time.perf_counter()``: a seconds budget's) the transform runs a band of
+    rows at a time and raises :class:`FieldTimeout` once it passes (on a 4000 x 4000 map the field
+    alone takes about 0.4 s); without one it runs in one call.
+
     Attributes:
         occ: uint8 ``(H + 2, W + 2)``, 1 on obstacles (the ring included).
         dist: float64 ``(H + 2, W + 2)``, distance from each cell centre to the nearest obstacle centre.
         near_y, near_x: int32 ``(H + 2, W + 2)``, padded row/column of that nearest obstacle.
     """
 
-    def __init__(self, occupied: np.ndarray) -> None:
+    def __init__(self, occupied: np.ndarray, deadline: float | None = None) -> None:
         occupied = np.asarray(occupied, dtype=bool)
         h, w = occupied.shape
         padded = np.ones((h + 2, w + 2), dtype=bool)
         padded[1:-1, 1:-1] = occupied
-        self.dist, self.near_y, self.near_x = _feature_transform(padded)
+        if deadline is None:
+            self.dist, self.near_y, self.near_x = _feature_transform(padded)
+        else:
+            self.dist, self.near_y, self.near_x = _banded_transform(padded, deadline)
         self.occ = padded.view(np.uint8)
         for array in (self.occ, self.dist, self.near_y, self.near_x):
             array.setflags(write=False)

@@ -319,6 +319,44 @@ def segment_check(geo, ax, ay, bx, by, need=0.0):
 
 
 @njit(cache=True)
+def segment_check_capped(geo, ax, ay, bx, by, need, cap):
+    """:func:`segment_check` with its clearance capped at ``cap``: -1.0 exactly where it gives
+    -1.0, else ``min(clearance, cap)`` (exact; ``cap`` below ``max(r, need)`` counts as that).
+
+    The exact walk starts at ``cap`` instead of at the clearance's upper bound, so a segment in
+    open space costs a few leaps, not a scan of every cell within its clearance. A start-goal
+    path clears at most what its endpoints clear, so capping there (the polish, the corridors,
+    the vertex reduction) loses nothing of ``mindis``."""
+    occ, dist, near_y, near_x, r, min_len, h, tally = geo
+    dx = bx - ax
+    dy = by - ay
+    length = math.sqrt(dx * dx + dy * dy)
+    if 0.0 < length < min_len:
+        tally[T_CALLS] += 1
+        return -1.0
+    need = max(r, need)
+    upper, n1 = _upper_walk(dist, near_y, near_x, ax, ay, bx, by, 4.0 * h, need)
+    if upper < need:
+        _charge_segment(tally, n1, 0)
+        return -1.0
+    exact, n2, cells = _closer_than(occ, dist, ax, ay, bx, by, min(upper, max(cap, need)), h, need)
+    _charge_segment(tally, n1 + n2, cells)
+    if exact < need:
+        return -1.0
+    return exact
+
+
+@njit(cache=True)
+def path_check_capped(geo, path, cap):
+    """Per-segment :func:`segment_check_capped` of a polyline ``(n, 2)`` (-1 where infeasible)."""
+    n = path.shape[0]
+    out = np.empty(max(n - 1, 0))
+    for i in range(n - 1):
+        out[i] = segment_check_capped(geo, path[i, 0], path[i, 1], path[i + 1, 0], path[i + 1, 1], 0.0, cap)
+    return out
+
+
+@njit(cache=True)
 def segment_feasible(geo, ax, ay, bx, by):
     """Exact verdict only (no clearance value): True when every point of a-b clears ``r`` and the
     segment is not shorter than ``min_len``. Cheaper than :func:`segment_check` where the clearance

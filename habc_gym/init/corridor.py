@@ -41,6 +41,7 @@ from scipy.spatial import cKDTree
 from habc_gym.budget import Deadline, passed
 from habc_gym.geometry.kernels import HALF_DIAG, length_and_smoothness
 from habc_gym.init.coarse import pull_taut
+from habc_gym.init.population import QUICK_CELLS
 from habc_gym.init.roadmap import Graph, Roadmap, RoadmapRestart, _feasible_pairs
 from habc_gym.operators.polish import raise_clearance, resample
 from habc_gym.params import Configurable, Param
@@ -168,17 +169,17 @@ class Corridors:
         the obstacles until that clearance stops rising, up to ``deadline``); keep it unless a kept
         corridor is the same. True when kept."""
         pts = resample(route, CENTRE_SPACING)
-        clear = problem.path_clearances(pts)
+        clear = problem.path_clearances_capped(pts)
         if len(clear) == 0 or clear.min() < 0:  # a route grazing at exactly min_clearance: the
             pts = route                           # resampled points, a rounding off it, may not be
-            clear = problem.path_clearances(pts)
+            clear = problem.path_clearances_capped(pts)
             if len(clear) == 0 or clear.min() < 0:
                 return False
         if centre:
             pts, clear = raise_clearance(problem, pts, first=0.3, tol=0.05, attempts=CENTRE_ATTEMPTS, deadline=deadline)
         taut = pull_taut(problem, pts, float(clear.min()))
         taut[0], taut[-1] = problem.start, problem.goal
-        tclear = problem.path_clearances(taut)
+        tclear = problem.path_clearances_capped(taut)
         if len(tclear) == 0 or tclear.min() < 0:
             return False
         mindis = float(tclear.min())
@@ -289,7 +290,10 @@ class CorridorSource(Configurable):
         problem, whose budgets may differ."""
         built = _CORRIDORS.setdefault(problem, {})
         key = self._key(problem)
-        roadmap = self.roadmaps.roadmap(problem)
+        # on a large map (its seeds wait for the first path) the roadmap is dear: one not done by
+        # the seeds' deadline would take the time their polish needs
+        large = problem.grid.height * problem.grid.width >= QUICK_CELLS
+        roadmap = self.roadmaps.roadmap(problem, deadline if large else None)
         if key not in built:
             tally = np.zeros_like(problem.geometry.tally)
             found: Corridors | None = None

@@ -30,8 +30,9 @@ from habc_gym.operators.base import PathSource
 from habc_gym.problem import Problem
 
 #: Something that draws a few paths for a problem at once, no random numbers, drawing no more
-#: once a ``time.perf_counter()`` value has passed with one found: ``coarse_routes``.
-QuickPaths = Callable[[Problem, "float | None"], "list[np.ndarray]"]
+#: once a ``time.perf_counter()`` value has passed with one found, and none after a second one
+#: (the hard deadline): ``coarse_routes``.
+QuickPaths = Callable[[Problem, "float | None", "float | None"], "list[np.ndarray]"]
 #: Maps of at least this many cells (1000 x 1000) start a seconds-budget population from the
 #: ``quick`` paths whenever they are given (:func:`grow_population`); the 512 x 512 maps never do
 #: while their per-problem arrays are affordable.
@@ -136,6 +137,9 @@ def _grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.G
     (else the population is filled as after the soft deadline). Smaller maps, where the arrays
     cost a few ms, are left as they were.
 
+    Where RRT* and ``fallback`` find none and ``deadline`` has not passed, the ``quick`` paths are
+    the last resort (a maze whose roadmap the deadline cut short).
+
     ``seeded`` (paths of the planner's seed sources, at most ``size``, such as the corridors of
     :mod:`habc_gym.init.corridor`) come first and count as paths found: RRT* adds the rest, and
     the deadlines treat them as it treats paths of its own.
@@ -155,10 +159,10 @@ def _grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.G
     if quick is not None and deadline is not None and size > 0 and not paths and not rrt.ready(problem) \
             and (large or not affords(soft, problem.field_seconds)) and time.perf_counter() < deadline:
         if large:  # the first path as soon as possible: one route (the widest margin), copied
-            paths = quick(problem, time.perf_counter())[:size]
+            paths = quick(problem, time.perf_counter(), deadline)[:size]
             if paths:
                 return _fill(problem, paths, size, rng, None, deadline), rrt
-        paths = quick(problem, soft)[:size]
+        paths = quick(problem, soft, deadline)[:size]
     if not paths:
         problem.require_reachable()
     failures = 0
@@ -189,6 +193,8 @@ def _grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.G
                 while len(paths) < size:
                     paths.append(fallback(problem, rng))
                 return paths, rrt
+            if not paths and quick is not None and deadline is not None and time.perf_counter() < deadline:
+                paths = quick(problem, time.perf_counter(), deadline)[:size]  # a seconds budget's last resort
             if paths:  # seeds prove the goal reachable: the search diversifies their copies
                 return _fill(problem, paths, size, rng, None, math.inf), rrt
             raise NoFeasiblePath(

@@ -10,7 +10,7 @@ import math
 import numpy as np
 from numba import njit
 
-from habc_gym.geometry.kernels import nearest_feature, segment_check, segment_mindis_exact
+from habc_gym.geometry.kernels import nearest_feature, segment_check_capped, segment_clears, segment_mindis_exact
 from habc_gym.geometry.model import Geometry
 
 
@@ -20,7 +20,8 @@ def relax_band(geo, pts, need, sweeps, alpha):
 
     Gauss-Seidel sweeps over the interior vertices: vertex ``i`` moves the fraction ``alpha`` of
     the way to the midpoint of its neighbours (then ``alpha / 4``) when both of its new segments
-    clear at least ``need`` (exact, :func:`segment_check`); the endpoints never move. Each move
+    clear at least ``need`` (exact, :func:`segment_clears`: the verdict of ``segment_check``,
+    measured no further than ``need``); the endpoints never move. Each move
     shortens the path and spreads its turning over the neighbours. A vertex whose neighbours have
     not moved since its last failed try is skipped (the try would fail again), so the result is
     that of trying every vertex in every sweep, stopping after a sweep that moves none. Returns
@@ -40,8 +41,8 @@ def relax_band(geo, pts, need, sweeps, alpha):
             for _try in range(2):
                 qx = pts[i, 0] + a * (mx - pts[i, 0])
                 qy = pts[i, 1] + a * (my - pts[i, 1])
-                if (segment_check(geo, pts[i - 1, 0], pts[i - 1, 1], qx, qy, need) >= need
-                        and segment_check(geo, qx, qy, pts[i + 1, 0], pts[i + 1, 1], need) >= need):
+                if (segment_clears(geo, pts[i - 1, 0], pts[i - 1, 1], qx, qy, need)
+                        and segment_clears(geo, qx, qy, pts[i + 1, 0], pts[i + 1, 1], need)):
                     pts[i, 0] = qx
                     pts[i, 1] = qy
                     count += 1
@@ -60,19 +61,28 @@ def relax_band(geo, pts, need, sweeps, alpha):
 
 
 @njit(cache=True)
-def widen_band(geo, pts, clear, target, sweeps):
+def widen_band(geo, pts, clear, target, sweeps, cap, patience=0, idle=0):
     """Push a polyline away from the obstacles, in place, towards ``target`` px of clearance.
 
-    ``clear`` holds the exact clearance of every segment and is kept up to date. Gauss-Seidel
+    ``clear`` holds the exact clearance of every segment capped at ``cap`` (at least ``target``:
+    the capped values then order and compare as the exact ones do wherever a decision depends on
+    them) and is kept up to date. Gauss-Seidel
     sweeps over the interior vertices with a segment below ``target``: the vertex steps away from
     the nearest obstacle feature of its lower segment (:func:`nearest_feature`) by the clearance
     that segment misses, else by half or a quarter of it. A step is kept when the vertex itself
     clears more than before and each of its two segments clears at least the lesser of ``target``
     and its clearance before (exact, :func:`segment_check`), so the smallest clearance never falls
     and no segment drops below ``target``; the endpoints never move. Stops after ``sweeps`` sweeps,
-    after one that moves nothing, or once no segment is below ``target``. Returns the smallest
-    segment clearance."""
+    after one that moves nothing, once no segment is below ``target``, or (``patience`` above 0)
+    after ``patience`` sweeps in a row that did not raise the smallest clearance (on a path pinned
+    in a corridor every vertex keeps moving without the bottleneck gaining; ``idle`` such sweeps
+    of an earlier call on the same push count too, so that a push split into calls stops where a
+    whole one would). Returns the smallest segment clearance and the sweeps in a row, at the end,
+    that did not raise it."""
     n = pts.shape[0]
+    low_best = clear.min() if n > 1 else 0.0
+    if patience > 0 and idle >= patience:
+        return low_best, idle
     for _ in range(sweeps):
         moved = 0
         low = 0
@@ -96,10 +106,10 @@ def widen_band(geo, pts, clear, target, sweeps):
                 px = pts[i, 0] + step * ux
                 py = pts[i, 1] + step * uy
                 step *= 0.5
-                c1 = segment_check(geo, pts[i - 1, 0], pts[i - 1, 1], px, py, need1)
+                c1 = segment_check_capped(geo, pts[i - 1, 0], pts[i - 1, 1], px, py, need1, cap)
                 if c1 < need1 or c1 < 0.0:
                     continue
-                c2 = segment_check(geo, px, py, pts[i + 1, 0], pts[i + 1, 1], need2)
+                c2 = segment_check_capped(geo, px, py, pts[i + 1, 0], pts[i + 1, 1], need2, cap)
                 if c2 < need2 or c2 < 0.0:
                     continue
                 if segment_mindis_exact(geo, px, py, px, py) <= here:
@@ -112,7 +122,16 @@ def widen_band(geo, pts, clear, target, sweeps):
                 break
         if moved == 0 or low == 0:
             break
-    return clear.min()
+        if patience > 0:
+            now = clear.min()
+            if now > low_best:
+                low_best = now
+                idle = 0
+            else:
+                idle += 1
+                if idle >= patience:
+                    break
+    return clear.min(), idle
 
 
 def relax_band_reference(geometry: Geometry, pts: np.ndarray, need: float, sweeps: int, alpha: float) -> np.ndarray:
