@@ -52,7 +52,7 @@ class Individual:
         length, smoothness, mindis, zero = kernels.path_stats(points, clear)
         if mindis < 0:
             raise ValueError("Individual.build needs a feasible path (a segment has clearance -1)")
-        if zero:  # SPEC: consecutive duplicate points are dropped
+        if zero:  # consecutive duplicate points are dropped (docs/paper.md)
             keep = np.any(points[1:] != points[:-1], axis=1)
             points = np.concatenate([points[:1], points[1:][keep]])
             clear = clear[keep]

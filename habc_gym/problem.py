@@ -171,7 +171,7 @@ class Problem:
         return bool((self.path_clearances(path) >= 0.0).all())
 
     def mindis_exact(self, path: np.ndarray) -> float:
-        """Exact ``mindis`` (Eq. 6) of a polyline, as ``tools/check_path.py`` computes it."""
+        """Exact ``mindis`` (Eq. 6) of a polyline: the minimum of exact point-segment distances."""
         return self.geometry.mindis_exact(path)
 
     # -- objective ------------------------------------------------------------------------------

@@ -14,7 +14,7 @@ class PlanResult:
     """Outcome of one planner run.
 
     ``objective``, ``length``, ``mindis``, ``safety`` and ``smoothness`` are the exact values of
-    the returned path (``mindis`` exact, as ``tools/check_path.py`` computes it). ``history``
+    the returned path (``mindis`` exact: the minimum of exact point-segment distances). ``history``
     holds, after each generation (entry 0 is the initial population), the best objective found
     so far (exact, like the search's own scores), with the evaluations, checks and seconds spent
     by then. ``checks`` is the run's whole cost in checks (:class:`~habc_gym.budget.Budget`), the

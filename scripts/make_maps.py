@@ -3,9 +3,9 @@
 
     python scripts/make_maps.py [SOURCE_DIR] [--out maps]
 
-SOURCE_DIR holds the public source maps (default ``../shared/maps`` relative to the repo root; see
-its README for where each file comes from). Deterministic: the same sources give byte-identical
-outputs. ``maps/README.md`` records what this does to each file.
+SOURCE_DIR holds the public source maps: the originals that ship in ``maps/`` and ``random512-10-0.map``
+(``maps/README.md`` names the repository, commit and licence of each). Deterministic: the same sources
+give byte-identical outputs. ``maps/README.md`` records what this does to each file.
 
 * B, C (Moving AI, 512 x 512): crop the 500 x 500 window holding the most free pixels
   (ties: smallest row, then column offset); no resampling.

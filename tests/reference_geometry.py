@@ -1,19 +1,20 @@
 """The test suite's own brute-force reference: map reading, feasibility, exact ``mindis`` and the objective.
 
-Plain numpy (opencv only to decode images, pyyaml only for ROS map YAML), written from SPEC.md alone and
-importing nothing from ``habc_gym``, so the tests judge the planner by an independent measure in any clone.
-It is slow and obviously correct; the numba kernels must agree with it.
+Plain numpy (opencv only to decode images, pyyaml only for ROS map YAML), written from the project's
+reading of the paper alone (docs/paper.md) and importing nothing from ``habc_gym``, so the tests judge the
+planner by an independent measure in any clone. It is slow and obviously correct; the numba kernels must
+agree with it.
 
-Geometry (SPEC.md): ``x`` is the column, ``y`` the row, the origin at the centre of the top-left pixel.
+Geometry (docs/paper.md): ``x`` is the column, ``y`` the row, the origin at the centre of the top-left pixel.
 The obstacles are the centres of the occupied pixels plus a ring of virtual occupied pixels just outside the
 image. ``mindis`` is the exact minimum over the continuous polyline of the distance to the nearest obstacle
 centre, i.e. the minimum of exact point-segment distances. A path is feasible when ``mindis >= min_clearance``
-(to 1e-9, as the shared tool has it: a path that grazes at exactly ``min_clearance`` is feasible).
+(to 1e-9: a path that grazes at exactly ``min_clearance`` is feasible).
 
-Same interface as ``tools/check_path.py`` of the project's shared tree (``load_grid``, ``obstacle_points``,
-``exact_mindis``, ``max_turn``, ``check``); ``tests/test_reference_geometry.py`` compares the two where
-that file exists. ``check`` is stricter than that tool about reported figures: they must agree to 1e-9
-(relative), since the planner's figures are exact.
+Same interface (``load_grid``, ``obstacle_points``, ``exact_mindis``, ``max_turn``, ``check``) as the
+external checker ``tools/check_path.py`` that the ``shared`` tests of ``tests/test_reference_geometry.py``
+compare it with where that file exists. ``check`` is stricter than that tool about reported figures: they
+must agree to 1e-9 (relative), since the planner's figures are exact.
 """
 
 from __future__ import annotations

@@ -37,8 +37,30 @@ def test_readme_is_short_and_keeps_the_quick_start() -> None:
 
 
 def test_the_pattern_sees_machine_paths() -> None:
-    assert MACHINE_PATH.search("see /work/shared/paper.txt") and MACHINE_PATH.search("(/root/x)")
-    assert not MACHINE_PATH.search("maps/README.md, ../shared/SPEC.md, runs/readme/peers")
+    assert MACHINE_PATH.search("see /work/notes/paper.txt") and MACHINE_PATH.search("(/root/x)")
+    assert not MACHINE_PATH.search("maps/README.md, ../other/notes.md, runs/readme/peers")
+
+
+#: Files a clone does not have, which no page, module, config or test may send a reader to: the paper's
+#: open points are settled on docs/paper.md, in the project's own words (the names are split so that
+#: this file does not match itself).
+OUTSIDE_FILES = ("SPEC" + ".md", ".." + "/shared")
+
+
+def project_texts() -> list[Path]:
+    found = [README, REPO / "pyproject.toml", REPO / "mkdocs.yml", *pages()]
+    for folder in ("habc_gym", "tests", "scripts", "benchmarks", "agents", "configs", "maps"):
+        found += [p for p in sorted((REPO / folder).rglob("*"))
+                  if p.suffix in (".py", ".md", ".yml", ".yaml", ".toml", ".json") and "__pycache__" not in p.parts]
+    return found
+
+
+def test_no_file_sends_a_reader_outside_the_clone() -> None:
+    hits = [f"{path.relative_to(REPO)}:{n}: {line.strip()}"
+            for path in project_texts()
+            for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
+            if any(name in line for name in OUTSIDE_FILES)]
+    assert not hits, "\n".join(hits)
 
 
 @pytest.mark.parametrize("path", [README, REPO / "agents" / "README.md", REPO / "mkdocs.yml", *pages()],

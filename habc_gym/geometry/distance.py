@@ -1,8 +1,8 @@
 """The clearance field: Euclidean distance from every pixel centre to the nearest obstacle centre.
 
 Obstacles are the centres of occupied pixels plus a ring of virtual occupied pixels just outside
-the image (SPEC.md, Geometry), so every array here is the map padded by one pixel on each side:
-map pixel ``(x, y)`` is padded cell ``[y + 1, x + 1]``.
+the image (the robot may not leave the known map; docs/paper.md), so every array here is the map
+padded by one pixel on each side: map pixel ``(x, y)`` is padded cell ``[y + 1, x + 1]``.
 """
 
 from __future__ import annotations

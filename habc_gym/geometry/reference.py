@@ -37,7 +37,8 @@ def path_mindis(path: np.ndarray, occupied: np.ndarray) -> float:
 
 
 def length_and_smoothness(path: np.ndarray) -> tuple[float, float]:
-    """``(Length, Smoothness)`` by the SPEC's definitions, in plain numpy."""
+    """``(Length, Smoothness)`` in plain numpy: the sum of segment lengths and the largest turning angle
+    (Eq. 8 read with arccos; consecutive duplicate points dropped)."""
     seg = np.diff(np.asarray(path, dtype=np.float64), axis=0)
     norms = np.linalg.norm(seg, axis=1)
     seg, norms = seg[norms > 0], norms[norms > 0]

@@ -102,7 +102,7 @@ def _grow_population(problem: Problem, rrt: RRTStar, size: int, rng: np.random.G
                     fallback: PathSource | None = None, soft_deadline: float | None = None,
                     deadline: float | None = None, quick: QuickPaths | None = None,
                     seeded: Sequence[np.ndarray] = ()) -> tuple[list[np.ndarray], RRTStar]:
-    """Run RRT* until ``size`` feasible paths exist (SPEC.md, "Initialisation: RRT*"), with an
+    """Run RRT* until ``size`` feasible paths exist (docs/paper.md, "RRT*"), with an
     escalating per-run iteration budget; returns the paths (each float64 ``(n, 2)`` from
     ``problem.start`` to ``problem.goal``) and the RRT* configuration reached.
 

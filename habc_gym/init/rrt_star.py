@@ -1,4 +1,4 @@
-"""RRT* for the initial population (paper Section 4.1; SPEC.md "Initialisation: RRT*").
+"""RRT* for the initial population (paper Section 4.1; docs/paper.md, "RRT*").
 
 One run grows an RRT* tree from the start and stops as soon as a feasible connection to the goal
 is made (the paper's first termination condition). The paper's second condition, 0.01 s of

@@ -1,4 +1,4 @@
-"""The onlooker phase's three metric operators (SPEC.md, Onlooker bees).
+"""The onlooker phase's three metric operators (Algorithm 6; docs/paper.md, "Onlooker operators").
 
 Reference [36] of the paper, which describes them, is not available; these are the project's
 own, within the paper's stated complexity: Length O(n^2), Safety O(n), Smoothness O(n). Each

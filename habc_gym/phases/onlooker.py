@@ -44,7 +44,7 @@ class ObjectiveGuidedOnlooker(Phase):
     name = "objective_guided_onlooker"
     params = (
         Param("onlooker_metric", default="worst", choices=("worst", "literal"),
-              doc="repair each path's worst normalised metric (argmax, SPEC.md) or the printed argmin"),
+              doc="repair each path's worst normalised metric (argmax, our reading) or the printed argmin"),
         GREEDY,
     )
     onlooker_metric: str

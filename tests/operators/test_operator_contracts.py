@@ -1,4 +1,4 @@
-"""Each operator's own contract (SPEC.md, Employed and Onlooker bees)."""
+"""Each operator's own contract (Algorithms 3, 4 and 6 as docs/paper.md reads them)."""
 
 from __future__ import annotations
 

@@ -18,7 +18,7 @@ Formats read by :func:`load_map` (chosen by the file's extension, case-insensiti
   other character is a corrupt file.
 * ``.npy``: a 2D bool array, or a numeric one holding only 0 and 1 (True / 1 = obstacle).
 
-Occupancy of an image pixel with value ``v`` (float64, exactly as ``tools/check_path.py``):
+Occupancy of an image pixel with value ``v`` (float64, as map_server reads it):
 ``p = (255 - v) / 255`` (``p = v / 255`` with negate); occupied when ``p > occupied_thresh``,
 free when ``p < free_thresh``, unknown otherwise. Grey 205 gives ``p = 0.19608 > 0.196``: unknown.
 
