@@ -151,7 +151,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 _RL_COMMANDS = {
     "train": "train an SB3 policy on HABCGA-v0 (agents/train.py; see habc-gym train --help)",
-    "evaluate": "compare a trained policy with the paper's settings (agents/evaluate.py)",
+    "evaluate": "compare a trained policy with the presets' settings and random actions (agents/evaluate.py)",
 }
 
 

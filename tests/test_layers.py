@@ -4,7 +4,7 @@
   ``envs/``, ``rl/``, the CLI, the API, the top-level ``agents/`` scripts or the package root
   (which imports the API).
 * The training package ``rl/`` is imported by nobody but itself, the ``agents/`` scripts and the
-  CLI's ``train``/``evaluate``/``tune`` commands: ``plan()``, the env and the registry load
+  CLI's ``train`` and ``evaluate`` commands: ``plan()``, the env and the registry load
   policies through ``envs/policy.py``.
 * ``geometry/`` and ``grid/`` import nothing from the layers above them (the problem, the
   individual, the operators, RRT* and the population, the phases, the planner ...).
@@ -39,8 +39,8 @@ RESOLVER = ("habc_gym.defaults", "habc_gym.cards")
 #: what sits above them: the assembled configuration, its resolver, the planner.
 COMPONENTS = ("habc_gym.operators", "habc_gym.init", "habc_gym.phases")
 ASSEMBLY = ("habc_gym.config", "habc_gym.defaults", "habc_gym.cards", "habc_gym.planner", *FACE_LEVEL)
-#: The modules that may import the training package: itself and the CLI (whose train, evaluate
-#: and tune commands run it; its other commands load policies through ``habc_gym.envs.policy``).
+#: The modules that may import the training package: itself and the CLI (whose train and evaluate
+#: commands run it; its other commands load policies through ``habc_gym.envs.policy``).
 RL_USERS = ("habc_gym.rl", "habc_gym.cli")
 #: What geometry/ and grid/ sit below: everything from the problem up.
 ABOVE_GEOMETRY = ("habc_gym.problem", "habc_gym.objective", "habc_gym.individual", "habc_gym.operators",

@@ -21,7 +21,7 @@
 # Measured at equal wall time it reaches a lower f than `paper` on every instance (docs/performance.md).
 # Only what differs from `paper` is listed (habc_gym.config.preset applies it to `paper`).
 restart_candidates: 1
-restart_roadmap_share: 1  # every restart from the roadmap (restart_source: roadmap)
+restart_roadmap_share: 1  # every restart from the roadmap, none from RRT*
 rrt_bidirectional: true
 rrt_medial_share: 0.8
 init_attempts: 4

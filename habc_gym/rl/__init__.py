@@ -1,9 +1,10 @@
 """Stable-Baselines3 agents for ``HABCGA-v0``: training, tuning and evaluation.
 
 - :mod:`habc_gym.rl.train` (``agents/train.py``, ``habc-gym train``): rl-zoo style training.
-- :mod:`habc_gym.rl.evaluate` (``agents/evaluate.py``, ``habc-gym evaluate``): learned vs paper,
-  random and the best static setting on held-out instances.
-- :mod:`habc_gym.rl.tune` (``agents/tune.py``): the best static setting by Optuna.
+- :mod:`habc_gym.rl.evaluate` (``agents/evaluate.py``, ``habc-gym evaluate``): learned vs
+  ``paper``, ``tuned``, ``fast`` and random actions on held-out instances and unseen maps.
+- :mod:`habc_gym.rl.headroom` (``agents/headroom.py``): what any controller could gain over ``tuned``.
+- :mod:`habc_gym.rl.tune` (``agents/tune.py``; no ``habc-gym`` command): the best static setting by Optuna.
 - :mod:`habc_gym.rl.hyperparams`: ``configs/<algo>.yml`` reading.
 - :mod:`habc_gym.rl.args`: the scripts' shared argument types and error handling.
 
