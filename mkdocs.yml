@@ -33,6 +33,7 @@ nav:
   - Measurements:
       - Performance: performance.md
       - Results: results.md
+      - Findings: findings.md
 markdown_extensions:
   - admonition
   - attr_list
