@@ -169,7 +169,8 @@ class HABCGAEnv(gym.Env[np.ndarray, np.ndarray]):
     step, then ``(f0 - f_final) / f0``. These use the search's objective of the best path (the value
     the planner ranks by; never increasing), so each of their rewards is ``>= 0``.
 
-    ``reward="paired"``: relative to the paper policy on the same episode. ``reset`` also plays
+    ``reward="paired"``: relative to the preset's fixed settings (the paper policy of ``preset``,
+    ``paper`` by default, ``tuned`` in ``configs/ppo.yml``) on the same episode. ``reset`` also plays
     the episode under ``controller="preset"`` (the settings of ``preset`` and ``config``): a fork of
     the freshly initialised planner (same problem object, same initial population, same generator
     state, so exactly the run an env with ``controller="preset"`` makes with this seed), run to the
