@@ -28,8 +28,8 @@ import numpy as np
 from numba import njit
 
 from habc_gym.baselines.encoding import Peer, Search, paper_rrt, score_path
-from habc_gym.geometry.kernels import T_ALLOC, T_ITERS
-from habc_gym.init.rrt_star import _extend, _extract, _rewire, _sample, segment_feasible  # the initialiser's kernels
+from habc_gym.geometry.kernels import T_ALLOC, T_ITERS, segment_feasible
+from habc_gym.init._rrt_kernels import _extend, _extract, _rewire, _sample  # the initialiser's kernels
 from habc_gym.params import Param
 from habc_gym.problem import Problem
 
@@ -40,7 +40,7 @@ def _grow_anytime(geo, xs, ys, parent, cost, first_child, next_sib, head, link, 
                   near_buf, key_buf, stack_buf, joined):
     """Grow the tree for the samples ``u`` (``(n, 3)`` uniforms) without stopping at the goal;
     ``joined[k]`` is set for each new node ``k`` whose segment to the goal is feasible and at
-    most one step long. ``state`` as in :func:`habc_gym.init.rrt_star._grow`. Returns the number
+    most one step long. ``state`` as in :func:`habc_gym.init._rrt_kernels._grow`. Returns the number
     of samples used (fewer than ``n`` when the node arrays are full)."""
     capacity = xs.shape[0]
     box = state[2:7]
