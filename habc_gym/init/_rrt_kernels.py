@@ -246,69 +246,30 @@ def _sample(u, it, cell_x, cell_y, med_x, med_y, share, x0, y0, span_x, span_y):
 
 
 @njit(cache=True)
-def _grow(geo, xs, ys, parent, cost, first_child, next_sib, head, link, state,
+def _grow(geo, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, link, state,
           u, i0, i1, gx, gy, x0, y0, span_x, span_y, cell_x, cell_y, med_x, med_y, share, step, shrink, goal_bias,
-          gamma, near_buf, key_buf, stack_buf):
+          gamma, near_buf, key_buf, stack_buf, bidirectional):
     """Grow the tree for iterations ``i0 .. i1 - 1``; return the goal leaf, -1 or -2.
 
-    The tree lives in preallocated arrays (``state[0]`` is the node count, ``state[1]`` the
-    iterations consumed, ``state[2:7]`` the tree's bucket box and node count, see
-    :func:`_extend`); a call continues where the previous one stopped, so a run may be split into
-    chunks without changing it.
+    One tree (``bidirectional`` False): the tree from the start (root node 0, bucket grid
+    ``head_a``; ``head_b`` is not used) grows until a new node's segment to the goal ``(gx, gy)``,
+    at most one step long, is feasible; ``goal_bias`` samples the goal.
+
+    Two trees (bidirectional RRT*): a tree from the start (root node 0, ``head_a``) and one from
+    the goal (root node 1 at ``(gx, gy)``, ``head_b``) take turns to extend (even iterations the
+    start's); after each extension the new node tries to join the other tree's nearest node
+    within one step. ``goal_bias`` samples the other tree's root.
+
+    The trees live in preallocated arrays; ``state`` holds the node count, the iterations
+    consumed, the start tree's bucket box and size (``[2:7]``, see :func:`_extend`) and, with two
+    trees, the goal tree's (``[7:12]``) and once joined the two nodes of the bridge (``[12]`` in
+    the start tree, ``[13]`` in the goal tree). A call continues where the previous one stopped,
+    so a run may be split into chunks without changing it.
 
     Returns:
-        The index of the node whose segment to the goal is feasible (it may be a node placed
-        exactly on the goal), ``-1`` when no connection was made in these iterations, ``-2``
-        when the node arrays are full.
-    """
-    capacity = xs.shape[0]
-    box = state[2:7]
-    n = state[0]
-    step2 = step * step
-    for it in range(i0, i1):
-        if n >= capacity:
-            state[0] = n
-            state[1] = it
-            return -2
-        if u[it, 2] < goal_bias:  # goal-biased sampling
-            qx = gx
-            qy = gy
-        else:
-            qx, qy = _sample(u, it, cell_x, cell_y, med_x, med_y, share, x0, y0, span_x, span_y)
-        k = n
-        m = _extend(geo, xs, ys, parent, cost, first_child, next_sib, head, link, box, k, qx, qy, step, shrink, gamma,
-                    near_buf, key_buf)
-        if m < 0:
-            continue
-        n += 1
-        # -- goal connection ends the run (rewiring cannot change the path root..k)
-        ex = gx - xs[k]
-        ey = gy - ys[k]
-        if (ex == 0.0 and ey == 0.0) or (ex * ex + ey * ey <= step2 and segment_feasible(geo, xs[k], ys[k], gx, gy)):
-            state[0] = n
-            state[1] = it + 1
-            return k
-        _rewire(geo, xs, ys, parent, cost, first_child, next_sib, k, m, near_buf, stack_buf)
-    state[0] = n
-    state[1] = i1
-    return -1
-
-
-@njit(cache=True)
-def _grow_bi(geo, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, link, state,
-             u, i0, i1, x0, y0, span_x, span_y, cell_x, cell_y, med_x, med_y, share, step, shrink, goal_bias, gamma,
-             near_buf, key_buf, stack_buf):
-    """Bidirectional RRT*: a tree from the start (root node 0) and one from the goal (root node 1)
-    take turns to extend (even iterations the start's); after each extension the new node tries
-    to join the other tree's nearest node within one step. ``goal_bias`` samples the other root.
-
-    ``state``: node count, iterations consumed, the start tree's box and size (``[2:7]``), the
-    goal tree's (``[7:12]``), and once joined the two nodes of the bridge (``[12]`` in the start
-    tree, ``[13]`` in the goal tree). Chunked calls continue a run, as :func:`_grow`'s do.
-
-    Returns:
-        The bridge's node in the start tree (>= 0) once the trees are joined, -1 when not yet,
-        -2 when the node arrays are full.
+        One tree: the index of the node whose segment to the goal is feasible (it may be a node
+        placed exactly on the goal). Two trees: the bridge's node in the start tree. ``-1`` when
+        no connection was made in these iterations, ``-2`` when the node arrays are full.
     """
     capacity = xs.shape[0]
     box_a = state[2:7]
@@ -320,34 +281,41 @@ def _grow_bi(geo, xs, ys, parent, cost, first_child, next_sib, head_a, head_b, l
             state[0] = n
             state[1] = it
             return -2
-        from_goal = it % 2 == 1
-        if u[it, 2] < goal_bias:  # the other tree's root
-            qx = xs[0] if from_goal else xs[1]
-            qy = ys[0] if from_goal else ys[1]
+        from_goal = bidirectional and it % 2 == 1
+        if u[it, 2] < goal_bias:  # goal-biased sampling: the goal, or the other tree's root
+            qx = xs[0] if from_goal else gx
+            qy = ys[0] if from_goal else gy
         else:
             qx, qy = _sample(u, it, cell_x, cell_y, med_x, med_y, share, x0, y0, span_x, span_y)
         k = n
-        if from_goal:
-            m = _extend(geo, xs, ys, parent, cost, first_child, next_sib, head_b, link, box_b,
-                        k, qx, qy, step, shrink, gamma, near_buf, key_buf)
-        else:
-            m = _extend(geo, xs, ys, parent, cost, first_child, next_sib, head_a, link, box_a,
-                        k, qx, qy, step, shrink, gamma, near_buf, key_buf)
+        m = _extend(geo, xs, ys, parent, cost, first_child, next_sib, head_b if from_goal else head_a, link,
+                    box_b if from_goal else box_a, k, qx, qy, step, shrink, gamma, near_buf, key_buf)
         if m < 0:
             continue
         n += 1
-        # -- join the other tree's nearest node (within one step, a feasible segment)
-        if from_goal:
-            j, d2, visits = _nearest(xs, ys, head_a, link, box_a, xs[k], ys[k], step)
+        # -- a connection ends the run (rewiring cannot change the tree paths to k)
+        if bidirectional:
+            # the other tree's nearest node, within one step by a feasible segment
+            if from_goal:
+                j, d2, visits = _nearest(xs, ys, head_a, link, box_a, xs[k], ys[k], step)
+            else:
+                j, d2, visits = _nearest(xs, ys, head_b, link, box_b, xs[k], ys[k], step)
+            charge(geo, T_NODES, visits)
+            if d2 <= step2 and (d2 == 0.0 or segment_feasible(geo, xs[k], ys[k], xs[j], ys[j])):
+                state[12] = j if from_goal else k
+                state[13] = k if from_goal else j
+                state[0] = n
+                state[1] = it + 1
+                return state[12]
         else:
-            j, d2, visits = _nearest(xs, ys, head_b, link, box_b, xs[k], ys[k], step)
-        charge(geo, T_NODES, visits)
-        if d2 <= step2 and (d2 == 0.0 or segment_feasible(geo, xs[k], ys[k], xs[j], ys[j])):
-            state[12] = j if from_goal else k
-            state[13] = k if from_goal else j
-            state[0] = n
-            state[1] = it + 1
-            return state[12]
+            # the goal, within one step by a feasible segment
+            ex = gx - xs[k]
+            ey = gy - ys[k]
+            if (ex == 0.0 and ey == 0.0) or (ex * ex + ey * ey <= step2
+                                             and segment_feasible(geo, xs[k], ys[k], gx, gy)):
+                state[0] = n
+                state[1] = it + 1
+                return k
         _rewire(geo, xs, ys, parent, cost, first_child, next_sib, k, m, near_buf, stack_buf)
     state[0] = n
     state[1] = i1

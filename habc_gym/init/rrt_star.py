@@ -38,7 +38,6 @@ from habc_gym.init._rrt_kernels import (
     _extract,
     _extract_bi,
     _grow,
-    _grow_bi,
     _nearest,
     _rewire,
     _sample,
@@ -48,8 +47,8 @@ from habc_gym.problem import Problem
 
 #: What this module holds: the run's class and its tree, and (for the callers that grow trees of
 #: their own) the kernels of :mod:`habc_gym.init._rrt_kernels`.
-__all__ = ["RRTStar", "Tree", "_NOT_YET", "_TREE_FULL", "_extend", "_extract", "_extract_bi", "_grow", "_grow_bi",
-           "_nearest", "_rewire", "_sample"]
+__all__ = ["RRTStar", "Tree", "_NOT_YET", "_TREE_FULL", "_extend", "_extract", "_extract_bi", "_grow", "_nearest",
+           "_rewire", "_sample"]
 
 #: Iterations per kernel call when a wall-clock cap is set (the cap is checked between chunks).
 _CHUNK = 128
@@ -220,18 +219,16 @@ class RRTStar(Configurable):
             head[b0, c0] = t
             state[2 + 5 * t:6 + 5 * t] = (b0, b0, c0, c0)
             heads.append(head)
-        common = (cell_x, cell_y, med_x, med_y, float(self.rrt_medial_share), step, int(self.rrt_shrink),
-                  float(self.rrt_goal_bias), gamma, near_buf, key_buf, stack_buf)
-        box = (-0.5, -0.5, float(grid.width), float(grid.height))
-        arrays = (problem.geometry.args, xs, ys, parent, cost, first_child, next_sib, *heads, link, state)
-        if self.rrt_bidirectional:
-            def kernel(i0: int, i1: int) -> int:
-                return int(_grow_bi(*arrays, u, i0, i1, *box, *common))
-        else:
-            gx, gy = float(problem.goal[0]), float(problem.goal[1])
+        # the goal as the kernel's target: the goal tree's root (node 1) with two trees
+        gx, gy = float(problem.goal[0]), float(problem.goal[1])
+        arrays = (problem.geometry.args, xs, ys, parent, cost, first_child, next_sib, heads[0], heads[-1], link, state)
+        rest = (gx, gy, -0.5, -0.5, float(grid.width), float(grid.height), cell_x, cell_y, med_x, med_y,
+                float(self.rrt_medial_share), step, int(self.rrt_shrink), float(self.rrt_goal_bias), gamma,
+                near_buf, key_buf, stack_buf, bool(self.rrt_bidirectional))
 
-            def kernel(i0: int, i1: int) -> int:
-                return int(_grow(*arrays, u, i0, i1, gx, gy, *box, *common))
+        def kernel(i0: int, i1: int) -> int:
+            return int(_grow(*arrays, u, i0, i1, *rest))
+
         if self.rrt_time_cap is None:
             leaf = kernel(0, iters)
         else:
