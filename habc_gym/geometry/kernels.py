@@ -288,6 +288,18 @@ def _charge_path(tally, calls, steps, cells):
         tally[T_CELLS] += cells
 
 
+@njit(cache=True, inline="always")
+def _too_short(min_len, ax, ay, bx, by):
+    """True when segment a-b is shorter than ``min_len`` and not of length 0: infeasible before
+    anything is looked at (the caller charges the segment check). It takes the numbers, not
+    ``geo`` or the tally: handed an array, the inlined helper would pay its reference counts at
+    every call, twice the time of a segment rejected here."""
+    dx = bx - ax
+    dy = by - ay
+    length = math.sqrt(dx * dx + dy * dy)
+    return 0.0 < length < min_len
+
+
 @njit(cache=True)
 def segment_check(geo, ax, ay, bx, by, need=0.0):
     """Exact clearance of segment a-b, or -1.0 when it is infeasible or clears less than ``need``.
@@ -297,10 +309,7 @@ def segment_check(geo, ax, ay, bx, by, need=0.0):
     also gives up (-1.0) as soon as it sees an obstacle closer than ``need``.
     """
     occ, dist, near_y, near_x, r, min_len, h, tally = geo
-    dx = bx - ax
-    dy = by - ay
-    length = math.sqrt(dx * dx + dy * dy)
-    if 0.0 < length < min_len:
+    if _too_short(min_len, ax, ay, bx, by):
         tally[T_CALLS] += 1
         return -1.0
     need = max(r, need)
@@ -328,10 +337,7 @@ def segment_check_capped(geo, ax, ay, bx, by, need, cap):
     path clears at most what its endpoints clear, so capping there (the polish, the corridors,
     the vertex reduction) loses nothing of ``mindis``."""
     occ, dist, near_y, near_x, r, min_len, h, tally = geo
-    dx = bx - ax
-    dy = by - ay
-    length = math.sqrt(dx * dx + dy * dy)
-    if 0.0 < length < min_len:
+    if _too_short(min_len, ax, ay, bx, by):
         tally[T_CALLS] += 1
         return -1.0
     need = max(r, need)
@@ -365,10 +371,7 @@ def segment_feasible(geo, ax, ay, bx, by):
     (as :func:`segment_check` makes) costs more on RRT*'s short edges than the blocked ones it
     rejects early save."""
     occ, dist, near_y, near_x, r, min_len, h, tally = geo
-    dx = bx - ax
-    dy = by - ay
-    length = math.sqrt(dx * dx + dy * dy)
-    if 0.0 < length < min_len:
+    if _too_short(min_len, ax, ay, bx, by):
         tally[T_CALLS] += 1
         return False
     got, steps, cells = _closer_than(occ, dist, ax, ay, bx, by, r, h, r)
@@ -385,10 +388,7 @@ def segment_clears(geo, ax, ay, bx, by, need):
     obstacle centres, with ``need``; the walk's starting radius sits a hair above ``need`` so that
     a distance below ``need`` is never lost to the rounding of ``need * need``."""
     occ, dist, near_y, near_x, r, min_len, h, tally = geo
-    dx = bx - ax
-    dy = by - ay
-    length = math.sqrt(dx * dx + dy * dy)
-    if 0.0 < length < min_len:
+    if _too_short(min_len, ax, ay, bx, by):
         tally[T_CALLS] += 1
         return False
     need = max(r, need)
@@ -434,10 +434,7 @@ def pixel_path_mindis(geo, pts):
     occ, dist, near_y, near_x, r, min_len, h, tally = geo
     n = pts.shape[0]
     for k in range(n - 1):
-        dx = pts[k + 1, 0] - pts[k, 0]
-        dy = pts[k + 1, 1] - pts[k, 1]
-        length = math.sqrt(dx * dx + dy * dy)
-        if 0.0 < length < min_len:
+        if _too_short(min_len, pts[k, 0], pts[k, 1], pts[k + 1, 0], pts[k + 1, 1]):
             tally[T_CALLS] += 1
             return -1.0
     if n < 3:
