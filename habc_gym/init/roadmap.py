@@ -161,7 +161,7 @@ def _sift_down(h, start, pos):
         if not (f < h[parent, 0] or (f == h[parent, 0] and (d < h[parent, 1] or (d == h[parent, 1]
                                                                                   and k < h[parent, 2])))):
             break
-        h[pos] = h[parent]
+        h[pos, 0], h[pos, 1], h[pos, 2] = h[parent, 0], h[parent, 1], h[parent, 2]
         pos = parent
     h[pos, 0], h[pos, 1], h[pos, 2] = f, d, k
 
@@ -190,7 +190,7 @@ def _array_pop(h, size):
         right = child + 1
         if right < size and not _less(h, child, h[right, 0], h[right, 1], h[right, 2]):
             child = right
-        h[pos] = h[child]
+        h[pos, 0], h[pos, 1], h[pos, 2] = h[child, 0], h[child, 1], h[child, 2]
         pos = child
         child = 2 * pos + 1
     h[pos, 0], h[pos, 1], h[pos, 2] = f, d, k
