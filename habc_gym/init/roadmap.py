@@ -81,67 +81,6 @@ def _bucket_best(rows, cols, clear, spacing, per_row, n_buckets):
     return np.flatnonzero(keep)
 
 
-@njit(cache=True)
-def _grid_route(geo, free, seed, seed_cost, target, target_cost):
-    """Shortest 8-connected chain of ``free`` cells (centres that clear ``r``) from a ``seed`` cell
-    to a ``target`` cell (A* with the octile distance to the nearest target), as ``(k, 2)``
-    rows/columns from the seed end; empty when there is none. ``seed_cost``/``target_cost`` (per
-    cell, ``(H, W)``) are added at the two ends. A unit step between two centres that both clear
-    ``r`` clears ``r`` all along (the nearest point of an axis-parallel unit segment to an obstacle
-    centre on the lattice is an endpoint), so only diagonal steps are checked, exactly."""
-    hgt, wid = free.shape
-    best = np.full(hgt * wid, np.inf)
-    came = np.full(hgt * wid, -1, dtype=np.int64)
-    tr = np.nonzero(target)
-    n_t = len(tr[0])
-    heap = [(0.0, 0.0, np.int64(0))]
-    heap.pop()
-    for k in range(hgt * wid):
-        if seed.flat[k]:
-            best[k] = seed_cost.flat[k]
-            rr = k // wid
-            cc = k % wid
-            est = np.inf
-            for t in range(n_t):
-                dy = abs(tr[0][t] - rr)
-                dx = abs(tr[1][t] - cc)
-                est = min(est, max(dx, dy) + 0.41421356237309515 * min(dx, dy))
-            heapq.heappush(heap, (best[k] + est, best[k], np.int64(k)))
-    sq2 = math.sqrt(2.0)
-    while heap:
-        _, d, k = heapq.heappop(heap)
-        if d > best[k]:
-            continue
-        rr = k // wid
-        cc = k % wid
-        if target[rr, cc]:
-            return unwind(came, k, wid)
-        for dr in range(-1, 2):
-            for dc in range(-1, 2):
-                if dr == 0 and dc == 0:
-                    continue
-                nr = rr + dr
-                nc = cc + dc
-                if nr < 0 or nr >= hgt or nc < 0 or nc >= wid or not free[nr, nc]:
-                    continue
-                q = nr * wid + nc
-                step = 1.0 if dr == 0 or dc == 0 else sq2
-                nd = d + step + (target_cost[nr, nc] if target[nr, nc] else 0.0)
-                if nd >= best[q]:
-                    continue
-                if step > 1.0 and not segment_feasible(geo, float(cc), float(rr), float(nc), float(nr)):
-                    continue
-                best[q] = nd
-                came[q] = k
-                est = np.inf
-                for t in range(n_t):
-                    dy = abs(tr[0][t] - nr)
-                    dx = abs(tr[1][t] - nc)
-                    est = min(est, max(dx, dy) + 0.41421356237309515 * min(dx, dy))
-                heapq.heappush(heap, (nd + est, nd, np.int64(q)))
-    return np.empty((0, 2), dtype=np.int64)
-
-
 @njit(cache=True, inline="always")
 def _less(h, i, f, d, k):
     """Tuple order of heap entry ``i`` against ``(f, d, k)``: ``h[i] < (f, d, k)``."""
@@ -200,11 +139,18 @@ def _array_pop(h, size):
 
 @njit(cache=True)
 def _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, came, h, state, max_pops):
-    """:func:`_grid_route`'s search resumed for at most ``max_pops`` heap pops: the same pushes and
-    pops in the same order (``heapq``'s algorithm on the ``(f, d, k)`` rows of ``h``, its size in
-    ``state[0]``), so the same chain, its state (``best``, ``came``, ``h``) kept between calls.
-    Returns the flat index of the target cell reached, -1 after ``max_pops`` pops, -2 when no cell
-    is left, -3 when ``h`` is full (the caller grows it and calls again)."""
+    """At most ``max_pops`` heap pops of the search for the shortest 8-connected chain of ``free``
+    cells (centres that clear ``r``) from a seed cell to a ``target`` cell: A* with the octile
+    distance to the nearest target (``tr_rows``, ``tr_cols``), ``target_cost`` (per cell,
+    ``(H, W)``) added on the step into a target cell. A unit step between two centres that both
+    clear ``r`` clears ``r`` all along (the nearest point of an axis-parallel unit segment to an
+    obstacle centre on the lattice is an endpoint), so only diagonal steps are checked, exactly.
+
+    The open cells are ``(f, d, k)`` rows of ``h`` (its size in ``state[0]``), pushed and popped
+    by ``heapq``'s algorithm, so ties go by ``d``, then by cell. The search's state (``best``,
+    ``came``, ``h``) is kept between calls: slices of any size make the same pushes and pops, so
+    the same chain. Returns the flat index of the target cell reached, -1 after ``max_pops`` pops,
+    -2 when no cell is left, -3 when ``h`` is full (the caller grows it and calls again)."""
     hgt, wid = free.shape
     n_t = tr_rows.shape[0]
     sq2 = math.sqrt(2.0)
@@ -254,7 +200,9 @@ def _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, ca
 
 @njit(cache=True)
 def _grid_route_start(seed, seed_cost, tr_rows, tr_cols, best, came, h, state):
-    """Fill ``best``/``came`` and the heap rows as :func:`_grid_route` starts them."""
+    """Start :func:`_grid_route_slice`'s search: ``best``/``came`` reset and the ``seed`` cells
+    (``seed_cost`` from the start, per cell, ``(H, W)``) pushed in index order. Returns -3 when
+    ``h`` is too short for them, else 0."""
     wid = seed.shape[1]
     n_t = tr_rows.shape[0]
     best[:] = np.inf
@@ -292,20 +240,22 @@ GRID_POPS_PER_CALL = 100_000
 PAIRS_PER_CALL = 20_000
 
 
-def _search_in_slices(geo, free, ends, deadline: float) -> np.ndarray:
-    """:func:`_grid_route`'s chain, searched a slice at a time (:func:`_grid_route_slice`): the same
-    cells; :class:`RoadmapTimeout` once ``deadline`` (``time.perf_counter()``) passes."""
+def _search(geo, free, ends, deadline: float | None) -> np.ndarray:
+    """The chain of :func:`_grid_route_slice`'s search between the ``ends`` (``(mask, cost)`` of
+    the seed cells, then of the target cells), as ``(k, 2)`` rows/columns from the seed end; empty
+    when there is none. Without a ``deadline`` in one call; with one a slice at a time (the same
+    cells), :class:`RoadmapTimeout` once ``deadline`` (``time.perf_counter()``) passes."""
     (seed, seed_cost), (target, target_cost) = ends
     tr_rows, tr_cols = (a.astype(np.int64) for a in np.nonzero(target))
     n = free.size
     best, came = np.empty(n), np.empty(n, dtype=np.int64)
     heap, state = np.empty((max(int(seed.sum()) + 8, 1 << 14), 3)), np.zeros(1, dtype=np.int64)
     _grid_route_start(seed, seed_cost, tr_rows, tr_cols, best, came, heap, state)
+    pops = np.iinfo(np.int64).max if deadline is None else GRID_POPS_PER_CALL
     while True:
-        if time.perf_counter() >= deadline:
+        if deadline is not None and time.perf_counter() >= deadline:
             raise RoadmapTimeout
-        end = _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, came, heap, state,
-                                GRID_POPS_PER_CALL)
+        end = _grid_route_slice(geo, free, target, target_cost, tr_rows, tr_cols, best, came, heap, state, pops)
         if end == -3:  # the heap rows are full: twice as many, the entries kept
             heap = np.concatenate([heap, np.empty_like(heap)])
         elif end == -2:
@@ -316,7 +266,7 @@ def _search_in_slices(geo, free, ends, deadline: float) -> np.ndarray:
 
 def grid_route(problem: Problem, deadline: float | None = None) -> np.ndarray | None:
     """A short feasible start-goal polyline that follows the cell centres clearing
-    ``min_clearance`` (:func:`_grid_route`), pulled taut: from each kept vertex, the farthest
+    ``min_clearance`` (:func:`_grid_route_slice`), pulled taut: from each kept vertex, the farthest
     later vertex reachable by one exactly checked segment is the next. It hugs the obstacles
     (``mindis`` about ``min_clearance``) but passes where sampling cannot (1 px corridors, 1 px
     gaps) and is close to the shortest path; None when no chain of such cells joins the two ends.
@@ -337,10 +287,7 @@ def grid_route(problem: Problem, deadline: float | None = None) -> np.ndarray | 
         if not mask.any():
             return None
         ends.append((mask, cost))
-    if deadline is None:
-        cells = _grid_route(problem.geometry.args, free, ends[0][0], ends[0][1], ends[1][0], ends[1][1])
-    else:
-        cells = _search_in_slices(problem.geometry.args, free, ends, deadline)
+    cells = _search(problem.geometry.args, free, ends, deadline)
     if len(cells) == 0:
         return None
     points = np.vstack([problem.start, cells[:, ::-1].astype(np.float64), problem.goal])
