@@ -1,6 +1,6 @@
 """The numba kernels of RRT* (:mod:`habc_gym.init.rrt_star`): the nearest-node search over the
-tree's bucket grid, the extend and rewire steps, the sampling, the growth loops and the path
-extraction. A tree lives in preallocated arrays that the caller builds (see
+tree's bucket grid, the extend and rewire steps, the sampling, the growth loop (one tree or two)
+and the path extraction. A tree lives in preallocated arrays that the caller builds (see
 :meth:`habc_gym.init.rrt_star.RRTStar.grow`); the kernels only fill them, so a run is
 deterministic given its block of uniforms.
 """
