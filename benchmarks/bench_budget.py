@@ -19,7 +19,9 @@ polish) over S; a run holds its budget when ``seconds <= 1.05 S + 0.05``. ``f/bo
 from __future__ import annotations
 
 import argparse
+import gc
 import json
+import math
 import statistics
 import sys
 import time
@@ -54,10 +56,10 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for name in args.cases:
         grid, start, goal = case(name)
-        bound = lower_bound(Problem(grid, start, goal)).objective
         for preset in args.presets:
-            row = {"case": name, "preset": preset, "bound": bound}
+            row = {"case": name, "preset": preset}
             for s in args.budgets:
+                gc.collect()  # no run pays for the garbage of the one before
                 t = time.perf_counter()
                 try:
                     r = habc_gym.plan(grid, start, goal, preset=preset, seconds=s, seed=args.seed)
@@ -66,10 +68,15 @@ def main(argv: list[str] | None = None) -> int:
                 except NoFeasiblePath:
                     row[s] = {"seconds": time.perf_counter() - t, "init": None, "gens": 0, "f": None}
             rows.append(row)
+        # the bound after the timed runs: computed just before a run, it slowed that run (at
+        # 0.25 s on willow2x-w1, f 6.10 instead of 4.31: its corridor left unpolished)
+        bound = lower_bound(Problem(grid, start, goal)).objective
+        for row in rows[len(rows) - len(args.presets):]:
+            row["bound"] = bound
             cells = " | ".join(
                 f"{row[s]['seconds'] / s:.2f}{'' if row[s]['seconds'] <= 1.05 * s + 0.05 else ' (!)'} | "
                 + ("-" if row[s]["f"] is None else f"{row[s]['f'] / bound:.3f}") for s in args.budgets)
-            print(f"| {name} | {preset} | {cells} |", flush=True)
+            print(f"| {name} | {row['preset']} | {cells} |", flush=True)
     print()
     for preset in args.presets:
         for s in args.budgets:
@@ -78,7 +85,8 @@ def main(argv: list[str] | None = None) -> int:
             held = sum(m["seconds"] <= 1.05 * s + 0.05 for m in mine)
             inits = [m["init"] for m in mine if m["init"] is not None]
             print(f"{preset} S={s:g}: held {held}/{len(mine)}, used/S median {statistics.median(used):.2f} "
-                  f"max {max(used):.2f}, init median {statistics.median(inits):.3f} s max {max(inits):.3f} s, "
+                  f"max {max(used):.2f}, init median {statistics.median(inits) if inits else math.nan:.3f} s "
+                  f"max {max(inits) if inits else math.nan:.3f} s, "
                   f"solved {sum(m['f'] is not None for m in mine)}/{len(mine)}")
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1, default=str) + "\n")
