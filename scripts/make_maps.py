@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Build the six shipped 500 x 500 maps (paper maps A-F) and copy the shipped originals.
 
-    python scripts/make_maps.py [SOURCE_DIR] [--out maps]
+    python scripts/make_maps.py SOURCE_DIR [--out maps]
 
 SOURCE_DIR holds the public source maps: the originals that ship in ``maps/`` and ``random512-10-0.map``
 (``maps/README.md`` names the repository, commit and licence of each). Deterministic: the same sources
@@ -142,7 +142,7 @@ def sha256(path: Path) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Build and copy; print one line per output."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("source", nargs="?", type=Path, default=REPO_ROOT.parent / "shared" / "maps")
+    parser.add_argument("source", type=Path, help="the folder of the public source maps (maps/README.md names them)")
     parser.add_argument("--out", type=Path, default=REPO_ROOT / "maps")
     args = parser.parse_args(argv)
     if not args.source.is_dir():

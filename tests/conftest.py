@@ -6,6 +6,7 @@ Maps are boolean arrays (True = obstacle), indexed ``[y, x]``; points are ``(x, 
 from __future__ import annotations
 
 import importlib.util
+import os
 from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
@@ -20,7 +21,11 @@ from habc_gym.init import RRTStar, grow_population
 from habc_gym.problem import Problem
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-CHECKER_PATH = REPO_ROOT.parent / "shared" / "tools" / "check_path.py"
+#: An external folder holding an independent path checker (``tools/check_path.py``) and the public
+#: source maps (``maps/``), named by the environment variable ``HABC_GYM_EXTERNAL``; unset in a
+#: plain clone, where the ``external`` comparisons are deselected.
+EXTERNAL_DIR = Path(os.environ["HABC_GYM_EXTERNAL"]) if os.environ.get("HABC_GYM_EXTERNAL") else None
+CHECKER_PATH = EXTERNAL_DIR / "tools" / "check_path.py" if EXTERNAL_DIR else None
 
 # -- maps ---------------------------------------------------------------------------------------
 #: The gap map: a wall at column GAP_WALL_X with a one-pixel gap at row GAP_ONE_Y and a five-pixel
@@ -170,8 +175,8 @@ def make_population() -> Callable[..., list[Individual]]:
 
 
 def load_checker() -> ModuleType | None:
-    """The shared tree's ``tools/check_path.py``, or None where it is absent (a plain clone)."""
-    if not CHECKER_PATH.is_file():
+    """The external folder's ``tools/check_path.py``, or None where it is absent (a plain clone)."""
+    if CHECKER_PATH is None or not CHECKER_PATH.is_file():
         return None
     spec = importlib.util.spec_from_file_location("habc_check_path", CHECKER_PATH)
     assert spec is not None and spec.loader is not None
@@ -188,12 +193,12 @@ def checker() -> ModuleType:
 
 
 @pytest.fixture(scope="session")
-def shared_checker() -> ModuleType:
-    """The shared tree's ``tools/check_path.py``, for the tests that compare the reference with it; they
-    skip where the shared tree is not beside the repository."""
+def external_checker() -> ModuleType:
+    """The external folder's ``tools/check_path.py``, for the tests that compare the reference with it;
+    they skip where it is absent."""
     module = load_checker()
     if module is None:
-        pytest.skip(f"{CHECKER_PATH} is absent (the shared tree is not beside the repository)")
+        pytest.skip(f"no external checker ({CHECKER_PATH}; set HABC_GYM_EXTERNAL)")
     return module
 
 
@@ -205,25 +210,24 @@ def maps() -> ModuleType:
     return sys.modules[__name__]
 
 
-# -- the shared tree ------------------------------------------------------------------------------
-SHARED_DIR = REPO_ROOT.parent / "shared"
+# -- the external folder ------------------------------------------------------------------------
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Where the shared tree is not beside the repository (a plain clone), the ``shared`` tests
+    """Without the external folder (``HABC_GYM_EXTERNAL``; a plain clone), the ``external`` tests
     (extra comparisons with its checker and its source maps) are deselected, not skipped: every
     other test, the geometry against the project's own reference included, runs in any clone."""
-    if SHARED_DIR.is_dir():
+    if EXTERNAL_DIR is not None and EXTERNAL_DIR.is_dir():
         return
-    keep = [item for item in items if item.get_closest_marker("shared") is None]
-    dropped = [item for item in items if item.get_closest_marker("shared") is not None]
+    keep = [item for item in items if item.get_closest_marker("external") is None]
+    dropped = [item for item in items if item.get_closest_marker("external") is not None]
     if dropped:
         config.hook.pytest_deselected(items=dropped)
         items[:] = keep
 
 
 def pytest_report_header(config: pytest.Config) -> str:
-    """Say whether the extra comparisons with the shared tree run."""
-    if SHARED_DIR.is_dir():
-        return f"shared tree: {SHARED_DIR} (the 'shared' comparisons run)"
-    return f"shared tree: absent at {SHARED_DIR} (the 'shared' comparisons are deselected)"
+    """Say whether the extra comparisons with the external folder run."""
+    if EXTERNAL_DIR is not None and EXTERNAL_DIR.is_dir():
+        return f"external folder: {EXTERNAL_DIR} (the 'external' comparisons run)"
+    return "external folder: none (HABC_GYM_EXTERNAL unset; the 'external' comparisons are deselected)"

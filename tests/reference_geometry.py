@@ -12,7 +12,7 @@ centre, i.e. the minimum of exact point-segment distances. A path is feasible wh
 (to 1e-9: a path that grazes at exactly ``min_clearance`` is feasible).
 
 Same interface (``load_grid``, ``obstacle_points``, ``exact_mindis``, ``max_turn``, ``check``) as the
-external checker ``tools/check_path.py`` that the ``shared`` tests of ``tests/test_reference_geometry.py``
+external checker ``tools/check_path.py`` that the ``external`` tests of ``tests/test_reference_geometry.py``
 compare it with where that file exists. ``check`` is stricter than that tool about reported figures: they
 must agree to 1e-9 (relative), since the planner's figures are exact.
 """

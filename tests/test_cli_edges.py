@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import CHECKER_PATH as CONF_CHECKER
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -29,8 +30,8 @@ from habc_gym.errors import HabcError, InputError
 from habc_gym.grid.io import load_map
 
 REPO = Path(__file__).resolve().parents[1]
-#: The independent checker (as in conftest.py): used when present.
-CHECKER_PATH = Path(os.environ.get("HABC_GYM_CHECKER") or REPO.parent / "shared" / "tools" / "check_path.py")
+#: The external independent checker (as in conftest.py): used when present.
+CHECKER_PATH = CONF_CHECKER or Path("/nonexistent")
 
 GOOD = ["--start", "5", "5", "--goal", "25", "25", "--generations", "2"]
 

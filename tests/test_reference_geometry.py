@@ -1,6 +1,7 @@
 """The suite's own reference (``tests/reference_geometry.py``): right on hand-made cases, its pruning changes
-nothing, and it agrees with the shared tree's ``tools/check_path.py`` on many random paths where that file
-exists (those comparisons skip in a plain clone; everything else runs everywhere)."""
+nothing, and it agrees with an external ``tools/check_path.py`` (in the folder ``HABC_GYM_EXTERNAL``
+names) on many random paths where that is given (those comparisons are deselected in a plain clone;
+everything else runs everywhere)."""
 
 from __future__ import annotations
 
@@ -134,16 +135,16 @@ def test_load_grid_reads_each_format(tmp_path: Path) -> None:
                                                                                  [False, False, True]]
 
 
-# -- against the shared tree's checker, where it exists ------------------------------------------------------
-@pytest.mark.shared
+# -- against the external checker, where it is given ----------------------------------------------------
+@pytest.mark.external
 @pytest.mark.parametrize("name", sorted(MAPS))
-def test_reference_agrees_with_the_shared_checker_on_random_paths(name: str, shared_checker: ModuleType) -> None:
+def test_reference_agrees_with_the_external_checker_on_random_paths(name: str, external_checker: ModuleType) -> None:
     occ = MAPS[name]
     pts = ref.obstacle_points(occ)
-    assert {tuple(p) for p in pts.tolist()} == {tuple(p) for p in shared_checker.obstacle_points(occ).tolist()}
+    assert {tuple(p) for p in pts.tolist()} == {tuple(p) for p in external_checker.obstacle_points(occ).tolist()}
     rng = np.random.default_rng(len(name) * 104729)
     for path in random_paths(rng, occ.shape, 300):
-        ours, theirs = ref.check(occ, {"path": path.tolist()}), shared_checker.check(occ, {"path": path.tolist()})
+        ours, theirs = ref.check(occ, {"path": path.tolist()}), external_checker.check(occ, {"path": path.tolist()})
         assert ours["mindis"] == pytest.approx(theirs["mindis"], abs=1e-9), path
         assert ours["feasible"] == theirs["feasible"], path
         assert ours["smoothness"] == pytest.approx(theirs["smoothness"], abs=1e-12), path
@@ -152,9 +153,9 @@ def test_reference_agrees_with_the_shared_checker_on_random_paths(name: str, sha
             assert ours["objective"] == pytest.approx(theirs["objective"], rel=1e-9), path
 
 
-@pytest.mark.shared
-def test_reference_reads_the_shipped_maps_like_the_shared_checker(shared_checker: ModuleType) -> None:
+@pytest.mark.external
+def test_reference_reads_the_shipped_maps_like_the_external_checker(external_checker: ModuleType) -> None:
     for path in sorted((REPO_ROOT / "maps").iterdir()):
         if path.suffix in (".map", ".png", ".pgm", ".yaml", ".npy"):
             for unknown in (True, False):
-                assert np.array_equal(ref.load_grid(path, unknown), shared_checker.load_grid(path, unknown)), path
+                assert np.array_equal(ref.load_grid(path, unknown), external_checker.load_grid(path, unknown)), path

@@ -12,30 +12,30 @@ from types import ModuleType
 import cv2
 import numpy as np
 import pytest
+from conftest import EXTERNAL_DIR
 
 from habc_gym.errors import InputError, MapError
 from habc_gym.grid import GridMap, load_map, load_scen, save_map_png
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 MAPS = REPO_ROOT / "maps"
-SHARED = REPO_ROOT.parent / "shared"
-SHARED_MAPS = SHARED / "maps"
+EXTERNAL_MAPS = EXTERNAL_DIR / "maps" if EXTERNAL_DIR else Path("/nonexistent")
 LOADABLE = (".map", ".png", ".pgm", ".yaml", ".npy")
 
-_skip_without_sources = pytest.mark.skipif(not SHARED_MAPS.is_dir(),
-                                           reason=f"source maps folder {SHARED_MAPS} is absent")
+_skip_without_sources = pytest.mark.skipif(not EXTERNAL_MAPS.is_dir(),
+                                           reason=f"source maps folder {EXTERNAL_MAPS} is absent")
 
 
-def needs_shared(test: Callable) -> Callable:
-    """Mark a test that reads the source maps of the shared tree: ``shared``, skipped where they are absent."""
-    return pytest.mark.shared(_skip_without_sources(test))
+def needs_external(test: Callable) -> Callable:
+    """Mark a test that reads the external source maps: ``external``, skipped where they are absent."""
+    return pytest.mark.external(_skip_without_sources(test))
 
 
 def _loadable(folder: Path) -> list[Path]:
     return sorted(p for p in folder.iterdir() if p.suffix in LOADABLE) if folder.is_dir() else []
 
 
-SHIPPED = _loadable(MAPS) + _loadable(SHARED_MAPS)
+SHIPPED = _loadable(MAPS) + _loadable(EXTERNAL_MAPS)
 
 
 def assert_map_error(exc: pytest.ExceptionInfo[MapError], path: Path, *fragments: str) -> None:
@@ -160,19 +160,19 @@ def test_built_maps_are_500_square(name: str, free_pct: float) -> None:
     assert 100 * (~grid.occupied).mean() == pytest.approx(free_pct, abs=0.005)
 
 
-@needs_shared
+@needs_external
 def test_berlin_crlf_loads() -> None:
-    path = SHARED_MAPS / "Berlin_0_512.map"
+    path = EXTERNAL_MAPS / "Berlin_0_512.map"
     assert b"\r\n" in path.read_bytes()[:40]
     grid = load_map(path)
     assert grid.shape == (512, 512)
     assert int(grid.occupied.sum()) == 65477
 
 
-@needs_shared
+@needs_external
 def test_darkforest_trees_and_water_block() -> None:
-    grid = load_map(SHARED_MAPS / "darkforest.map")
-    text = (SHARED_MAPS / "darkforest.map").read_text().splitlines()[4:]
+    grid = load_map(EXTERNAL_MAPS / "darkforest.map")
+    text = (EXTERNAL_MAPS / "darkforest.map").read_text().splitlines()[4:]
     chars = np.array([list(row) for row in text])
     assert grid.shape == (512, 512)
     assert grid.occupied[chars == "T"].all() and int((chars == "T").sum()) == 62568
@@ -181,9 +181,9 @@ def test_darkforest_trees_and_water_block() -> None:
     assert int(grid.occupied.sum()) == 91134 + 62568 + 8683
 
 
-@needs_shared
+@needs_external
 def test_intel_bare_pgm() -> None:
-    grid = load_map(SHARED_MAPS / "intel.pgm")
+    grid = load_map(EXTERNAL_MAPS / "intel.pgm")
     assert grid.shape == (848, 888)
     assert grid.unknown.mean() == pytest.approx(0.700, abs=5e-4)
     assert (~grid.occupied).mean() == pytest.approx(0.283, abs=5e-4)
@@ -606,10 +606,10 @@ def test_scen_grid_filter(tmp_path: Path) -> None:
     assert_map_error(exc, path, "4 x 3 map", "5 x 5")
 
 
-@needs_shared
+@needs_external
 def test_scen_darkforest_drops_15_tree_lines() -> None:
-    grid = load_map(SHARED_MAPS / "darkforest.map")
-    path = SHARED_MAPS / "darkforest.map.scen"
+    grid = load_map(EXTERNAL_MAPS / "darkforest.map")
+    path = EXTERNAL_MAPS / "darkforest.map.scen"
     assert len(load_scen(path)) == 1262
     assert len(load_scen(path, grid=grid)) == 1247
 

@@ -9,6 +9,7 @@ from types import ModuleType
 
 import numpy as np
 import pytest
+from conftest import EXTERNAL_DIR
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -19,7 +20,7 @@ from habc_gym.grid.resize import apply_plan
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 MAPS = REPO_ROOT / "maps"
-SHARED_MAPS = REPO_ROOT.parent / "shared" / "maps"
+EXTERNAL_MAPS = EXTERNAL_DIR / "maps" if EXTERNAL_DIR else Path("/nonexistent")
 
 
 def reference_downscale(mask: np.ndarray, size: int) -> np.ndarray:
@@ -188,15 +189,15 @@ def _make_maps() -> ModuleType:
     return module
 
 
-@pytest.mark.shared
-@pytest.mark.skipif(not SHARED_MAPS.is_dir(), reason=f"source maps folder {SHARED_MAPS} is absent")
+@pytest.mark.external
+@pytest.mark.skipif(not EXTERNAL_MAPS.is_dir(), reason=f"source maps folder {EXTERNAL_MAPS} is absent")
 def test_shipped_maps_rebuild_identically() -> None:
     make_maps = _make_maps()
     for name, source, how in make_maps.BUILT:
-        built, account = make_maps.build(SHARED_MAPS / source, how)
+        built, account = make_maps.build(EXTERNAL_MAPS / source, how)
         shipped = load_map(MAPS / name)
         assert np.array_equal(built.occupied, shipped.occupied), name
         assert np.array_equal(built.unknown, shipped.unknown), name
         assert "500x500" in account
     for name in make_maps.COPIED:
-        assert (MAPS / name).read_bytes() == (SHARED_MAPS / name).read_bytes(), name
+        assert (MAPS / name).read_bytes() == (EXTERNAL_MAPS / name).read_bytes(), name
