@@ -250,7 +250,8 @@ def _runs(mask):
 
 
 @njit(cache=True)
-def _root(parent, k):
+def find_root(parent, k):
+    """The root of ``k`` in the union-find forest ``parent``, halving the path on the way."""
     while parent[k] != k:
         parent[k] = parent[parent[k]]
         k = parent[k]
@@ -275,8 +276,8 @@ def component_of(mask, r0, c0):
         j = first[r]
         while i < first[r] and j < first[r + 1]:
             if lo[j] <= hi[i] + 1 and hi[j] >= lo[i] - 1:
-                a = _root(parent, i)
-                b = _root(parent, j)
+                a = find_root(parent, i)
+                b = find_root(parent, j)
                 if a != b:
                     if a < b:
                         parent[b] = a
@@ -289,10 +290,10 @@ def component_of(mask, r0, c0):
     own = -1
     for k in range(first[r0], first[r0 + 1]):
         if lo[k] <= c0 <= hi[k]:
-            own = _root(parent, k)
+            own = find_root(parent, k)
     for r in range(h):
         for k in range(first[r], first[r + 1]):
-            if _root(parent, k) == own:
+            if find_root(parent, k) == own:
                 out[r, lo[k]:hi[k] + 1] = True
     return out
 

@@ -57,6 +57,7 @@ import cv2
 import numpy as np
 from numba import njit
 
+from habc_gym.geometry.distance import find_root
 from habc_gym.geometry.kernels import HALF_DIAG
 
 #: Guard points sit this many map sides (the longer) outside the ring around the map.
@@ -308,25 +309,17 @@ def _delaunay(points: np.ndarray, lookup: np.ndarray) -> tuple[str, np.ndarray, 
 
 
 @njit(cache=True)
-def _find(parent, v):
-    while parent[v] != v:
-        parent[v] = parent[parent[v]]
-        v = parent[v]
-    return v
-
-
-@njit(cache=True)
 def _widest(n_nodes, u, v, order, weight, s, g):
     """Kruskal over the edges ``(u, v)`` taken in ``order`` (decreasing ``weight``): the weight of
     the edge that first joins nodes ``s`` and ``g`` (their widest route's narrowest edge), ``-inf``
     when none does."""
     parent = np.arange(n_nodes)
     for k in order:
-        a = _find(parent, u[k])
-        b = _find(parent, v[k])
+        a = find_root(parent, u[k])
+        b = find_root(parent, v[k])
         if a != b:
             parent[a] = b
-            if _find(parent, s) == _find(parent, g):
+            if find_root(parent, s) == find_root(parent, g):
                 return weight[k]
     return -np.inf
 
