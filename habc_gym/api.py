@@ -159,6 +159,7 @@ def warm_up() -> None:
     it (numba loads each kernel from its cache on first use: about a second in all, which a
     seconds budget would otherwise count). The CLI calls it before ``plan``; results never
     depend on it."""
+    from habc_gym.individual import Individual
     from habc_gym.planner import HABCGA
 
     occ = np.zeros((24, 24), dtype=bool)
@@ -166,7 +167,10 @@ def warm_up() -> None:
     problem = Problem(GridMap(occ), (3, 12), (20, 12), deadline=time.perf_counter() + 60.0)  # the banded field
     for name in ("paper", "fast"):
         cfg = load_preset(name).replace(pop_size=4)
-        HABCGA(problem, cfg, Budget(generations=3), seed=0).run()
+        result = HABCGA(problem, cfg, Budget(generations=3), seed=0).run()
+    frozen = np.array(result.path)  # an Individual's points are read-only: numba compiles for those apart
+    frozen.setflags(write=False)
+    Individual.build(problem, frozen)
     HABCGA(problem, load_preset("fast").replace(pop_size=4, init_attempts=1, rrt_iterations=1,
                                                   rrt_max_iterations=1), Budget(seconds=0.05), seed=0).run()
     from habc_gym.init.coarse import LevelRoutes, coarse_routes

@@ -43,7 +43,10 @@ class Individual:
     @classmethod
     def build(cls, problem: Problem, points: np.ndarray, clear: np.ndarray | None = None) -> Individual:
         """Score a feasible path; ``clear`` (per-segment clearances) is computed when not given."""
+        given = points
         points = np.ascontiguousarray(points, dtype=np.float64)
+        if points is given and points.flags.writeable:  # frozen below: the caller's array stays writable
+            points = points.copy()
         if clear is None:
             clear = problem.path_clearances(points)
         clear = np.ascontiguousarray(clear, dtype=np.float64)

@@ -28,6 +28,7 @@ from habc_gym.budget import (
     Budget,
     Clock,
     Deadline,
+    affords,
     passed,
 )
 from habc_gym.config import PlannerConfig
@@ -36,7 +37,7 @@ from habc_gym.geometry.kernels import N_TALLY, T_EVALS
 from habc_gym.geometry.model import checks_of
 from habc_gym.individual import Individual
 from habc_gym.init import RRTStar, Sources, grow_population
-from habc_gym.init.coarse import coarse_routes
+from habc_gym.init.coarse import LEVEL_CELLS, coarse_routes
 from habc_gym.init.population import QUICK_CELLS
 from habc_gym.operators.base import Crossover, Mutation, Refiner, Selection
 from habc_gym.operators.metric import LengthShortcut, SafetyPush, SmoothnessCut
@@ -239,8 +240,26 @@ class HABCGA:
         cfg, sources = self.config, self.sources
         deadline = self.clock.at(SEARCH_SHARE)
         with self.meter.counting():
-            seeded = [] if self._deferred else sources.seed_paths(self.problem, cfg.pop_size, self._until(INIT_SHARE))
-            early = self._polish_early(seeded)
+            if not self._deferred:
+                seeded = sources.seed_paths(self.problem, cfg.pop_size, self._until(INIT_SHARE))
+                early = self._polish_early(seeded)
+            elif self._seeds_first():
+                # a map too small for the level routes, whose roadmap is affordable now: the corridors
+                # first (the coarse first path would take the time of their polish); the coarse path
+                # only where they give none in time
+                seeded = sources.seed_paths(self.problem, cfg.pop_size, self._until(JOIN_SHARE))
+                self._deferred = not seeded
+                early = None
+                if seeded:
+                    coarse = []
+                    if cfg.init_coarse and affords(self._until(JOIN_SHARE), self.problem.field_seconds):
+                        # the coarse first path joins them where time is left (on a map dense with small
+                        # obstacles it can be the better route: the corridors keep to the roadmap's)
+                        coarse = coarse_routes(self.problem, time.perf_counter(), deadline)[:1]
+                    early = self._polish_early(seeded, SEARCH_SHARE)
+                    seeded = [*seeded, *coarse][:cfg.pop_size]
+            else:
+                seeded, early = [], None
             paths, rrt = grow_population(self.problem, sources.rrt.rrt, cfg.pop_size, self.rng,
                                          max_attempts=cfg.init_attempts, max_iterations=cfg.rrt_max_iterations,
                                          fallback=sources.roadmap.seeds() if cfg.init_fallback == "roadmap" else None,
@@ -262,6 +281,17 @@ class HABCGA:
         self.init_seconds = time.perf_counter() - t0
         self.seconds = self.clock.elapsed() if self.clock.seconds is not None else self.seconds + self.init_seconds
         self._log()
+
+    def _seeds_first(self) -> bool:
+        """On a large map under a seconds budget (the seeds deferred): True when the map is below
+        :data:`~habc_gym.init.coarse.LEVEL_CELLS` (the level routes do not serve it, so the seeds are
+        the corridors alone) and its roadmap is built or affordable before the search's deadline
+        (:meth:`~habc_gym.init.roadmap.RoadmapRestart.affordable`): on a 1.4 M-cell SLAM map at
+        0.25 s the field, the roadmap, the corridors and the polish of the best take about 0.045 s
+        each, and the coarse first path (0.035 s) left the polish too little."""
+        problem = self.problem
+        return (problem.grid.height * problem.grid.width < LEVEL_CELLS
+                and self.sources.roadmap.affordable(problem))
 
     def _until(self, share: float) -> Deadline:
         """When a stage that ends at ``share`` of the budget must stop: the clock's time under a

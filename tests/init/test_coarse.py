@@ -16,6 +16,7 @@ from habc_gym.grid.gridmap import GridMap
 from habc_gym.init import RoadmapRestart, RRTStar, grow_population, population
 from habc_gym.init.coarse import CoarseGrid, block_clearance, block_size, coarse_routes, pull_taut
 from habc_gym.operators.simplify import simplify
+from habc_gym import planner as planner_module
 from habc_gym.planner import HABCGA
 from habc_gym.problem import Problem
 
@@ -159,6 +160,39 @@ def test_a_large_map_starts_from_its_first_coarse_path_copied(dots: Problem, mon
     first = coarse_routes(problem)[0]
     assert len(paths) == 6 and all(np.array_equal(p, first) for p in paths)
     assert problem.path_feasible(first) and not problem.built("sampling_cells")
+
+
+def _population_holds(planner: HABCGA, path: np.ndarray) -> bool:
+    return any(np.array_equal(ind.points, path) for ind in planner.population)
+
+
+def test_a_large_map_whose_roadmap_is_affordable_starts_from_its_corridors_and_its_coarse_path(
+        dots: Problem, monkeypatch) -> None:
+    """Below the level routes' size, with time for the roadmap: the corridors come first (none
+    deferred to the first generation), and the coarse first path joins them."""
+    for module in (planner_module, population):  # dots counts as large
+        monkeypatch.setattr(module, "QUICK_CELLS", dots.grid.height * dots.grid.width)
+    problem = Problem(dots.grid, dots.start, dots.goal)
+    planner = HABCGA(problem, preset("fast").replace(pop_size=8), Budget(seconds=60.0), seed=0)
+    assert planner._deferred
+    planner.initialise()
+    assert not planner._deferred and planner.sources.roadmap.built(problem)
+    corridors = planner.sources.corridors.paths(problem)
+    assert corridors and all(_population_holds(planner, c) for c in corridors)
+    assert _population_holds(planner, coarse_routes(problem)[0])
+
+
+def test_a_large_map_whose_roadmap_is_not_affordable_starts_from_its_coarse_path_alone(
+        dots: Problem, monkeypatch) -> None:
+    for module in (planner_module, population):
+        monkeypatch.setattr(module, "QUICK_CELLS", dots.grid.height * dots.grid.width)
+    monkeypatch.setattr(RoadmapRestart, "affordable", lambda self, problem: False)
+    problem = Problem(dots.grid, dots.start, dots.goal)
+    planner = HABCGA(problem, preset("fast").replace(pop_size=8), Budget(seconds=60.0), seed=0)
+    planner.initialise()
+    first = coarse_routes(problem)[0]
+    assert planner._deferred and not planner.sources.roadmap.built(problem)
+    assert all(np.array_equal(ind.points, first) for ind in planner.population)
 
 
 def test_a_seconds_budget_run_with_unaffordable_structures_builds_none_and_returns_a_feasible_path(
