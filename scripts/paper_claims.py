@@ -25,6 +25,10 @@ Verdicts (the rules, so that a reader can check them):
   better by the paired test (p < 0.05, interval below 1) and wins at least the paper's share of
   instances minus one; *partly* when the paired test holds alone; *not* otherwise;
 - the components' order (Fig. 7) is *reproduced* when the variants' mean RPIs order as the paper's.
+
+The block also gives Table 9 per instance (min and mean over the seeds) and the statistics of the
+paper's Figs. 4-8 (one-way ANOVA of the runs' RPIs per figure, Tukey HSD among the components);
+with ``--figures DIR`` it draws them there (box plots, Tukey intervals) and links them.
 """
 
 from __future__ import annotations
@@ -344,12 +348,149 @@ def spent_lines(reports: list[Report]) -> list[str]:
     return lines + [""]
 
 
+def instance_lines(t9: Report) -> list[str]:
+    """Table 9 as the paper gives it: per instance each algorithm's min and mean f over the seeds
+    (min/mean; the instance's lowest mean in bold), in two tables of at most four algorithms."""
+    algs = t9.algorithms
+    lines = [f"### Table 9 per instance: min / mean f over the seeds ({seed_text(t9.seeds)})", "",
+             "The lowest mean of each instance in bold; `-`: no run with a path; (k/n): runs with a path.", ""]
+    for part in (algs[:4], algs[4:]):
+        if not part:
+            continue
+        lines += ["| Instance | " + " | ".join(part) + " |", "|---|" + "---|" * len(part)]
+        for i in t9.instances:
+            best = min(t9.mean[i, a] for a in algs if (i, a) in t9.mean)
+            cells = []
+            for a in part:
+                if (i, a) not in t9.mean:
+                    cells.append("-")
+                    continue
+                mean = f"{t9.mean[i, a]:.4f}"
+                k, n = t9.count[i, a]
+                cells.append(f"{t9.min[i, a]:.4f} / {f'**{mean}**' if t9.mean[i, a] == best else mean}"
+                             + ("" if k == n else f" ({k}/{n})"))
+            lines.append(f"| {i} | " + " | ".join(cells) + " |")
+        lines.append("| Means | " + " | ".join(f"{t9.mean_of(a, 'min'):.4f} / {t9.mean_of(a):.4f}{t9.covered(a)}"
+                                              for a in part) + " |")
+        lines.append("")
+    return lines
+
+
+#: The paper's ANOVA and Tukey figures: name -> (report, algorithms, the paper's p, caption).
+FIGURES = {"fig4": ("ablations", ("HABC-GA", "HABC-GA_NG", "HABC-GA_WO"), 3.1885e-10, "Fig. 4: HABC-GA, NG and WO"),
+           "fig5": ("ablations", ("HABC-GA", "HABC-GA_NB"), 3.0848e-6, "Fig. 5: HABC-GA and NB"),
+           "fig6": ("ablations", ("HABC-GA", "HABC-GA_ND"), 2.2816e-6, "Fig. 6: HABC-GA and ND"),
+           "fig7": ("ablations", ("HABC-GA", "HABC-GA_NG", "HABC-GA_WO", "HABC-GA_NB", "HABC-GA_ND"), None,
+                    "Fig. 7: Tukey HSD among the components"),
+           "fig8": ("table9", ("HABC-GA", "PSO-MFB", "PSO-SA", "IAACO", "IMOABC", "SPSFA"), None,
+                    "Fig. 8: the six compared algorithms")}
+
+
+def p_text(p: float) -> str:
+    """A p-value as text; ``< 1e-16`` where it was computed as 1 - cdf and came out 0."""
+    return "< 1e-16" if p <= 0.0 else f"{p:.3g}"
+
+
+def run_rpis(report: Report, group: tuple[str, ...]) -> dict[str, list[float]]:
+    """Each run's RPI (Eq. 12) in ``group``: 100 (f - best) / best, the best being the lowest mean f
+    of the group at the run's instance, over the instances and seeds of the report (runs with a path)."""
+    out: dict[str, list[float]] = {a: [] for a in group}
+    best = {i: min(report.mean[i, a] for a in group if (i, a) in report.mean) for i in report.instances}
+    for r in report.runs:
+        if r["algorithm"] in out and r["instance"] in best and r["feasible"] == "True" and r["objective"]:
+            b = best[r["instance"]]
+            out[r["algorithm"]].append(100.0 * (float(r["objective"]) - b) / b)
+    return out
+
+
+def figure_lines(reports: dict[str, Report], figures: Path | None, doc: Path | None) -> list[str]:
+    """Figs. 4-8: one-way ANOVA of the runs' RPIs in each figure's group (the pooled form the
+    paper's p-values are), Tukey HSD at 95 % among the components (Fig. 7); with ``figures``, a
+    box plot per figure and the Tukey intervals, linked from the block."""
+    from scipy import stats
+
+    lines = ["### ANOVA and Tukey HSD (Figs. 4-8)", "",
+             "One-way ANOVA of every run's RPI (Eq. 12 against the group's lowest mean f of the run's instance), "
+             "runs of every instance and seed pooled; Fig. 7 is Tukey's HSD at 95 % on the same values.", "",
+             "| Figure | Algorithms | runs | F | p | paper's p | mean RPI per algorithm |", "|---|---|---|---|---|---|---|"]
+    tukey_rows: list[str] = []
+    pictures: list[str] = []
+    for name, (which, group, paper_p, caption) in FIGURES.items():
+        report = reports.get(which)
+        if report is None or not all(a in report.algorithms for a in group):
+            continue
+        rpis = run_rpis(report, group)
+        samples = [rpis[a] for a in group]
+        if min(len(v) for v in samples) < 2:
+            continue
+        anova = stats.f_oneway(*samples)
+        means = ", ".join(f"{a.replace('HABC-GA_', '')} {round(sum(v) / len(v), 2) + 0.0:.2f}" for a, v in rpis.items())
+        lines.append(f"| {caption} | {len(group)} | {sum(map(len, samples))} | {anova.statistic:.2f} | "
+                     f"{p_text(anova.pvalue)} | {'—' if paper_p is None else f'{paper_p:.4g}'} | {means} |")
+        hsd = None
+        if name == "fig7":
+            hsd = stats.tukey_hsd(*samples)
+            ci = hsd.confidence_interval(0.95)
+            tukey_rows += ["", "Tukey HSD (Fig. 7), each variant against HABC-GA: the difference of mean RPI "
+                           "(variant - HABC-GA) with its 95 % interval and p:", "",
+                           "| Variant | difference | 95 % interval | p |", "|---|---|---|---|"]
+            for k, a in enumerate(group[1:], start=1):
+                tukey_rows.append(f"| {a} | {-hsd.statistic[0, k]:.2f} | [{-ci.high[0, k]:.2f}, {-ci.low[0, k]:.2f}] | "
+                                  f"{p_text(hsd.pvalue[0, k])} |")
+        if figures is not None:
+            pictures.append(_draw(figures, name, caption, group, samples, anova.pvalue, hsd, doc))
+    if figures is not None and pictures:
+        tukey_rows += ["", "Figures: " + ", ".join(pictures) + "."]
+    return lines + tukey_rows + [""]
+
+
+def _draw(folder: Path, name: str, caption: str, group: tuple[str, ...], samples: list[list[float]],
+          p: float, hsd: object, doc: Path | None) -> str:
+    """A box plot of the runs' RPIs per algorithm (with the ANOVA's p), or for Fig. 7 the Tukey
+    intervals of each variant against HABC-GA; returns the Markdown link."""
+    import os
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    folder.mkdir(parents=True, exist_ok=True)
+    labels = [a.replace("HABC-GA_", "") for a in group]
+    fig, ax = plt.subplots(figsize=(1.2 + 1.1 * len(group), 3.4))
+    if hsd is None:
+        ax.boxplot(samples, showfliers=True)
+        ax.set_xticks(range(1, len(group) + 1), labels, rotation=20 if len(group) > 3 else 0)
+        ax.set_ylabel("RPI of a run (%)")
+        ax.set_title(f"{caption}\nANOVA p = {p:.3g}", fontsize=9)
+    else:
+        ci = hsd.confidence_interval(0.95)  # type: ignore[attr-defined]
+        diffs = [-hsd.statistic[0, k] for k in range(1, len(group))]  # type: ignore[attr-defined]
+        lows = [-ci.high[0, k] for k in range(1, len(group))]
+        highs = [-ci.low[0, k] for k in range(1, len(group))]
+        ys = list(range(len(group) - 1))
+        ax.errorbar(diffs, ys, xerr=[[d - lo for d, lo in zip(diffs, lows)], [h - d for d, h in zip(diffs, highs)]],
+                    fmt="o", capsize=4)
+        ax.axvline(0.0, color="grey", lw=0.8, ls="--")
+        ax.set_yticks(ys, labels[1:])
+        ax.set_xlabel("mean RPI, variant - HABC-GA (95 % Tukey interval)")
+        ax.set_title(caption, fontsize=9)
+    fig.tight_layout()
+    path = folder / f"{name}.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    target = os.path.relpath(path, doc.parent) if doc is not None else str(path)
+    return f"[{name}]({target})"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--table9", type=Path, required=True, help="report folder of paper_table9")
     ap.add_argument("--ablations", type=Path, required=True, help="report folder of the ablations")
     ap.add_argument("--clear", type=Path, help="report folder of paper_table9_clear (optional)")
     ap.add_argument("--doc", type=Path, help="Markdown file whose claims block is replaced (default: print)")
+    ap.add_argument("--figures", type=Path, help="folder for the box plots and Tukey intervals of Figs. 4-8 "
+                    "(default: none drawn)")
     args = ap.parse_args(argv)
     # Table 9's instances are those where the paper's six have paths (RRT*, ours, may have none)
     t9, ab = Report(args.table9, required=set(PAPER_T9)), Report(args.ablations)
@@ -357,7 +498,9 @@ def main(argv: list[str] | None = None) -> int:
     if not t9.instances or not ab.instances:
         print("paper_claims: no instance has runs of every algorithm yet", file=sys.stderr)
         return 2
-    block = table9_lines(t9) + ablation_lines(ab) + cap_lines(t9, clear) + spent_lines([t9, ab])
+    block = (table9_lines(t9) + instance_lines(t9) + ablation_lines(ab)
+             + figure_lines({"table9": t9, "ablations": ab}, args.figures, args.doc)
+             + cap_lines(t9, clear) + spent_lines([t9, ab]))
     text = "\n".join([BEGIN, ""] + block + [END])
     if args.doc is None:
         print(text)

@@ -7,6 +7,7 @@ import importlib.util
 from pathlib import Path
 
 import pytest
+from scipy import stats
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("paper_claims", REPO_ROOT / "scripts" / "paper_claims.py")
@@ -67,9 +68,10 @@ def test_claims_block_quotes_the_reports_and_applies_its_rules(tmp_path: Path) -
     write(t9 / "runs.csv", rows + [{**rows[0], "seed": 2, "objective": 99.0}])
     doc = tmp_path / "claims.md"
     doc.write_text(f"head\n{claims.BEGIN}\nold\n{claims.END}\ntail\n", encoding="utf-8")
-    assert claims.main(["--table9", str(t9), "--ablations", str(ab), "--doc", str(doc)]) == 0
+    assert claims.main(["--table9", str(t9), "--ablations", str(ab), "--doc", str(doc),
+                        "--figures", str(tmp_path / "figs")]) == 0
     text = doc.read_text(encoding="utf-8")
-    assert text.startswith(f"head\n{claims.BEGIN}") and text.endswith(f"{claims.END}\ntail\n") and "old" not in text
+    assert text.startswith(f"head\n{claims.BEGIN}") and text.endswith(f"{claims.END}\ntail\n") and "\nold\n" not in text
     lines = {line.split(" | ")[0]: line for line in text.splitlines() if line.startswith("| ")}
 
     # Table 9: HABC-GA lowest (5.05 against IAACO 5.5, IMOABC 5.65) but IAACO not beaten by the pairs
@@ -96,6 +98,18 @@ def test_claims_block_quotes_the_reports_and_applies_its_rules(tmp_path: Path) -
     assert capped and capped[0].startswith("| HABC-GA | 2 / 4 |")
     # checks per evaluation 40020 / 20010; CPU seconds 1 and 2 per instance: median 1.5, 6 s in all
     assert "| HABC-GA | 4 | 20010 | 400 | 2 | 1.5 | 0.00 |" in text
+
+    # Table 9 per instance: min / mean, the instance's lowest mean in bold (IAACO 5.0 on A_MD)
+    assert "| A_MD | 5.0000 / 5.1000 | 5.5000 / 5.6000 | 4.9000 / **5.0000** |" in text
+    # Fig. 5 (HABC-GA and NB): each run's RPI against the lower mean of the two at its instance (5.0
+    # on both): HABC-GA 0, 4 (A_MD) and -2, 2 (B_HA); NB -2, 2 and 8, 12
+    expected = stats.f_oneway([0.0, 4.0, -2.0, 2.0], [-2.0, 2.0, 8.0, 12.0])
+    fig5 = lines["| Fig. 5: HABC-GA and NB"]
+    assert f"| 2 | 8 | {expected.statistic:.2f} | {expected.pvalue:.3g} | 3.085e-06 | HABC-GA 1.00, NB 5.00 |" in fig5
+    assert "Tukey HSD (Fig. 7)" in text and "| HABC-GA_NG | 20.20 |" in text  # mean RPIs 21.2 and 1 (the best of all five: 5.0)
+    for name in ("fig4", "fig5", "fig6", "fig7"):
+        assert (tmp_path / "figs" / f"{name}.png").stat().st_size > 0 and f"[{name}](figs/{name}.png)" in text
+    assert not (tmp_path / "figs" / "fig8.png").exists()  # Fig. 8 needs the paper's six; this Table 9 has three
 
 
 def test_claims_without_complete_instances_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
