@@ -1,7 +1,8 @@
 """The run directory: ``config.json`` (the resolved config) and ``runs.jsonl`` (one run a line).
 
-Crash safety: each record is one ``write`` of one complete line to a file opened for appending,
-then flushed and ``fsync``-ed before the next run is counted as done. A process killed at any point
+Crash safety: each record is one ``write`` of one complete line to the file, opened for appending
+for that record (a file replaced meanwhile gets it), then ``fsync``-ed before the next run is
+counted as done. A process killed at any point
 (SIGKILL included) leaves at most one torn line at the end of ``runs.jsonl``; :meth:`RunStore.open`
 cuts it off (that run simply runs again), so resuming loses nothing and duplicates nothing.
 ``config.json`` is written once, atomically (temporary file, ``fsync``, rename), before the first
@@ -78,7 +79,6 @@ class RunStore:
         self.records = records
         self.done = {run_key(r) for r in records}
         self._lock = lock
-        self._fd = os.open(folder / RUNS_FILE, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
 
     @classmethod
     def open(cls, folder: str | Path, resolved: dict[str, Any]) -> RunStore:
@@ -134,18 +134,21 @@ class RunStore:
         if key in self.done:
             raise ValueError(f"run {key} is already stored")
         line = (json.dumps(record, allow_nan=False, separators=(",", ":")) + "\n").encode()
-        view = memoryview(line)
-        while view:
-            written = os.write(self._fd, view)
-            view = view[written:]
-        os.fsync(self._fd)
+        # opened for each run: a file replaced under a long experiment (a checkout, a copy put back)
+        # gets the next runs, where a descriptor kept open would write them to the old, unlinked file
+        fd = os.open(self.folder / RUNS_FILE, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            view = memoryview(line)
+            while view:
+                written = os.write(fd, view)
+                view = view[written:]
+            os.fsync(fd)
+        finally:
+            os.close(fd)
         self.done.add(key)
         self.records.append(record)
 
     def close(self) -> None:
-        if self._fd >= 0:
-            os.close(self._fd)
-            self._fd = -1
         if self._lock is not None:
             self._lock.close()
             self._lock = None

@@ -4,6 +4,7 @@ by hand from the definitions (Eq. 12; one-way ANOVA's sums of squares; Tukey's s
 from __future__ import annotations
 
 import csv
+import os
 import math
 from pathlib import Path
 
@@ -239,3 +240,22 @@ def test_report_refuses_a_run_stored_twice(run_dir, tmp_path: Path, capsys: pyte
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "stored twice" in err and str(runs) in err
     assert not (tmp_path / "rep" / "report.md").exists()
+
+
+def test_a_runs_file_replaced_under_a_running_store_gets_the_next_runs(tmp_path: Path, maps: Path) -> None:
+    """A checkout or a copy put back replaces runs.jsonl while an experiment runs: the runs stored
+    after it land in the file at the path, not in the unlinked one."""
+    from habc_gym.experiments.store import read_runs
+
+    config = load_config(write_config(tmp_path, budget={"seconds": 1}, seeds=3))
+    config = type(config)(config.instances, tuple(ALGOS), config.seeds, config.budget, config.min_clearance, "x")
+    folder = tmp_path / "runs"
+    inst = next(iter(VALUES))
+    with RunStore.open(folder, config.resolved()) as store:
+        store.append(record(config, inst, ALGOS[0], 0, 5.0))
+        copy = folder / "copy.jsonl"
+        copy.write_bytes((folder / "runs.jsonl").read_bytes())
+        os.replace(copy, folder / "runs.jsonl")
+        store.append(record(config, inst, ALGOS[0], 1, 6.0))
+    stored = read_runs(folder / "runs.jsonl")
+    assert [(r["seed"], r["objective"]) for r in stored] == [(0, 5.0), (1, 6.0)]
