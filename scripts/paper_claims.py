@@ -412,7 +412,8 @@ def figure_lines(reports: dict[str, Report], figures: Path | None, doc: Path | N
     lines = ["### ANOVA and Tukey HSD (Figs. 4-8)", "",
              "One-way ANOVA of every run's RPI (Eq. 12 against the group's lowest mean f of the run's instance), "
              "runs of every instance and seed pooled; Fig. 7 is Tukey's HSD at 95 % on the same values.", "",
-             "| Figure | Algorithms | runs | F | p | paper's p | mean RPI per algorithm |", "|---|---|---|---|---|---|---|"]
+             "| Figure | Algorithms | runs | F | p | paper's p | mean RPI per algorithm |",
+             "|---|---|---|---|---|---|---|"]
     tukey_rows: list[str] = []
     pictures: list[str] = []
     for name, (which, group, paper_p, caption) in FIGURES.items():
@@ -469,8 +470,9 @@ def _draw(folder: Path, name: str, caption: str, group: tuple[str, ...], samples
         lows = [-ci.high[0, k] for k in range(1, len(group))]
         highs = [-ci.low[0, k] for k in range(1, len(group))]
         ys = list(range(len(group) - 1))
-        ax.errorbar(diffs, ys, xerr=[[d - lo for d, lo in zip(diffs, lows)], [h - d for d, h in zip(diffs, highs)]],
-                    fmt="o", capsize=4)
+        below = [d - lo for d, lo in zip(diffs, lows, strict=True)]
+        above = [h - d for d, h in zip(diffs, highs, strict=True)]
+        ax.errorbar(diffs, ys, xerr=[below, above], fmt="o", capsize=4)
         ax.axvline(0.0, color="grey", lw=0.8, ls="--")
         ax.set_yticks(ys, labels[1:])
         ax.set_xlabel("mean RPI, variant - HABC-GA (95 % Tukey interval)")

@@ -106,7 +106,8 @@ def test_claims_block_quotes_the_reports_and_applies_its_rules(tmp_path: Path) -
     expected = stats.f_oneway([0.0, 4.0, -2.0, 2.0], [-2.0, 2.0, 8.0, 12.0])
     fig5 = lines["| Fig. 5: HABC-GA and NB"]
     assert f"| 2 | 8 | {expected.statistic:.2f} | {expected.pvalue:.3g} | 3.085e-06 | HABC-GA 1.00, NB 5.00 |" in fig5
-    assert "Tukey HSD (Fig. 7)" in text and "| HABC-GA_NG | 20.20 |" in text  # mean RPIs 21.2 and 1 (the best of all five: 5.0)
+    # Fig. 7 against the best mean of all five (5.0 on both instances): mean RPIs NG 21.2, HABC-GA 1
+    assert "Tukey HSD (Fig. 7)" in text and "| HABC-GA_NG | 20.20 |" in text
     for name in ("fig4", "fig5", "fig6", "fig7"):
         assert (tmp_path / "figs" / f"{name}.png").stat().st_size > 0 and f"[{name}](figs/{name}.png)" in text
     assert not (tmp_path / "figs" / "fig8.png").exists()  # Fig. 8 needs the paper's six; this Table 9 has three

@@ -4,8 +4,8 @@ by hand from the definitions (Eq. 12; one-way ANOVA's sums of squares; Tukey's s
 from __future__ import annotations
 
 import csv
-import os
 import math
+import os
 from pathlib import Path
 
 import numpy as np

@@ -9,6 +9,7 @@ import time
 import numpy as np
 import pytest
 
+from habc_gym import planner as planner_module
 from habc_gym.budget import Budget, affords
 from habc_gym.config import preset
 from habc_gym.errors import InputError
@@ -16,7 +17,6 @@ from habc_gym.grid.gridmap import GridMap
 from habc_gym.init import RoadmapRestart, RRTStar, grow_population, population
 from habc_gym.init.coarse import CoarseGrid, block_clearance, block_size, coarse_routes, pull_taut
 from habc_gym.operators.simplify import simplify
-from habc_gym import planner as planner_module
 from habc_gym.planner import HABCGA
 from habc_gym.problem import Problem
 
