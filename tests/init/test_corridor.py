@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from habc_gym import planner as planner_module
 from habc_gym.budget import Budget
 from habc_gym.config import preset
 from habc_gym.grid.gridmap import GridMap
@@ -183,12 +184,18 @@ def test_a_checks_budget_the_initial_population_overruns_says_so() -> None:
     assert result.feasible and result.generations == 0
 
 
-def test_on_a_large_map_under_a_seconds_budget_the_corridors_join_after_the_first_paths() -> None:
-    """A map of a million cells: the initial population is the first coarse route, copied (no
-    roadmap, no corridors yet); they join before the first generation when the budget affords them."""
+def _block_map() -> Problem:
     occ = np.zeros((1000, 1000), dtype=bool)
     occ[300:700, 480:520] = True  # one block between the endpoints
-    prob = Problem(GridMap(occ), (100.0, 500.0), (900.0, 500.0))
+    return Problem(GridMap(occ), (100.0, 500.0), (900.0, 500.0))
+
+
+def test_on_a_map_of_the_level_routes_size_the_corridors_join_after_the_first_paths(monkeypatch) -> None:
+    """A map the level routes serve (here: a million cells counted as such): the initial population
+    is the first coarse route, copied (no roadmap, no corridors yet); they join before the first
+    generation when the budget affords them."""
+    monkeypatch.setattr(planner_module, "LEVEL_CELLS", 1_000_000)
+    prob = _block_map()
     # a budget long enough that no deadline passes here (the test only initialises and steps once)
     planner = HABCGA(prob, preset("fast"), Budget(seconds=600.0), seed=0)
     planner.initialise()
@@ -199,4 +206,17 @@ def test_on_a_large_map_under_a_seconds_budget_the_corridors_join_after_the_firs
     found = planner.sources.corridors.corridors(prob)
     assert found[0].mindis > 50.0  # around the block at a distance, not skimming it
     assert planner.history[1]["objective"] < planner.history[0]["objective"]
+    assert planner.best.mindis >= found[0].mindis - 1e-9
+
+
+def test_on_a_million_cells_with_time_for_the_roadmap_the_corridors_come_first() -> None:
+    """Below the level routes' size with the roadmap affordable: the initial population holds the
+    corridors and the coarse route, and its best is the best corridor polished."""
+    prob = _block_map()
+    planner = HABCGA(prob, preset("fast"), Budget(seconds=600.0), seed=0)
+    planner.initialise()
+    assert planner.sources.corridors.built(prob) and planner.sources.roadmap.built(prob)
+    found = planner.sources.corridors.corridors(prob)
+    assert found[0].mindis > 50.0
+    assert len({ind.points.tobytes() for ind in planner.population}) >= 2  # corridors and the coarse route
     assert planner.best.mindis >= found[0].mindis - 1e-9
