@@ -229,14 +229,16 @@ def table9_lines(t9: Report) -> list[str]:
                  f"{'reproduced' if second == 'IMOABC' else 'not'} |")
     lines += ["", "Paired comparisons of HABC-GA with each algorithm, all instances pooled (per instance: "
               "`paired.csv` of the report):", "",
-              "| Algorithm | paper mean min / mean f | our mean min / mean f | best mean on | paired statistics |",
+              "| Algorithm | paper mean min / mean f | our mean min / mean f | best mean on (among the paper's six "
+              "and itself) | paired statistics |",
               "|---|---|---|---|---|"]
     for a in order + [a for a in algs if a not in six]:
         paper = PAPER_T9.get(a)
         ptxt = "—" if paper is None else f"{paper[0]:.2f} / {paper[1]:.2f}"
         stat = "reference" if a == REF else stats_text(t9.pair(a))
+        among = six if a in six else (*six, a)  # the paper's six, and an algorithm of ours beside them
         lines.append(f"| {a} | {ptxt} | {t9.mean_of(a, 'min'):.4f} / {means[a]:.4f}{t9.covered(a)} | "
-                     f"{t9.best_count(a)} | {stat} |")
+                     f"{t9.best_count(a, among=among)} | {stat} |")
     low, mid = t9.generations(REF)
     fails = {a: sum(t9.count[i, a][1] - t9.count[i, a][0] for i in t9.instances) for a in algs}
     lines += ["", f"HABC-GA ran a median of {mid:.0f} generations (the lowest per-instance median: {low:.0f}). "
@@ -352,14 +354,16 @@ def instance_lines(t9: Report) -> list[str]:
     """Table 9 as the paper gives it: per instance each algorithm's min and mean f over the seeds
     (min/mean; the instance's lowest mean in bold), in two tables of at most four algorithms."""
     algs = t9.algorithms
+    six = [a for a in algs if a in PAPER_T9] or algs  # the bold compares the paper's six, as its Table 9
     lines = [f"### Table 9 per instance: min / mean f over the seeds ({seed_text(t9.seeds)})", "",
-             "The lowest mean of each instance in bold; `-`: no run with a path; (k/n): runs with a path.", ""]
+             "The lowest mean of the paper's six algorithms on each instance in bold; `-`: no run with a path; "
+             "(k/n): runs with a path.", ""]
     for part in (algs[:4], algs[4:]):
         if not part:
             continue
         lines += ["| Instance | " + " | ".join(part) + " |", "|---|" + "---|" * len(part)]
         for i in t9.instances:
-            best = min(t9.mean[i, a] for a in algs if (i, a) in t9.mean)
+            best = min(t9.mean[i, a] for a in six if (i, a) in t9.mean)
             cells = []
             for a in part:
                 if (i, a) not in t9.mean:
