@@ -247,17 +247,15 @@ class HABCGA:
                 # a map too small for the level routes, whose roadmap is affordable now: the corridors
                 # first (the coarse first path would take the time of their polish); the coarse path
                 # only where they give none in time
-                seeded = sources.seed_paths(self.problem, cfg.pop_size, self._until(JOIN_SHARE))
+                join = self._until(JOIN_SHARE)
+                seeded = sources.seed_paths(self.problem, cfg.pop_size, join)
                 self._deferred = not seeded
-                early = None
-                if seeded:
-                    coarse = []
-                    if cfg.init_coarse and affords(self._until(JOIN_SHARE), self.problem.field_seconds):
-                        # the coarse first path joins them where time is left (on a map dense with small
-                        # obstacles it can be the better route: the corridors keep to the roadmap's)
-                        coarse = coarse_routes(self.problem, time.perf_counter(), deadline)[:1]
-                    early = self._polish_early(seeded, SEARCH_SHARE)
-                    seeded = [*seeded, *coarse][:cfg.pop_size]
+                # the coarse first path joins them where time is left (on a map dense with small
+                # obstacles it can be the better route: the corridors keep to the roadmap's)
+                coarse = (coarse_routes(self.problem, time.perf_counter(), deadline)[:1]
+                          if seeded and cfg.init_coarse and affords(join, self.problem.field_seconds) else [])
+                early = self._polish_early(seeded, SEARCH_SHARE)  # None without seeds
+                seeded = [*seeded, *coarse][:cfg.pop_size]
             else:
                 seeded, early = [], None
             paths, rrt = grow_population(self.problem, sources.rrt.rrt, cfg.pop_size, self.rng,

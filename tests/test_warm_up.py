@@ -16,8 +16,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 SCRIPT = textwrap.dedent("""
     import importlib, json, pkgutil
-    import numpy as np
     from numba.core.registry import CPUDispatcher
+    from benchmarks.bench_large import KINDS, make_map
     import habc_gym
     from habc_gym.errors import NoFeasiblePath
 
@@ -34,15 +34,8 @@ SCRIPT = textwrap.dedent("""
 
     habc_gym.warm_up()
     before = {name: len(k.overloads) for name, k in kernels().items()}
-    rng = np.random.default_rng(0)
     side = 1100  # more than a million cells: the large-map stages
-    seeds = rng.integers(0, side, (1500, 2))
-    yy, xx = np.mgrid[-6:7, -6:7]
-    disc = yy * yy + xx * xx <= 36
-    occ = np.zeros((side, side), dtype=bool)
-    for y, x in seeds:
-        occ[max(y - 6, 0):y + 7, max(x - 6, 0):x + 7] |= disc[max(6 - y, 0):13 - max(y + 7 - side, 0),
-                                                              max(6 - x, 0):13 - max(x + 7 - side, 0)]
+    occ = make_map(side, 0, *KINDS["blobs"])
     occ[:40, :40] = False
     occ[-40:, -40:] = False
     runs = [dict(instance="A_MD", preset="fast", seconds=0.3), dict(instance="A_MD", preset="paper", generations=5),
