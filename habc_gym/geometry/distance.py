@@ -259,16 +259,10 @@ def find_root(parent, k):
 
 
 @njit(cache=True)
-def component_of(mask, r0, c0):
-    """The 8-connected component of ``mask`` holding cell ``(r0, c0)``, as a boolean array (empty
-    when that cell is not in ``mask``): what ``scipy.ndimage.label`` with a full 3 x 3 structure
-    gives as ``labels == labels[r0, c0]``. The mask's row runs are joined by union-find (two runs of
-    adjacent rows touch when their columns, one widened by a cell each side, overlap), so the
-    grid is read twice in order and written once."""
-    h, w = mask.shape
-    out = np.zeros((h, w), dtype=np.bool_)
-    if not mask[r0, c0]:
-        return out
+def _joined_runs(mask):
+    """The row runs of ``mask`` (:func:`_runs`) and their union-find forest over 8-connectivity:
+    two runs of adjacent rows touch when their columns, one widened by a cell each side, overlap."""
+    h = mask.shape[0]
     lo, hi, first = _runs(mask)
     parent = np.arange(len(lo), dtype=np.int64)
     for r in range(1, h):
@@ -287,15 +281,46 @@ def component_of(mask, r0, c0):
                 i += 1
             else:
                 j += 1
-    own = -1
-    for k in range(first[r0], first[r0 + 1]):
-        if lo[k] <= c0 <= hi[k]:
-            own = find_root(parent, k)
+    return lo, hi, first, parent
+
+
+@njit(cache=True, inline="always")
+def _run_root(lo, hi, first, parent, r, c):
+    """The root of the run holding cell ``(r, c)`` (-1: the cell is not in the mask)."""
+    for k in range(first[r], first[r + 1]):
+        if lo[k] <= c <= hi[k]:
+            return find_root(parent, k)
+    return -1
+
+
+@njit(cache=True)
+def component_of(mask, r0, c0):
+    """The 8-connected component of ``mask`` holding cell ``(r0, c0)``, as a boolean array (empty
+    when that cell is not in ``mask``): what ``scipy.ndimage.label`` with a full 3 x 3 structure
+    gives as ``labels == labels[r0, c0]``. The mask's row runs are joined by union-find
+    (:func:`_joined_runs`), so the grid is read twice in order and written once."""
+    h, w = mask.shape
+    out = np.zeros((h, w), dtype=np.bool_)
+    if not mask[r0, c0]:
+        return out
+    lo, hi, first, parent = _joined_runs(mask)
+    own = _run_root(lo, hi, first, parent, r0, c0)
     for r in range(h):
         for k in range(first[r], first[r + 1]):
             if find_root(parent, k) == own:
                 out[r, lo[k]:hi[k] + 1] = True
     return out
+
+
+@njit(cache=True)
+def joins(mask, r0, c0, r1, c1):
+    """True when cells ``(r0, c0)`` and ``(r1, c1)`` of ``mask`` lie in one 8-connected component:
+    ``component_of(mask, r0, c0)[r1, c1]`` without writing the component (on a 16 M-cell grid a
+    pass that writes no array of the grid's size)."""
+    if not (mask[r0, c0] and mask[r1, c1]):
+        return False
+    lo, hi, first, parent = _joined_runs(mask)
+    return _run_root(lo, hi, first, parent, r0, c0) == _run_root(lo, hi, first, parent, r1, c1)
 
 
 @njit(cache=True)

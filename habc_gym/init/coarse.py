@@ -289,6 +289,13 @@ def coarse_routes(problem: Problem, until: float | None = None, deadline: float 
 POPS_PER_CALL = 200_000
 #: The first room of :func:`level_route`'s heap arrays (doubled whenever full).
 HEAP_START = 1 << 16
+#: :func:`level_route` keeps its per-cell state in tiles of ``2**TILE_SHIFT`` x ``2**TILE_SHIFT``
+#: cells, made when the search first opens one of their cells: a first route across a 4000 x 4000
+#: map opens some 24 K cells in 133 tiles (2 MB), where arrays of the map's size had it touch
+#: 80 MB of fresh pages (a first route took 0.02-0.1 s, most of it page faults).
+TILE_SHIFT = 6
+#: The first room of :func:`level_route`'s tile pools, in tiles (doubled whenever full).
+TILES_START = 64
 #: The estimate of :func:`level_route`'s search counts this many times the straight distance left:
 #: a route at most that much longer than the shortest at its level, found after far fewer cells.
 LEVEL_WEIGHT = 1.2
@@ -339,41 +346,68 @@ def _heap_pop(keys, cells, size):
     return top
 
 
+@njit(cache=True, inline="always")
+def _tile_at(tiles, r, c, tw):
+    """The offset of cell ``(r, c)`` in the tile pools (-1: its tile is not made yet); ``tw`` is
+    the number of tiles along a row."""
+    slot = tiles[(r >> TILE_SHIFT) * tw + (c >> TILE_SHIFT)]
+    if slot < 0:
+        return -1
+    mask = (1 << TILE_SHIFT) - 1
+    return (np.int64(slot) << (2 * TILE_SHIFT)) + ((r & mask) << TILE_SHIFT) + (c & mask)
+
+
+@njit(cache=True, inline="always")
+def _tile_make(tiles, r, c, tw, state):
+    """The offset of cell ``(r, c)`` in the tile pools, its tile made (the next free slot, counted
+    in ``state[3]``) when it is not yet; the pools must have room."""
+    at = _tile_at(tiles, r, c, tw)
+    if at >= 0:
+        return at
+    tiles[(r >> TILE_SHIFT) * tw + (c >> TILE_SHIFT)] = np.int32(state[3])
+    state[3] += 1
+    return _tile_at(tiles, r, c, tw)
+
+
 @njit(cache=True)
-def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, best, seen, keys, cells, state,
+def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, tiles, best, seen, keys, cells, state,
                  max_pops):
     """A slice of a weighted A* over the map cells whose centres clear ``level``: 8-connected, a
     diagonal step exactly checked (:func:`segment_clears` at ``level``), an axis step free (the
     nearest point of an axis-parallel unit segment to a lattice point is an end, so it clears what
-    its two centres clear). ``seen[k]`` is 0 for a cell not reached, else the step that reached it
-    (``3 * (dr + 1) + (dc + 1) + 1``; 5 at a seed), plus 16 once it is expanded: one byte a cell,
-    with ``best`` (float32) the only other array the search writes, and only where it goes (a large
-    map's first search pays for every page it touches). An expanded cell is never opened again
-    (with ``weight`` above 1 the estimate is not consistent, and re-expanding cost ten times the
-    search on an indoor map; the route stays within ``weight`` times the shortest), and the first
-    goal-side cell expanded ends the search. The open cells wait in a binary heap on two arrays
-    (``keys``, ``cells``: estimate and cell, stale entries skipped when popped; heapq over numba's
-    typed list, which a resumable search needs, cost a few microseconds a push). ``state`` is
-    ``[goal distance, goal cell, heap size]``. Returns 0 when ``max_pops`` pops were made, 1 when
-    the goal side was reached, 2 when no cell is left, 3 when the heap arrays are full (the caller
-    grows them and calls again)."""
+    its two centres clear). A cell's state sits in tile pools (:data:`TILE_SHIFT`; ``tiles`` maps
+    each tile of the map to its slot, -1 before the search opens a cell of it): ``seen`` is 0 for
+    a cell not reached, else the step that reached it (``3 * (dr + 1) + (dc + 1) + 1``; 5 at a
+    seed), plus 16 once it is expanded; ``best`` (float32) its distance. An expanded cell is never
+    opened again (with ``weight`` above 1 the estimate is not consistent, and re-expanding cost
+    ten times the search on an indoor map; the route stays within ``weight`` times the shortest),
+    and the first goal-side cell expanded ends the search. The open cells wait in a binary heap on
+    two arrays (``keys``, ``cells``: estimate and flat cell index, stale entries skipped when
+    popped; heapq over numba's typed list, which a resumable search needs, cost a few
+    microseconds a push). ``state`` is ``[goal distance, goal cell, heap size, tiles made]``.
+    Returns 0 when ``max_pops`` pops were made, 1 when the goal side was reached, 2 when no cell is
+    left, 3 when the heap arrays are full, 4 when the tile pools are (the caller grows them and
+    calls again)."""
     hgt, wid = clear.shape
+    tw = (wid + (1 << TILE_SHIFT) - 1) >> TILE_SHIFT
+    room = seen.shape[0] >> (2 * TILE_SHIFT)
     sq2 = math.sqrt(2.0)
     size = np.int64(state[2])
     pops = 0
     while size > 0:
-        if pops >= max_pops or size + 8 > keys.shape[0]:
+        if pops >= max_pops or size + 8 > keys.shape[0] or state[3] + 3 > room:
             state[2] = size
-            return 0 if pops >= max_pops else 3
+            return 0 if pops >= max_pops else (3 if size + 8 > keys.shape[0] else 4)
         k = _heap_pop(keys, cells, size)
         size -= 1
         pops += 1
-        if seen[k] >= 16:
-            continue
-        seen[k] |= 16
-        d = float(best[k])
         r = k // wid
         c = k - r * wid
+        at = _tile_at(tiles, r, c, tw)
+        if seen[at] >= 16:
+            continue
+        seen[at] |= 16
+        d = float(best[at])
         for t in range(targets.shape[0]):
             if targets[t] == k:  # the first goal-side cell expanded ends the search
                 state[0] = d + target_cost[t]
@@ -388,42 +422,47 @@ def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, best, 
                 nc = c + dc
                 if nr < 0 or nr >= hgt or nc < 0 or nc >= wid or clear[nr, nc] < level:
                     continue
-                q = nr * wid + nc
-                mark = seen[q]
+                q = _tile_at(tiles, nr, nc, tw)
+                mark = 0 if q < 0 else seen[q]
                 nd = d + (sq2 if dr != 0 and dc != 0 else 1.0)
                 if mark >= 16 or (mark != 0 and nd >= best[q]):
                     continue
                 if dr != 0 and dc != 0 and not segment_clears(geo, float(c), float(r), float(nc), float(nr), level):
                     continue
+                q = _tile_make(tiles, nr, nc, tw, state)
                 seen[q] = 3 * (dr + 1) + (dc + 1) + 1
                 best[q] = nd
-                size = _heap_push(keys, cells, size, nd + weight * math.hypot(nc - gx, nr - gy), q)
+                size = _heap_push(keys, cells, size, nd + weight * math.hypot(nc - gx, nr - gy), nr * wid + nc)
     state[2] = size
     return 2
 
 
 @njit(cache=True)
-def _seed_heap(keys, cells, state, seeds, seed_cost, best, seen, wid, weight, gx, gy):
-    """Start :func:`_cell_search` from the ``seeds`` cells at distances ``seed_cost``."""
+def _seed_heap(keys, cells, state, seeds, seed_cost, tiles, best, seen, wid, weight, gx, gy):
+    """Start :func:`_cell_search` from the ``seeds`` cells at distances ``seed_cost`` (the tile
+    pools must have room for their tiles: at most four)."""
+    tw = (wid + (1 << TILE_SHIFT) - 1) >> TILE_SHIFT
     size = np.int64(state[2])
     for i in range(seeds.shape[0]):
         k = seeds[i]
-        best[k] = seed_cost[i]
-        seen[k] = 5
         r = k // wid
         c = k - r * wid
+        at = _tile_make(tiles, r, c, tw, state)
+        best[at] = seed_cost[i]
+        seen[at] = 5
         size = _heap_push(keys, cells, size, seed_cost[i] + weight * math.hypot(c - gx, r - gy), k)
     state[2] = size
 
 
 @njit(cache=True)
-def _unwind_steps(seen, end, wid):
+def _unwind_steps(tiles, seen, end, wid):
     """The ``(row, col)`` cells from the search's seed to ``end``, seed first, following the steps
     :func:`_cell_search` marked in ``seen``."""
+    tw = (wid + (1 << TILE_SHIFT) - 1) >> TILE_SHIFT
     length = 1
     k = end
-    while (seen[k] & 15) != 5:
-        code = (seen[k] & 15) - 1
+    while (seen[_tile_at(tiles, k // wid, k % wid, tw)] & 15) != 5:
+        code = (seen[_tile_at(tiles, k // wid, k % wid, tw)] & 15) - 1
         k -= (code // 3 - 1) * wid + (code % 3 - 1)
         length += 1
     out = np.empty((length, 2), dtype=np.int64)
@@ -431,7 +470,7 @@ def _unwind_steps(seen, end, wid):
     for i in range(length - 1, -1, -1):
         out[i, 0] = k // wid
         out[i, 1] = k - (k // wid) * wid
-        code = (seen[k] & 15) - 1
+        code = (seen[_tile_at(tiles, k // wid, k % wid, tw)] & 15) - 1
         if code != 4:
             k -= (code // 3 - 1) * wid + (code % 3 - 1)
     return out
@@ -456,43 +495,58 @@ def _ends(problem: Problem, point: np.ndarray, level: float) -> tuple[np.ndarray
 def level_route(problem: Problem, level: float, weight: float = LEVEL_WEIGHT,
                 deadline: float | None = None) -> np.ndarray | None:
     """A feasible start-goal polyline clearing ``level`` (at least ``min_clearance``) through the
-    cells whose centres clear it (:func:`_cell_search`), pulled taut into exactly checked segments
+    cells whose centres clear it (:func:`level_chain`), pulled taut into exactly checked segments
     that clear it too; None when those cells do not join the two ends, or once ``deadline`` (a
     ``time.perf_counter()`` value) has passed. Deterministic (no random numbers)."""
     level = max(float(level), problem.min_clearance)
+    found = level_chain(problem, level, weight, deadline)
+    if found is None:
+        return None
+    points = np.vstack([problem.start, found[0][:, ::-1].astype(np.float64), problem.goal])
+    path = pull_taut(problem, points, level)
+    path[0], path[-1] = problem.start, problem.goal
+    if len(path) < 2 or (problem.path_clearances_capped(path) < 0.0).any():  # a piece shorter than min_segment
+        return None
+    return path
+
+
+def level_chain(problem: Problem, level: float, weight: float = LEVEL_WEIGHT,
+                deadline: float | None = None) -> tuple[np.ndarray, float] | None:
+    """The weighted A* of :func:`_cell_search` from the start's cells to the goal's through the
+    cells whose centres clear ``level``: ``(cells, length)``, the ``(row, col)`` cells from the
+    start's side to the goal's and the length from the start to the goal along them (float32
+    sums); None when they do not join, or once ``deadline`` has passed."""
     clear = problem.field.map_clearance
     h, w = clear.shape
     seeds, seed_cost = _ends(problem, problem.start, level)
     targets, target_cost = _ends(problem, problem.goal, level)
     if len(seeds) == 0 or len(targets) == 0:
         return None
-    n = h * w
-    # float32 distances (a route's length to 1e-3 is plenty for its choice) and one byte of state:
-    # the pages a search touches on a 16 M-cell map are the first call's dearest part
-    best = np.empty(n, dtype=np.float32)
-    seen = np.zeros(n, dtype=np.uint8)
+    # float32 distances (a route's length to 1e-3 is plenty for its choice) and one byte of state,
+    # in tiles made where the search goes (:data:`TILE_SHIFT`): the pages a search touches on a
+    # 16 M-cell map were the first call's dearest part
+    side = 1 << TILE_SHIFT
+    tiles = np.full(((h + side - 1) // side) * ((w + side - 1) // side), -1, dtype=np.int32)
+    best = np.empty(TILES_START * side * side, dtype=np.float32)
+    seen = np.zeros(TILES_START * side * side, dtype=np.uint8)
     keys, cells = np.empty(HEAP_START), np.empty(HEAP_START, dtype=np.int64)
     gx, gy = float(problem.goal[0]), float(problem.goal[1])
-    state = np.array([np.inf, -1.0, 0.0])
-    _seed_heap(keys, cells, state, seeds, seed_cost, best, seen, w, float(weight), gx, gy)
+    state = np.array([np.inf, -1.0, 0.0, 0.0])
+    _seed_heap(keys, cells, state, seeds, seed_cost, tiles, best, seen, w, float(weight), gx, gy)
     while True:
         if deadline is not None and time.perf_counter() >= deadline:
             return None
         status = _cell_search(problem.geometry.args, clear, level, float(weight), gx, gy, targets, target_cost,
-                              best, seen, keys, cells, state, POPS_PER_CALL)
+                              tiles, best, seen, keys, cells, state, POPS_PER_CALL)
         if status == 3:  # the heap's arrays are full: twice as long, the entries kept
             keys, cells = np.concatenate([keys, np.empty_like(keys)]), np.concatenate([cells, np.empty_like(cells)])
+        elif status == 4:  # the tile pools are full: twice as many tiles, those made kept
+            best, seen = np.concatenate([best, np.empty_like(best)]), np.concatenate([seen, np.zeros_like(seen)])
         elif status != 0:
             break
     if state[1] < 0:
         return None
-    chain = _unwind_steps(seen, int(state[1]), w)
-    points = np.vstack([problem.start, chain[:, ::-1].astype(np.float64), problem.goal])
-    path = pull_taut(problem, points, level)
-    path[0], path[-1] = problem.start, problem.goal
-    if len(path) < 2 or (problem.path_clearances_capped(path) < 0.0).any():  # a piece shorter than min_segment
-        return None
-    return path
+    return _unwind_steps(tiles, seen, int(state[1]), w), float(state[0])
 
 
 def levels(problem: Problem) -> list[float]:
@@ -509,16 +563,18 @@ def levels(problem: Problem) -> list[float]:
 
 def neck_level(problem: Problem, deadline: float | None = None) -> float | None:
     """The highest of :func:`levels` at which the cells whose centres clear it join the start's
-    cell to the goal's (8-connected: :func:`~habc_gym.geometry.distance.component_of`), by
-    bisection; None when even ``min_clearance`` does not, or once ``deadline`` has passed."""
-    from habc_gym.geometry.distance import component_of
+    cell to the goal's (8-connected: :func:`~habc_gym.geometry.distance.joins`), by bisection;
+    None when even ``min_clearance`` does not, or once ``deadline`` has passed. Each test writes
+    the same mask array (a large map's fresh pages cost as much as the test)."""
+    from habc_gym.geometry.distance import joins as cells_join
 
     candidates = levels(problem)
     clear = problem.field.map_clearance
     (sr, sc), (gr, gc) = problem.cell(problem.start), problem.cell(problem.goal)
+    mask = np.empty(clear.shape, dtype=bool)
 
     def joins(level: float) -> bool:
-        return bool(component_of(np.ascontiguousarray(clear >= level), sr, sc)[gr, gc])
+        return bool(cells_join(np.greater_equal(clear, level, out=mask), sr, sc, gr, gc))
 
     lo, hi = 0, len(candidates) - 1  # candidates[hi] is the lowest level
     if deadline is not None and time.perf_counter() >= deadline:

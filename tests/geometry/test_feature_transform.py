@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
 
-from habc_gym.geometry.distance import ClearanceField, _feature_transform, cells_where, component_of
+from habc_gym.geometry.distance import ClearanceField, _feature_transform, cells_where, component_of, joins
 
 
 def _grid(seed: int, h: int, w: int, density: float, blocks: bool) -> np.ndarray:
@@ -73,6 +73,24 @@ def test_cells_where_and_component_of_agree_with_numpy_and_ndimage(seed: int) ->
         assert np.array_equal(component_of(mask, r, c), labels == labels[r, c])
     off = np.argwhere(~mask)[0]
     assert not component_of(mask, *off).any()
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_joins_is_whether_the_second_cell_is_in_the_first_ones_component(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    mask = rng.random((41, 29)) < 0.5 + 0.03 * seed  # near the percolation threshold: some join
+    labels, _ = ndimage.label(mask, structure=np.ones((3, 3), dtype=int))
+    cells = rng.integers(0, (41, 29), (60, 2))
+    answers = set()
+    for (r0, c0), (r1, c1) in zip(cells[::2], cells[1::2], strict=True):
+        want = bool(mask[r0, c0] and mask[r1, c1] and labels[r0, c0] == labels[r1, c1])
+        assert joins(mask, r0, c0, r1, c1) == want == bool(component_of(mask, r0, c0)[r1, c1])
+        answers.add(want)
+    assert answers == {True, False}  # both answers were asked for
+    assert joins(np.eye(9, dtype=bool), 0, 0, 8, 8)  # corners touch
+    apart = np.ones((9, 9), dtype=bool)
+    apart[:, 4] = False  # a wall between the halves: no corner joins them
+    assert not joins(apart, 0, 0, 8, 8) and joins(apart, 0, 0, 8, 3)
 
 
 @pytest.mark.parametrize("shape", [(1, 41), (41, 1), (2, 2), (64, 7)])

@@ -232,6 +232,65 @@ def test_a_simplify_past_its_deadline_returns_the_input(random_problem) -> None:
                           simplify(random_problem, path, 1e-6))
 
 
+def _shortest_through_cells(problem: Problem, level: float) -> float:
+    """Dijkstra over the cells whose centres clear ``level`` (8-connected, a diagonal step exactly
+    checked), from the start to the goal through the cells next to each: the reference length of
+    the level search."""
+    import heapq
+
+    from habc_gym.init.coarse import _ends
+
+    clear = problem.field.map_clearance
+    h, w = clear.shape
+    dist = {}
+    heap = [(float(c), int(k)) for k, c in zip(*_ends(problem, problem.start, level), strict=True)]
+    heapq.heapify(heap)
+    ends = dict(zip(*(a.tolist() for a in _ends(problem, problem.goal, level)), strict=True))
+    best = np.inf
+    while heap:
+        d, k = heapq.heappop(heap)
+        if k in dist:
+            continue
+        dist[k] = d
+        if k in ends:
+            best = min(best, d + ends[k])
+        r, c = divmod(k, w)
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                nr, nc = r + dr, c + dc
+                if (dr or dc) and 0 <= nr < h and 0 <= nc < w and clear[nr, nc] >= level \
+                        and nr * w + nc not in dist \
+                        and (not (dr and dc) or problem.segment_clears((c, r), (nc, nr), level)):
+                    heapq.heappush(heap, (d + float(np.hypot(dr, dc)), nr * w + nc))
+    return best
+
+
+@pytest.mark.parametrize("tiles", [1, 64])
+def test_the_level_search_is_shortest_at_weight_one_whatever_its_tile_pools_hold(make_problem, monkeypatch,
+                                                                                tiles: int) -> None:
+    """The level search keeps its cells' state in tiles made where it goes: from one tile (the pools
+    grown many times) or from many, on a map whose sides are no multiple of a tile's, it finds
+    the shortest route through the cells (a Dijkstra's length) at weight 1, its cells are
+    8-connected steps through cells clearing the level, and the route is the same either way."""
+    from habc_gym.init import coarse
+
+    monkeypatch.setattr(coarse, "TILES_START", tiles)
+    occ = dots_map(side=230, seed=4, count=60, grow=5)[:, :197]
+    problem = make_problem(occ, (3.0, 3.0), (193.0, 226.0))
+    level = 2.0
+    cells, length = coarse.level_chain(problem, level, 1.0)
+    assert length == pytest.approx(_shortest_through_cells(problem, level), abs=1e-3)
+    clear = problem.field.map_clearance
+    assert (clear[cells[:, 0], cells[:, 1]] >= level).all()
+    assert (np.abs(np.diff(cells, axis=0)).max(axis=1) == 1).all()
+    for weight in (1.2, 1.5):
+        monkeypatch.setattr(coarse, "TILES_START", 1)
+        few = coarse.level_chain(problem, level, weight)
+        monkeypatch.setattr(coarse, "TILES_START", 1024)
+        many = coarse.level_chain(problem, level, weight)
+        assert np.array_equal(few[0], many[0]) and few[1] == many[1] <= weight * length + 1e-3
+
+
 def test_level_routes_clear_their_level_and_the_neck_is_the_highest_joined(make_problem, checker) -> None:
     """A route through the cells clearing a level clears it (checked by the independent checker);
     the neck level is the highest at which such cells join start and goal; LevelRoutes serve
