@@ -255,7 +255,7 @@ class HABCGA:
                 coarse = (coarse_routes(self.problem, time.perf_counter(), deadline)[:1]
                           if seeded and cfg.init_coarse and affords(join, self.problem.field_seconds) else [])
                 early = self._polish_early(seeded, SEARCH_SHARE)  # None without seeds
-                seeded = [*seeded, *coarse][:cfg.pop_size]
+                seeded = [*seeded[:cfg.pop_size - len(coarse)], *coarse]  # kept when the seeds fill it
             else:
                 seeded, early = [], None
             paths, rrt = grow_population(self.problem, sources.rrt.rrt, cfg.pop_size, self.rng,

@@ -220,3 +220,17 @@ def test_on_a_million_cells_with_time_for_the_roadmap_the_corridors_come_first()
     assert found[0].mindis > 50.0
     assert len({ind.points.tobytes() for ind in planner.population}) >= 2  # corridors and the coarse route
     assert planner.best.mindis >= found[0].mindis - 1e-9
+
+
+def test_the_coarse_route_joins_the_corridors_even_when_they_fill_the_population() -> None:
+    """With as many corridor seeds as the population holds, the coarse route takes the last seed's
+    place: it can be the better route on a map dense with small obstacles."""
+    from habc_gym.init.coarse import coarse_routes
+
+    prob = _block_map()
+    cfg = preset("fast").replace(pop_size=3, corridor_seeds=3)
+    planner = HABCGA(prob, cfg, Budget(seconds=600.0), seed=0)
+    planner.initialise()
+    assert len(planner.sources.corridors.corridors(prob)) >= 3  # the seeds alone would fill it
+    coarse = coarse_routes(prob)[0]
+    assert any(np.array_equal(ind.points, coarse) for ind in planner.population)
