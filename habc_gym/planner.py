@@ -49,6 +49,10 @@ from habc_gym.phases import DualRestartScout, GeneticEmployed, ObjectiveGuidedOn
 from habc_gym.problem import Problem
 from habc_gym.result import PlanResult
 
+#: On a map of a million cells or more whose corridors come first, the restart roadmap may take
+#: this share of the time left before the seeds' deadline (:meth:`HABCGA._roadmap_in_time`).
+ROADMAP_SHARE = 0.5
+
 
 @dataclass
 class Spent:
@@ -243,10 +247,10 @@ class HABCGA:
             if not self._deferred:
                 seeded = sources.seed_paths(self.problem, cfg.pop_size, self._until(INIT_SHARE))
                 early = self._polish_early(seeded)
-            elif self._seeds_first():
-                # a map too small for the level routes, whose roadmap is affordable now: the corridors
-                # first (the coarse first path would take the time of their polish); the coarse path
-                # only where they give none in time
+            elif self._seeds_first() and self._roadmap_in_time():
+                # a map too small for the level routes, whose roadmap was built in the time it was
+                # deemed affordable for: the corridors first (the coarse first path would take the
+                # time of their polish); the coarse path only where they give none in time
                 join = self._until(JOIN_SHARE)
                 seeded = sources.seed_paths(self.problem, cfg.pop_size, join)
                 self._deferred = not seeded
@@ -290,6 +294,23 @@ class HABCGA:
         problem = self.problem
         return (problem.grid.height * problem.grid.width < LEVEL_CELLS
                 and self.sources.roadmap.affordable(problem))
+
+    def _roadmap_in_time(self) -> bool:
+        """The restart roadmap built in the time the corridors-first start can give it:
+        :data:`ROADMAP_SHARE` of the time left before the seeds' deadline (the corridors and their
+        polish need the rest), or
+        :data:`~habc_gym.init.roadmap.ROADMAP_FIELDS` times the distance field's seconds where
+        that is more (what :meth:`_seeds_first` deemed it affordable for). True when it was (or
+        was built before). Where it was not (a maze of a million cells: the grid route joining
+        its medial nodes took 11 fields), the run keeps no roadmap (its restarts fall back to
+        RRT*) and takes the coarse first path at once, whose polish then has the time the
+        corridors would have spent."""
+        from habc_gym.init.roadmap import ROADMAP_FIELDS
+
+        now, join = time.perf_counter(), self.clock.at(JOIN_SHARE)
+        cap = now + max(ROADMAP_SHARE * (join - now), ROADMAP_FIELDS * self.problem.field_seconds)
+        self.sources.roadmap.roadmap(self.problem, min(cap, join))
+        return self.sources.roadmap.built(self.problem)
 
     def _until(self, share: float) -> Deadline:
         """When a stage that ends at ``share`` of the budget must stop: the clock's time under a

@@ -233,9 +233,9 @@ class RoadmapTimeout(Exception):
     """A roadmap (or its grid route) was not done by its deadline (a seconds budget's)."""
 
 
-#: Under a deadline the grid route makes this many heap pops per call (a few ms): the clock is
-#: read between calls.
-GRID_POPS_PER_CALL = 100_000
+#: Under a deadline the grid route makes this many heap pops per call (about 6 ms on a maze of a
+#: million cells): the clock is read between calls.
+GRID_POPS_PER_CALL = 20_000
 #: Under a deadline the roadmap checks this many node pairs per call.
 PAIRS_PER_CALL = 20_000
 

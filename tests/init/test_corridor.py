@@ -234,3 +234,22 @@ def test_the_coarse_route_joins_the_corridors_even_when_they_fill_the_population
     assert len(planner.sources.corridors.corridors(prob)) >= 3  # the seeds alone would fill it
     coarse = coarse_routes(prob)[0]
     assert any(np.array_equal(ind.points, coarse) for ind in planner.population)
+
+
+def test_a_roadmap_slower_than_it_was_deemed_affordable_for_gives_way_to_the_coarse_route(monkeypatch) -> None:
+    """Corridors first only where the roadmap is built within ROADMAP_SHARE of the time to the
+    seeds' deadline or ROADMAP_FIELDS distance fields (here neither: both set to none, in a budget
+    that has time for everything): else the population is the coarse route at once, as on the
+    larger maps, and this run keeps no roadmap (its restarts fall back to RRT*)."""
+    from habc_gym.init import roadmap as roadmap_module
+    from habc_gym.init.coarse import coarse_routes
+
+    monkeypatch.setattr(roadmap_module, "ROADMAP_FIELDS", 0.0)
+    monkeypatch.setattr(planner_module, "ROADMAP_SHARE", 0.0)
+    prob = _block_map()
+    planner = HABCGA(prob, preset("fast"), Budget(seconds=600.0), seed=0)
+    planner.initialise()
+    assert not planner.sources.roadmap.built(prob) and not planner.sources.corridors.built(prob)
+    assert all(np.array_equal(ind.points, coarse_routes(prob)[0]) for ind in planner.population)
+    planner.step()  # the deferred seeds join: none without a roadmap
+    assert not planner.sources.roadmap.built(prob)
