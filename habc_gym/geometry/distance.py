@@ -106,13 +106,30 @@ def _rows(near_y, near_x, dist, g, r0, r1):
         _row_pass(near_y[r], near_x[r], dist[r], w, r, g)
 
 
+def feature_dtype(h: int, w: int) -> type:
+    """The integer type of the feature transform's rows and columns on an ``h`` x ``w`` padded
+    grid: int16 where every index and the -1 of "none" fit (up to 32767 a side: a 4000 x 4000
+    field is 64 MB smaller, and a large map's first path waits on those pages), else int32.
+    The kernels read the same values either way."""
+    return np.int16 if max(h, w) <= np.iinfo(np.int16).max else np.int32
+
+
 @njit(cache=True)
-def _feature_transform(obstacle):
+def _feature_transform_into(obstacle, near_y, near_x, dist):
+    """:func:`_feature_transform` into the given arrays."""
+    h, w = obstacle.shape
+    _columns_down(obstacle, near_y, 0, h, 0, w)
+    _columns_up(obstacle, near_y, np.full(w, -1, dtype=np.int32), 0, h, 0, w)
+    _rows(near_y, near_x, dist, np.empty(w, dtype=np.int64), 0, h)
+
+
+def _feature_transform(obstacle: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(dist, near_y, near_x)`` of a boolean grid: for every cell its nearest obstacle cell and
     the distance to it. The same arrays as ``scipy.ndimage.distance_transform_edt(~obstacle,
     return_indices=True)``, bit for bit (the same separable algorithm and tie rules, pinned by
-    the tests), in a fraction of its time and memory. Serial: numba's parallel threads keep
-    spinning after a parallel loop and slowed the single-threaded planner that follows.
+    the tests; the indices as :func:`feature_dtype`), in a fraction of its time and memory.
+    Serial: numba's parallel threads keep spinning after a parallel loop and slowed the
+    single-threaded planner that follows.
 
     Along the columns first. There every feature of a line lies on it, so the line's envelope
     keeps them all and each cell takes the nearest obstacle of its column, the upper one on a
@@ -120,12 +137,9 @@ def _feature_transform(obstacle):
     own, which the row pass knows); then along each row, over the columns' features. The three
     sweeps run a band of rows at a time in :class:`ClearanceField` under a deadline."""
     h, w = obstacle.shape
-    near_y = np.empty((h, w), dtype=np.int32)
-    near_x = np.empty((h, w), dtype=np.int32)
-    _columns_down(obstacle, near_y, 0, h, 0, w)
-    _columns_up(obstacle, near_y, np.full(w, -1, dtype=np.int32), 0, h, 0, w)
-    dist = np.empty((h, w))
-    _rows(near_y, near_x, dist, np.empty(w, dtype=np.int64), 0, h)
+    kind = feature_dtype(h, w)
+    near_y, near_x, dist = np.empty((h, w), dtype=kind), np.empty((h, w), dtype=kind), np.empty((h, w))
+    _feature_transform_into(obstacle, near_y, near_x, dist)
     return dist, near_y, near_x
 
 
@@ -151,8 +165,9 @@ def _banded_transform(obstacle: np.ndarray, deadline: float) -> tuple[np.ndarray
     h, w = obstacle.shape
     workers = max(1, min(FIELD_THREADS, os.cpu_count() or 1, w, h))
     band = max(1, FIELD_BAND_CELLS // max(w // workers, 1))
-    near_y = np.empty((h, w), dtype=np.int32)
-    near_x = np.empty((h, w), dtype=np.int32)
+    kind = feature_dtype(h, w)
+    near_y = np.empty((h, w), dtype=kind)
+    near_x = np.empty((h, w), dtype=kind)
     dist = np.empty((h, w))
     below = np.full(w, -1, dtype=np.int32)
     cuts = [w * k // workers for k in range(workers + 1)]
@@ -362,7 +377,8 @@ class ClearanceField:
     Attributes:
         occ: uint8 ``(H + 2, W + 2)``, 1 on obstacles (the ring included).
         dist: float64 ``(H + 2, W + 2)``, distance from each cell centre to the nearest obstacle centre.
-        near_y, near_x: int32 ``(H + 2, W + 2)``, padded row/column of that nearest obstacle.
+        near_y, near_x: ``(H + 2, W + 2)``, padded row/column of that nearest obstacle (int16 up to
+            32767 a side, else int32: :func:`feature_dtype`).
     """
 
     def __init__(self, occupied: np.ndarray, deadline: float | None = None) -> None:

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
 
+from habc_gym.geometry import distance
 from habc_gym.geometry.distance import ClearanceField, _feature_transform, cells_where, component_of, joins
 
 
@@ -30,7 +31,21 @@ def test_feature_transform_is_scipys_bit_for_bit(seed: int, h: int, w: int, dens
     got_dist, got_y, got_x = _feature_transform(occ)
     assert np.array_equal(got_y, near_y) and np.array_equal(got_x, near_x)  # same nearest obstacle, ties too
     assert np.array_equal(got_dist, dist)
-    assert got_y.dtype == np.int32 and got_dist.dtype == np.float64
+    assert got_y.dtype == got_x.dtype == np.int16 and got_dist.dtype == np.float64
+
+
+def test_the_features_take_int32_where_int16_cannot_hold_them(monkeypatch) -> None:
+    """Up to 32767 a side the feature indices are int16; beyond, int32 (the same values: here the
+    int32 kernels forced on a small grid, the field and every kernel that reads it alike)."""
+    assert distance.feature_dtype(32767, 10) is np.int16 and distance.feature_dtype(10, 32768) is np.int32
+    occ = _grid(3, 40, 33, 0.3, True)
+    small = ClearanceField(occ[1:-1, 1:-1])
+    monkeypatch.setattr(distance, "feature_dtype", lambda h, w: np.int32)
+    wide = ClearanceField(occ[1:-1, 1:-1])
+    assert wide.near_y.dtype == np.int32 and small.near_y.dtype == np.int16
+    for name in ("dist", "near_y", "near_x"):
+        assert np.array_equal(getattr(wide, name), getattr(small, name))
+    assert np.array_equal(wide.medial_axis(), small.medial_axis())
 
 
 def test_clearance_field_matches_the_scipy_construction() -> None:
