@@ -213,13 +213,16 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"{kind} {side} at {seconds:g} s: failed\n{out.stderr.strip()[-2000:]}", file=sys.stderr)
                     continue
                 rows.append(json.loads(out.stdout.strip().splitlines()[-1]))
-            if args.bound:
-                from habc_gym.bound import lower_bound
-                from habc_gym.grid.gridmap import GridMap
-                from habc_gym.problem import Problem
+    # after every run: a process started from this one reports this one's resident memory at the
+    # start as its own peak (Linux counts it), and a bound at 4000 x 4000 takes a GB
+    for kind in args.kinds if args.bound else ():
+        from habc_gym.bound import lower_bound
+        from habc_gym.grid.gridmap import GridMap
+        from habc_gym.problem import Problem
 
-                occ = kind_map(kind, side, args.seed)
-                bounds[(kind, side)] = lower_bound(Problem(GridMap(occ), *endpoints(occ))).objective
+        for side in args.sides:
+            occ = kind_map(kind, side, args.seed)
+            bounds[(kind, side)] = lower_bound(Problem(GridMap(occ), *endpoints(occ))).objective
     print_runs(rows, args.preset, args.seed)
     print_summary(rows, args.seconds, bounds)
     if args.json:
