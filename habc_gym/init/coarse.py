@@ -527,8 +527,9 @@ def level_chain(problem: Problem, level: float, weight: float = LEVEL_WEIGHT,
     # 16 M-cell map were the first call's dearest part
     side = 1 << TILE_SHIFT
     tiles = np.full(((h + side - 1) // side) * ((w + side - 1) // side), -1, dtype=np.int32)
-    best = np.empty(TILES_START * side * side, dtype=np.float32)
-    seen = np.zeros(TILES_START * side * side, dtype=np.uint8)
+    room = max(TILES_START, 4)  # the seeds' cells span four tiles at most
+    best = np.empty(room * side * side, dtype=np.float32)
+    seen = np.zeros(room * side * side, dtype=np.uint8)
     keys, cells = np.empty(HEAP_START), np.empty(HEAP_START, dtype=np.int64)
     gx, gy = float(problem.goal[0]), float(problem.goal[1])
     state = np.array([np.inf, -1.0, 0.0, 0.0])

@@ -268,15 +268,17 @@ def _shortest_through_cells(problem: Problem, level: float) -> float:
 @pytest.mark.parametrize("tiles", [1, 64])
 def test_the_level_search_is_shortest_at_weight_one_whatever_its_tile_pools_hold(make_problem, monkeypatch,
                                                                                 tiles: int) -> None:
-    """The level search keeps its cells' state in tiles made where it goes: from one tile (the pools
-    grown many times) or from many, on a map whose sides are no multiple of a tile's, it finds
+    """The level search keeps its cells' state in tiles made where it goes: from the fewest tiles
+    (the pools grown many times; the start's cells on four) or from many, on a map whose sides are
+    no multiple of a tile's, it finds
     the shortest route through the cells (a Dijkstra's length) at weight 1, its cells are
     8-connected steps through cells clearing the level, and the route is the same either way."""
     from habc_gym.init import coarse
 
     monkeypatch.setattr(coarse, "TILES_START", tiles)
     occ = dots_map(side=230, seed=4, count=60, grow=5)[:, :197]
-    problem = make_problem(occ, (3.0, 3.0), (193.0, 226.0))
+    occ[56:72, 56:72] = False  # the start's cells on the corner of four tiles
+    problem = make_problem(occ, (63.0, 64.0), (193.0, 226.0))
     level = 2.0
     cells, length = coarse.level_chain(problem, level, 1.0)
     assert length == pytest.approx(_shortest_through_cells(problem, level), abs=1e-3)
