@@ -298,13 +298,13 @@ class HABCGA:
     def _roadmap_in_time(self) -> bool:
         """The restart roadmap built in the time the corridors-first start can give it:
         :data:`ROADMAP_SHARE` of the time left before the seeds' deadline (the corridors and their
-        polish need the rest), or
-        :data:`~habc_gym.init.roadmap.ROADMAP_FIELDS` times the distance field's seconds where
-        that is more (what :meth:`_seeds_first` deemed it affordable for). True when it was (or
-        was built before). Where it was not (a maze of a million cells: the grid route joining
-        its medial nodes took 11 fields), the run keeps no roadmap (its restarts fall back to
-        RRT*) and takes the coarse first path at once, whose polish then has the time the
-        corridors would have spent."""
+        polish need the rest), or :data:`~habc_gym.init.roadmap.ROADMAP_FIELDS` times the distance
+        field's seconds where that is more (what :meth:`_seeds_first` deemed it affordable for).
+        True when it was (or was built before). Where it was not (a maze of a million cells: the
+        grid route joining its medial nodes took 11 fields), the run keeps no roadmap (its
+        restarts fall back to RRT*) and takes the coarse first path at once, whose polish then has
+        the time the corridors would have spent. The limit is read here, not imported with the
+        module, so that a test can set it."""
         from habc_gym.init.roadmap import ROADMAP_FIELDS
 
         now, join = time.perf_counter(), self.clock.at(JOIN_SHARE)
