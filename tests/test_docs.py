@@ -155,3 +155,22 @@ def test_the_knob_table_lists_every_setting_with_its_presets() -> None:
         differs = getattr(fast, name) != getattr(PlannerConfig(), name)
         assert (row[4] != "=") == differs, name
         assert (row[6] == "yes") == (name in per_generation), name
+
+
+def test_every_relative_link_of_the_site_names_a_file_of_it() -> None:
+    """What ``mkdocs build --strict`` checks, without the build: a page's relative link names a file
+    under docs/ (a link out of it, to results/ say, is a 404 on the site). And .ci/run builds the
+    site without ``--quiet``, which hides the warnings that ``--strict`` counts."""
+    link = re.compile(r"\]\(([^)\s]+)\)")
+    broken = []
+    for page in pages():
+        text = re.sub(r"```.*?```", "", page.read_text(encoding="utf-8"), flags=re.S)  # code blocks aside
+        for target in link.findall(text):
+            if re.match(r"[a-z]+:", target) or target.startswith("#"):
+                continue
+            path = (page.parent / target.split("#")[0]).resolve()
+            if not (path.is_file() and path.is_relative_to(DOCS.resolve())):
+                broken.append(f"{page.name}: {target}")
+    assert broken == []
+    build = [line for line in (REPO / ".ci" / "run").read_text(encoding="utf-8").splitlines() if "mkdocs build" in line]
+    assert build and all("--strict" in line and "--quiet" not in line for line in build)
