@@ -114,13 +114,10 @@ def feature_dtype(h: int, w: int) -> type:
     return np.int16 if max(h, w) <= np.iinfo(np.int16).max else np.int32
 
 
-@njit(cache=True)
-def _feature_transform_into(obstacle, near_y, near_x, dist):
-    """:func:`_feature_transform` into the given arrays."""
-    h, w = obstacle.shape
-    _columns_down(obstacle, near_y, 0, h, 0, w)
-    _columns_up(obstacle, near_y, np.full(w, -1, dtype=np.int32), 0, h, 0, w)
-    _rows(near_y, near_x, dist, np.empty(w, dtype=np.int64), 0, h)
+def _field_arrays(h: int, w: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Empty ``(dist, near_y, near_x)`` of an ``h`` x ``w`` padded grid (:func:`feature_dtype`)."""
+    kind = feature_dtype(h, w)
+    return np.empty((h, w)), np.empty((h, w), dtype=kind), np.empty((h, w), dtype=kind)
 
 
 def _feature_transform(obstacle: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -137,9 +134,10 @@ def _feature_transform(obstacle: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     own, which the row pass knows); then along each row, over the columns' features. The three
     sweeps run a band of rows at a time in :class:`ClearanceField` under a deadline."""
     h, w = obstacle.shape
-    kind = feature_dtype(h, w)
-    near_y, near_x, dist = np.empty((h, w), dtype=kind), np.empty((h, w), dtype=kind), np.empty((h, w))
-    _feature_transform_into(obstacle, near_y, near_x, dist)
+    dist, near_y, near_x = _field_arrays(h, w)
+    _columns_down(obstacle, near_y, 0, h, 0, w)
+    _columns_up(obstacle, near_y, np.full(w, -1, dtype=np.int32), 0, h, 0, w)
+    _rows(near_y, near_x, dist, np.empty(w, dtype=np.int64), 0, h)
     return dist, near_y, near_x
 
 
@@ -165,10 +163,7 @@ def _banded_transform(obstacle: np.ndarray, deadline: float) -> tuple[np.ndarray
     h, w = obstacle.shape
     workers = max(1, min(FIELD_THREADS, os.cpu_count() or 1, w, h))
     band = max(1, FIELD_BAND_CELLS // max(w // workers, 1))
-    kind = feature_dtype(h, w)
-    near_y = np.empty((h, w), dtype=kind)
-    near_x = np.empty((h, w), dtype=kind)
-    dist = np.empty((h, w))
+    dist, near_y, near_x = _field_arrays(h, w)
     below = np.full(w, -1, dtype=np.int32)
     cuts = [w * k // workers for k in range(workers + 1)]
     late = []

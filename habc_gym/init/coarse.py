@@ -347,6 +347,12 @@ def _heap_pop(keys, cells, size):
 
 
 @njit(cache=True, inline="always")
+def _tiles_across(width):
+    """The number of tiles along a row of a map ``width`` cells wide (:data:`TILE_SHIFT`)."""
+    return (width + (1 << TILE_SHIFT) - 1) >> TILE_SHIFT
+
+
+@njit(cache=True, inline="always")
 def _tile_at(tiles, r, c, tw):
     """The offset of cell ``(r, c)`` in the tile pools (-1: its tile is not made yet); ``tw`` is
     the number of tiles along a row."""
@@ -389,7 +395,7 @@ def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, tiles,
     left, 3 when the heap arrays are full, 4 when the tile pools are (the caller grows them and
     calls again)."""
     hgt, wid = clear.shape
-    tw = (wid + (1 << TILE_SHIFT) - 1) >> TILE_SHIFT
+    tw = _tiles_across(wid)
     room = seen.shape[0] >> (2 * TILE_SHIFT)
     sq2 = math.sqrt(2.0)
     size = np.int64(state[2])
@@ -441,7 +447,7 @@ def _cell_search(geo, clear, level, weight, gx, gy, targets, target_cost, tiles,
 def _seed_heap(keys, cells, state, seeds, seed_cost, tiles, best, seen, wid, weight, gx, gy):
     """Start :func:`_cell_search` from the ``seeds`` cells at distances ``seed_cost`` (the tile
     pools must have room for their tiles: at most four)."""
-    tw = (wid + (1 << TILE_SHIFT) - 1) >> TILE_SHIFT
+    tw = _tiles_across(wid)
     size = np.int64(state[2])
     for i in range(seeds.shape[0]):
         k = seeds[i]
@@ -454,23 +460,31 @@ def _seed_heap(keys, cells, state, seeds, seed_cost, tiles, best, seen, wid, wei
     state[2] = size
 
 
+@njit(cache=True, inline="always")
+def _step_into(tiles, seen, k, wid, tw):
+    """The step :func:`_cell_search` marked at flat cell ``k`` (``3 * (dr + 1) + (dc + 1)``; 4 at a
+    seed)."""
+    return (seen[_tile_at(tiles, k // wid, k % wid, tw)] & 15) - 1
+
+
 @njit(cache=True)
 def _unwind_steps(tiles, seen, end, wid):
     """The ``(row, col)`` cells from the search's seed to ``end``, seed first, following the steps
     :func:`_cell_search` marked in ``seen``."""
-    tw = (wid + (1 << TILE_SHIFT) - 1) >> TILE_SHIFT
+    tw = _tiles_across(wid)
     length = 1
     k = end
-    while (seen[_tile_at(tiles, k // wid, k % wid, tw)] & 15) != 5:
-        code = (seen[_tile_at(tiles, k // wid, k % wid, tw)] & 15) - 1
+    code = _step_into(tiles, seen, k, wid, tw)
+    while code != 4:
         k -= (code // 3 - 1) * wid + (code % 3 - 1)
+        code = _step_into(tiles, seen, k, wid, tw)
         length += 1
     out = np.empty((length, 2), dtype=np.int64)
     k = end
     for i in range(length - 1, -1, -1):
         out[i, 0] = k // wid
         out[i, 1] = k - (k // wid) * wid
-        code = (seen[_tile_at(tiles, k // wid, k % wid, tw)] & 15) - 1
+        code = _step_into(tiles, seen, k, wid, tw)
         if code != 4:
             k -= (code // 3 - 1) * wid + (code % 3 - 1)
     return out
@@ -526,7 +540,7 @@ def level_chain(problem: Problem, level: float, weight: float = LEVEL_WEIGHT,
     # in tiles made where the search goes (:data:`TILE_SHIFT`): the pages a search touches on a
     # 16 M-cell map were the first call's dearest part
     side = 1 << TILE_SHIFT
-    tiles = np.full(((h + side - 1) // side) * ((w + side - 1) // side), -1, dtype=np.int32)
+    tiles = np.full(_tiles_across(h) * _tiles_across(w), -1, dtype=np.int32)
     room = max(TILES_START, 4)  # the seeds' cells span four tiles at most
     best = np.empty(room * side * side, dtype=np.float32)
     seen = np.zeros(room * side * side, dtype=np.uint8)
